@@ -1,0 +1,109 @@
+"""Input checks shared by every module: one place that turns bad input into clear errors.
+
+Messages follow one pattern: the argument, what was expected, what was got and where
+("alt_m must be within [-5000, 1000000] for us76; got 1200000 at index 3").
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import InputError, OutOfDomainError
+
+
+def first_index(mask: np.ndarray):
+    """Index of the first True element: None for 0-d, an int for 1-d, a tuple otherwise."""
+    mask = np.asarray(mask)
+    if mask.ndim == 0:
+        return None
+    flat = int(np.flatnonzero(mask.ravel())[0])
+    if mask.ndim == 1:
+        return flat
+    return tuple(int(i) for i in np.unravel_index(flat, mask.shape))
+
+
+def _where(index) -> str:
+    return "" if index is None else f" at index {index}"
+
+
+def as_float_array(name: str, value, *, allow_nan: bool = False) -> np.ndarray:
+    """``value`` as a float64 array; InputError naming ``name`` if not numeric or not finite."""
+    try:
+        arr = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be numeric; got {_short(value)}", field=name) from None
+    # One fast reduction first: the sum is finite unless some element is NaN/inf (or the sum
+    # overflows, in which case the exact check below decides).
+    if not allow_nan and arr.size and not np.isfinite(arr.sum()):
+        bad = ~np.isfinite(arr)
+        if bad.any():
+            idx = first_index(bad)
+            got = arr[idx] if idx is not None else arr
+            raise InputError(f"{name} must be finite; got {got}{_where(idx)}", field=name,
+                             index=idx)
+    return arr
+
+
+def as_vectors(name: str, value, *, allow_nan: bool = False) -> np.ndarray:
+    """``value`` as a float64 array of 3-vectors, shape (..., 3)."""
+    arr = as_float_array(name, value, allow_nan=allow_nan)
+    if arr.ndim == 0 or arr.shape[-1] != 3:
+        raise InputError(f"{name} must have shape (..., 3) (x, y, z); got shape {arr.shape}",
+                         field=name)
+    return arr
+
+
+def check_range(name: str, arr: np.ndarray, lo: float | None, hi: float | None, *,
+                context: str = "", error=OutOfDomainError, unit: str = "") -> None:
+    """Raise ``error`` if any element lies outside [lo, hi] (None = unbounded)."""
+    arr = np.asarray(arr)
+    if arr.size == 0:
+        return
+    if (lo is None or arr.min() >= lo) and (hi is None or arr.max() <= hi):
+        return  # fast path: two reductions, no temporaries
+    bad = np.zeros(np.shape(arr), dtype=bool)
+    if lo is not None:
+        bad |= arr < lo
+    if hi is not None:
+        bad |= arr > hi
+    if bad.any():
+        idx = first_index(bad)
+        got = np.asarray(arr)[idx] if idx is not None else np.asarray(arr)
+        ctx = f" for {context}" if context else ""
+        lo_s = "-inf" if lo is None else f"{lo:g}"
+        hi_s = "inf" if hi is None else f"{hi:g}"
+        raise error(f"{name} must be within [{lo_s}, {hi_s}]{unit}{ctx}; got {float(got):g}"
+                    f"{_where(idx)}", field=name, index=idx, valid_range=(lo, hi))
+
+
+def check_latitude(lat_deg: np.ndarray, name: str = "lat_deg") -> None:
+    check_range(name, lat_deg, -90.0, 90.0, error=InputError, unit=" deg")
+
+
+def broadcast(**arrays: np.ndarray) -> list[np.ndarray]:
+    """Broadcast named arrays together; InputError naming every shape when they do not fit."""
+    try:
+        return list(np.broadcast_arrays(*arrays.values()))
+    except ValueError:
+        shapes = ", ".join(f"{k} {np.shape(v)}" for k, v in arrays.items())
+        raise InputError(f"shapes do not broadcast together: {shapes}",
+                         field=next(iter(arrays))) from None
+
+
+def broadcast_shape(**arrays) -> tuple:
+    try:
+        return np.broadcast_shapes(*(np.shape(v) for v in arrays.values()))
+    except ValueError:
+        shapes = ", ".join(f"{k} {np.shape(v)}" for k, v in arrays.items())
+        raise InputError(f"shapes do not broadcast together: {shapes}",
+                         field=next(iter(arrays))) from None
+
+
+def scalar_out(x):
+    """Return numpy scalars for 0-d arrays (scalar in, scalar out), arrays otherwise."""
+    x = np.asarray(x)
+    return x[()] if x.ndim == 0 else x
+
+
+def _short(value) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."

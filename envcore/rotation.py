@@ -1,0 +1,246 @@
+"""Earth rotation: ECI (GCRS) <-> ECEF (ITRS) for positions, velocities and matrices.
+
+Two models, as in the DLR Environment Library:
+
+- ``"era"``: rotation about the z axis by the Earth Rotation Angle only
+  (IERS Conventions 2010, eq. 5.15, via ERFA ``era00``). No precession, nutation or polar motion:
+  the "ECI" of this model is the true-of-date CIRS-like frame, which drifts from GCRS by
+  precession (~50"/yr, tens of km at the surface after 20 years).
+- ``"iau2006"``: the full CIO-based transformation GCRS -> ITRS of IERS Conventions 2010
+  (ch. 5): [ITRS] = W(xp, yp, s') R3(ERA) Q(X, Y, s)^T [GCRS], with X, Y, s from IAU 2006/2000A
+  precession-nutation (ERFA ``xys06a``), ERA from UT1, and polar motion from IERS EOP.
+  The celestial-pole offsets dX, dY (< 0.3 mas) are not applied.
+
+Speed: the precession-nutation series cost ~40 us per epoch. X, Y and s vary slowly (the
+fastest sizeable terms have periods of 5.6-13.7 days), so they are evaluated on a grid of
+``_GRID_DAYS`` in TT and interpolated with 4-point Lagrange polynomials; ERA and polar motion stay
+exact per epoch. The interpolation error is below 0.01 mas (tests/test_rotation.py checks
+< 0.1 mas against direct ``c2t06a`` over a year of random epochs).
+
+Velocities: v_itrs = R v_gcrs - omega x r_itrs with omega = (0, 0, dERA/dt) in ITRS
+(the polar-motion and precession rates, < 1e-7 relative, are neglected).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ._validate import as_vectors
+from .constants import ARCSEC_RAD, EARTH_ROTATION_RATE_RAD_S
+from .errors import InputError, UnknownModelError
+from .timescales import Epoch
+
+_GRID_DAYS = 0.5
+_ORDER = 4
+_OMEGA = np.array([0.0, 0.0, EARTH_ROTATION_RATE_RAD_S])
+
+
+def _epoch(t) -> Epoch:
+    return t if isinstance(t, Epoch) else Epoch(t)
+
+
+def era_rad(t):
+    """Earth Rotation Angle (rad, in [0, 2 pi)) at UT1 of ``t`` (IERS 2010 eq. 5.15)."""
+    import erfa
+    u1, u2 = _epoch(t).jd2("ut1")
+    return erfa.era00(u1, u2)
+
+
+def gmst_rad(t):
+    """Greenwich mean sidereal time (rad), IAU 2006 (Capitaine et al. 2003; ERFA gmst06)."""
+    import erfa
+    t = _epoch(t)
+    u1, u2 = t.jd2("ut1")
+    t1, t2 = t.jd2("tt")
+    return erfa.gmst06(u1, u2, t1, t2)
+
+
+def _lagrange_weights(u: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+    """Lagrange basis polynomials on integer nodes ``offsets`` evaluated at ``u``."""
+    w = np.ones((offsets.size,) + u.shape)
+    for j, oj in enumerate(offsets):
+        for m, om in enumerate(offsets):
+            if m != j:
+                w[j] *= (u - om) / (oj - om)
+    return w
+
+
+def _interpolated(tt1, tt2, func):
+    """Evaluate ``func(d1, d2) -> tuple of arrays`` at TT dates by Lagrange interpolation
+    (``_ORDER`` points) on a uniform grid of ``_GRID_DAYS``; direct when that is cheaper."""
+    shape = np.shape(np.asarray(tt1) + np.asarray(tt2))
+    t1 = np.broadcast_to(np.asarray(tt1, float), shape).ravel()
+    t2 = np.broadcast_to(np.asarray(tt2, float), shape).ravel()
+    if t1.size == 0:
+        return tuple(np.asarray(o).reshape(shape) for o in func(t1, t2))
+    origin = np.floor(t1.min())           # days since a round origin, kept small for precision
+    days = (t1 - origin) + t2
+    k = np.floor(days / _GRID_DAYS).astype(np.int64)
+    offsets = np.arange(-(_ORDER // 2) + 1, _ORDER // 2 + 1)
+    kmin, kmax = int(k.min()), int(k.max())
+    span_nodes = kmax - kmin + _ORDER
+    if span_nodes <= days.size // 2:
+        nodes = np.arange(kmin + offsets[0], kmax + offsets[-1] + 1)
+        pos = k - kmin                     # index of node k + offsets[0]
+    else:
+        nodes = np.unique(k[:, None] + offsets[None, :])
+        if nodes.size >= days.size // 2:
+            return tuple(np.asarray(o).reshape(shape) for o in func(t1, t2))
+        pos = np.searchsorted(nodes, k + offsets[0])
+    node_vals = func(np.full(nodes.shape, origin), nodes * _GRID_DAYS)
+    w = _lagrange_weights(days / _GRID_DAYS - k, offsets)
+    out = []
+    for v in node_vals:
+        v = np.asarray(v)
+        res = w[0] * v[pos]
+        for j in range(1, _ORDER):
+            res += w[j] * v[pos + j]
+        out.append(res.reshape(shape))
+    return tuple(out)
+
+
+def cip_xys(t, exact: bool = False):
+    """CIP coordinates X, Y and CIO locator s (rad), IAU 2006/2000A (ERFA xys06a).
+
+    ``exact=False`` interpolates on a 0.5-day grid (error < 0.01 mas)."""
+    import erfa
+    tt1, tt2 = _epoch(t).jd2("tt")
+    if exact:
+        return erfa.xys06a(tt1, tt2)
+    return _interpolated(tt1, tt2, erfa.xys06a)
+
+
+def _rz(angle):
+    c, s = np.cos(angle), np.sin(angle)
+    m = np.zeros(np.shape(angle) + (3, 3))
+    m[..., 0, 0] = c
+    m[..., 0, 1] = s
+    m[..., 1, 0] = -s
+    m[..., 1, 1] = c
+    m[..., 2, 2] = 1.0
+    return m
+
+
+def _matrix_era(t: Epoch):
+    return _rz(era_rad(t))
+
+
+def _polar_motion_matrix(xp, yp, sp):
+    """W = Rx(-yp) Ry(-xp) Rz(sp) (IERS 2010 eq. 5.3; ERFA pom00), elementwise."""
+    cx, sx = np.cos(xp), np.sin(xp)
+    cy, sy = np.cos(yp), np.sin(yp)
+    cs, ss = np.cos(sp), np.sin(sp)
+    shape = np.broadcast_shapes(np.shape(xp), np.shape(yp), np.shape(sp))
+    w = np.empty(shape + (3, 3))
+    # Ry(-xp) Rz(sp)
+    w[..., 0, 0] = cx * cs
+    w[..., 0, 1] = cx * ss
+    w[..., 0, 2] = sx
+    w[..., 1, 0] = -ss
+    w[..., 1, 1] = cs
+    w[..., 1, 2] = 0.0
+    w[..., 2, 0] = -sx * cs
+    w[..., 2, 1] = -sx * ss
+    w[..., 2, 2] = cx
+    # Rx(-yp) applied on the left mixes rows 1 and 2.
+    r1 = w[..., 1, :].copy()
+    r2 = w[..., 2, :].copy()
+    w[..., 1, :] = cy[..., None] * r1 - sy[..., None] * r2 if np.ndim(cy) else cy * r1 - sy * r2
+    w[..., 2, :] = sy[..., None] * r1 + cy[..., None] * r2 if np.ndim(sy) else sy * r1 + cy * r2
+    return w
+
+
+def _matrix_iau2006(t: Epoch, exact: bool = False):
+    import erfa
+    x, y, s = cip_xys(t, exact=exact)
+    rc2i = erfa.c2ixys(x, y, s)
+    era = era_rad(t)
+    xp, yp = t.polar_motion_rad()
+    tt1, tt2 = t.jd2("tt")
+    sp = -47e-6 * ARCSEC_RAD * ((tt1 - 2451545.0) + tt2) / 36525.0   # s' (IERS 2010 eq. 5.13)
+    # R3(ERA) applied to rc2i: mixes its first two rows.
+    c, sn = np.cos(era)[..., None], np.sin(era)[..., None]
+    m = np.empty_like(rc2i)
+    m[..., 0, :] = c * rc2i[..., 0, :] + sn * rc2i[..., 1, :]
+    m[..., 1, :] = -sn * rc2i[..., 0, :] + c * rc2i[..., 1, :]
+    m[..., 2, :] = rc2i[..., 2, :]
+    return _polar_motion_matrix(np.asarray(xp), np.asarray(yp), sp) @ m
+
+
+MODELS = {
+    "era": {"matrix": _matrix_era,
+            "description": "rotation about z by the Earth Rotation Angle only",
+            "reference": "IERS Conventions 2010, eq. 5.15"},
+    "iau2006": {"matrix": _matrix_iau2006,
+                "description": "GCRS<->ITRS, IAU 2006/2000A precession-nutation (CIO based), "
+                               "ERA, polar motion",
+                "reference": "IERS Conventions 2010, ch. 5; ERFA xys06a/c2tcio"},
+}
+
+
+def _model(model: str):
+    try:
+        return MODELS[model]
+    except (KeyError, TypeError):
+        raise UnknownModelError(f"unknown rotation model {model!r}; valid: "
+                                f"{', '.join(MODELS)}", field="model",
+                                valid_range=list(MODELS)) from None
+
+
+def gcrs_to_itrs_matrix(t, model: str = "iau2006", exact: bool = False) -> np.ndarray:
+    """Rotation matrices (..., 3, 3) with r_itrs = M @ r_gcrs at the epochs ``t``.
+
+    ``exact=True`` evaluates precession-nutation directly at every epoch (slower)."""
+    entry = _model(model)
+    t = _epoch(t)
+    if model == "iau2006":
+        return _matrix_iau2006(t, exact=exact)
+    return entry["matrix"](t)
+
+
+def itrs_to_gcrs_matrix(t, model: str = "iau2006", exact: bool = False) -> np.ndarray:
+    return np.swapaxes(gcrs_to_itrs_matrix(t, model, exact), -1, -2)
+
+
+def _apply(m, v):
+    return (m @ v[..., None])[..., 0]
+
+
+def _check_shapes(m, r, name):
+    try:
+        np.broadcast_shapes(m.shape[:-2], r.shape[:-1])
+    except ValueError:
+        raise InputError(f"{name} of shape {r.shape} does not broadcast with the epochs of "
+                         f"shape {m.shape[:-2]}", field=name) from None
+
+
+def gcrs_to_itrs(r_eci_m, t, model: str = "iau2006", v_eci_m_s=None):
+    """ECI (GCRS) -> ECEF (ITRS). Returns r_ecef_m, or (r_ecef_m, v_ecef_m_s) when a velocity
+    is given (the ECEF velocity is relative to the rotating Earth: R v - omega x r)."""
+    r = as_vectors("r_eci_m", r_eci_m)
+    m = gcrs_to_itrs_matrix(t, model)
+    _check_shapes(m, r, "r_eci_m")
+    r_ecef = _apply(m, r)
+    if v_eci_m_s is None:
+        return r_ecef
+    v = as_vectors("v_eci_m_s", v_eci_m_s)
+    _check_shapes(m, v, "v_eci_m_s")
+    return r_ecef, _apply(m, v) - np.cross(_OMEGA, r_ecef)
+
+
+def itrs_to_gcrs(r_ecef_m, t, model: str = "iau2006", v_ecef_m_s=None):
+    """ECEF (ITRS) -> ECI (GCRS). Returns r_eci_m, or (r_eci_m, v_eci_m_s) when a velocity is
+    given (v_eci = R^T (v_ecef + omega x r_ecef))."""
+    r = as_vectors("r_ecef_m", r_ecef_m)
+    m = itrs_to_gcrs_matrix(t, model)
+    _check_shapes(m, r, "r_ecef_m")
+    r_eci = _apply(m, r)
+    if v_ecef_m_s is None:
+        return r_eci
+    v = as_vectors("v_ecef_m_s", v_ecef_m_s)
+    _check_shapes(m, v, "v_ecef_m_s")
+    return r_eci, _apply(m, v + np.cross(_OMEGA, r))
+
+
+def earth_rotation_vector_ecef_rad_s() -> np.ndarray:
+    """Earth's angular velocity in ECEF (rad/s): (0, 0, dERA/dt)."""
+    return _OMEGA.copy()

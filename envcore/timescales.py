@@ -1,0 +1,571 @@
+"""Time: the ``Epoch``, one or many instants held as two-part Julian dates in TT.
+
+TT is the internal scale because it is uniform (SI seconds): ``epoch + 60.0`` is exact and
+leap seconds never enter arithmetic. The other scales are derived on request:
+
+- UTC <-> TAI: ERFA ``utctai``/``taiutc`` with the IERS leap-second table (see :mod:`envcore.eop`),
+  or a user-given TAI-UTC (``tai_utc_s=``).
+- TAI <-> TT: TT = TAI + 32.184 s (IAU 1991 Resolution A4).
+- UT1: UTC + (UT1-UTC), from IERS finals2000A.all or a user-given ``dut1_s=``.
+- TDB: TT + ERFA ``dtdb`` at the geocentre (Fairhead & Bretagnon 1990; < 10 us from the full
+  series, amply enough for ephemeris lookup).
+
+Inputs: ISO-8601 UTC strings (``2026-12-12T12:00:00Z``, with ``Z``, an offset or no zone, which is
+read as UTC; ``23:59:60`` leap seconds accepted), ``datetime`` (naive = UTC), ``numpy.datetime64``
+(read as UTC), Julian dates in any scale (:meth:`Epoch.from_jd`), or calendar fields
+(:meth:`Epoch.from_calendar`); scalars or arrays of any shape.
+"""
+from __future__ import annotations
+
+import datetime as _dt
+import re
+import warnings
+
+import numpy as np
+
+from . import eop
+from ._validate import as_float_array, first_index, scalar_out
+from .constants import MJD_OFFSET, SECONDS_PER_DAY, TT_MINUS_TAI_S
+from .errors import InputError
+
+SCALES = ("utc", "tai", "tt", "ut1", "tdb")
+_UNIX_EPOCH_JD = 2440587.5
+
+_ISO_RE = re.compile(
+    r"^\s*(?P<y>[+-]?\d{4})-(?P<mo>\d{1,2})-(?P<d>\d{1,2})"
+    r"(?:[T ](?P<h>\d{1,2}):(?P<mi>\d{2})(?::(?P<s>\d{1,2}(?:\.\d*)?))?)?"
+    r"\s*(?P<tz>[Zz]|UTC|[+-]\d{2}:?\d{2})?\s*$")
+
+
+def _normalise(jd1: np.ndarray, jd2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Move whole days from jd2 into jd1 so that |jd2| <= 0.5 (keeps full precision)."""
+    day = np.round(jd2)
+    return jd1 + day, jd2 - day
+
+
+def _check_scale(scale: str) -> str:
+    s = str(scale).lower()
+    if s not in SCALES:
+        raise InputError(f"scale must be one of {', '.join(SCALES)}; got {scale!r}",
+                         field="scale")
+    return s
+
+
+class Epoch:
+    """One instant or an array of instants (any shape), held as two-part TT Julian dates.
+
+    Parameters
+    ----------
+    value : str | datetime | datetime64 | Epoch | float | array of these
+        ISO-8601 strings and datetimes are UTC; numbers are Julian dates in ``scale``.
+    scale : str
+        Only for numeric ``value``: the time scale of the Julian date (default "utc").
+    tai_utc_s : float or array, optional
+        Use this TAI-UTC instead of the IERS leap-second table.
+    dut1_s : float or array, optional
+        Use this UT1-UTC instead of IERS finals2000A.all (``0.0`` for UT1 = UTC).
+    polar_motion_rad : (xp, yp), optional
+        Use these pole coordinates instead of IERS finals2000A.all.
+    """
+
+    __slots__ = ("_tt1", "_tt2", "tai_utc_override", "dut1_override", "pm_override", "_cache")
+    __array_priority__ = 1000  # so that ndarray + Epoch defers to Epoch.__radd__
+
+    def __init__(self, value=None, *, scale: str = "utc", tai_utc_s=None, dut1_s=None,
+                 polar_motion_rad=None):
+        self._set_overrides(tai_utc_s, dut1_s, polar_motion_rad)
+        self._cache = {}
+        if value is None:
+            value = _dt.datetime.now(_dt.timezone.utc)
+        if isinstance(value, Epoch):
+            self._tt1, self._tt2 = value._tt1, value._tt2
+            if tai_utc_s is None:
+                self.tai_utc_override = value.tai_utc_override
+            if dut1_s is None:
+                self.dut1_override = value.dut1_override
+            if polar_motion_rad is None:
+                self.pm_override = value.pm_override
+            return
+        jd1, jd2, in_scale = _parse(value, scale)
+        self._tt1, self._tt2 = self._to_tt(jd1, jd2, in_scale)
+
+    def _set_overrides(self, tai_utc_s, dut1_s, polar_motion_rad) -> None:
+        self.tai_utc_override = (None if tai_utc_s is None
+                                 else as_float_array("tai_utc_s", tai_utc_s))
+        self.dut1_override = None if dut1_s is None else as_float_array("dut1_s", dut1_s)
+        if polar_motion_rad is None:
+            self.pm_override = None
+        else:
+            pm = as_float_array("polar_motion_rad", polar_motion_rad)
+            if pm.ndim == 0 or pm.shape[0] != 2:
+                raise InputError("polar_motion_rad must be a pair (xp, yp) in radians",
+                                 field="polar_motion_rad")
+            self.pm_override = (pm[0], pm[1])
+
+    # ------------------------------------------------------------------ constructors
+    @classmethod
+    def _from_tt(cls, tt1, tt2, like: "Epoch | None" = None) -> "Epoch":
+        obj = cls.__new__(cls)
+        obj._tt1, obj._tt2 = _normalise(np.asarray(tt1, float), np.asarray(tt2, float))
+        obj._cache = {}
+        obj.tai_utc_override = like.tai_utc_override if like is not None else None
+        obj.dut1_override = like.dut1_override if like is not None else None
+        obj.pm_override = like.pm_override if like is not None else None
+        return obj
+
+    @classmethod
+    def from_jd(cls, jd, jd2=0.0, scale: str = "utc", *, tai_utc_s=None, dut1_s=None,
+                polar_motion_rad=None) -> "Epoch":
+        """Epoch from a Julian date (one- or two-part) in ``scale`` (utc, tai, tt, ut1, tdb)."""
+        scale = _check_scale(scale)
+        jd = as_float_array("jd", jd)
+        jd2 = as_float_array("jd2", jd2)
+        obj = cls.__new__(cls)
+        obj._cache = {}
+        obj._set_overrides(tai_utc_s, dut1_s, polar_motion_rad)
+        a, b = np.broadcast_arrays(jd, jd2)
+        w = np.floor(a)  # whole days in the first part, the rest in the second
+        j1, j2 = _normalise(w, (a - w) + b)
+        obj._tt1, obj._tt2 = obj._to_tt(j1, j2, scale)
+        return obj
+
+    @classmethod
+    def from_mjd(cls, mjd, scale: str = "utc", **overrides) -> "Epoch":
+        return cls.from_jd(MJD_OFFSET, mjd, scale=scale, **overrides)
+
+    @classmethod
+    def from_calendar(cls, year, month, day, hour=0, minute=0, second=0.0,
+                      **overrides) -> "Epoch":
+        """Epoch from UTC calendar fields (arrays broadcast; ``second`` may carry a fraction
+        and reach 60.x during a leap second)."""
+        fields = {"year": year, "month": month, "day": day, "hour": hour, "minute": minute,
+                  "second": second}
+        arrs = {k: as_float_array(k, v) for k, v in fields.items()}
+        for k in ("year", "month", "day", "hour", "minute"):
+            frac = arrs[k] != np.round(arrs[k])
+            if frac.any():
+                idx = first_index(frac)
+                raise InputError(f"{k} must be a whole number{_at(idx)}", field=k, index=idx)
+        obj = cls.__new__(cls)
+        obj._cache = {}
+        obj._set_overrides(overrides.get("tai_utc_s"), overrides.get("dut1_s"),
+                           overrides.get("polar_motion_rad"))
+        jd1, jd2 = _dtf2d(arrs["year"], arrs["month"], arrs["day"], arrs["hour"],
+                          arrs["minute"], arrs["second"])
+        obj._tt1, obj._tt2 = obj._to_tt(jd1, jd2, "utc")
+        return obj
+
+    @classmethod
+    def now(cls, **overrides) -> "Epoch":
+        return cls(_dt.datetime.now(_dt.timezone.utc), **overrides)
+
+    # ------------------------------------------------------------------ scale conversions
+    def _tai_from_utc(self, u1, u2):
+        if self.tai_utc_override is not None:
+            return _normalise(u1, u2 + self.tai_utc_override / SECONDS_PER_DAY)
+        import erfa
+        eop.leap_seconds()
+        _check_utc_range(u1 + u2)
+        with eop.quiet_erfa():
+            return erfa.utctai(u1, u2)
+
+    def _utc_from_tai(self, a1, a2):
+        if self.tai_utc_override is not None:
+            return _normalise(a1, a2 - self.tai_utc_override / SECONDS_PER_DAY)
+        import erfa
+        eop.leap_seconds()
+        _check_utc_range(a1 + a2)
+        with eop.quiet_erfa():
+            return erfa.taiutc(a1, a2)
+
+    def _to_tt(self, j1, j2, scale):
+        tt_tai = TT_MINUS_TAI_S / SECONDS_PER_DAY
+        if scale == "tt":
+            return _normalise(j1, j2)
+        if scale == "tai":
+            return _normalise(j1, j2 + tt_tai)
+        if scale == "utc":
+            a1, a2 = self._tai_from_utc(j1, j2)
+            return _normalise(a1, a2 + tt_tai)
+        if scale == "ut1":
+            # TAI = UT1 - (UT1-TAI); UT1-TAI changes by < 3 ms/day, so three passes converge.
+            a1, a2 = j1, j2
+            for _ in range(3):
+                guess = Epoch._from_tt(a1, a2 + tt_tai, self)
+                a1, a2 = _normalise(j1, j2 - guess._ut1_minus_tai_s() / SECONDS_PER_DAY)
+            return _normalise(a1, a2 + tt_tai)
+        if scale == "tdb":
+            import erfa
+            t1, t2 = j1, j2
+            for _ in range(2):
+                t1, t2 = _normalise(j1, j2 - erfa.dtdb(t1, t2, 0.0, 0.0, 0.0, 0.0)
+                                    / SECONDS_PER_DAY)
+            return t1, t2
+        raise AssertionError(scale)
+
+    def _utc_mjd_for_lookup(self):
+        """UTC MJD for table look-ups (fast; ignores the inside of a leap second)."""
+        if "lookup" in self._cache:
+            return self._cache["lookup"]
+        self._cache["lookup"] = out = self._utc_lookup_uncached()
+        return out
+
+    def _utc_lookup_uncached(self):
+        a1, a2 = self.jd2("tai")
+        mjd_tai = (a1 - MJD_OFFSET) + a2
+        if self.tai_utc_override is not None:
+            return mjd_tai - self.tai_utc_override / SECONDS_PER_DAY
+        return eop.utc_mjd_from_tai_mjd(mjd_tai)
+
+    def _ut1_minus_tai_s(self):
+        mjd = self._utc_mjd_for_lookup()
+        if self.dut1_override is None and self.tai_utc_override is None:
+            return eop.ut1_minus_tai_s(mjd)
+        if self.tai_utc_override is not None:
+            dat = np.broadcast_to(self.tai_utc_override, np.shape(mjd))
+        else:
+            dat = eop.tai_minus_utc_s(mjd)
+        if self.dut1_override is not None:
+            dut1 = np.broadcast_to(self.dut1_override, np.shape(mjd))
+        else:
+            dut1 = eop.ut1_minus_utc_s(mjd)
+        return dut1 - dat
+
+    def jd2(self, scale: str = "utc") -> tuple[np.ndarray, np.ndarray]:
+        """Two-part Julian date (whole, fraction) in ``scale``; their sum is the JD."""
+        scale = _check_scale(scale)
+        cached = self._cache.get(scale)
+        if cached is not None:
+            return cached
+        tt_tai = TT_MINUS_TAI_S / SECONDS_PER_DAY
+        if scale == "tt":
+            out = (self._tt1, self._tt2)
+        elif scale == "tai":
+            out = _normalise(self._tt1, self._tt2 - tt_tai)
+        elif scale == "utc":
+            a1, a2 = self.jd2("tai")
+            out = self._utc_from_tai(a1, a2)
+        elif scale == "ut1":
+            # UT1 = TAI + (UT1-TAI): uniform arithmetic, no leap-second day to stretch.
+            a1, a2 = self.jd2("tai")
+            out = _normalise(a1, a2 + self._ut1_minus_tai_s() / SECONDS_PER_DAY)
+        else:  # tdb
+            import erfa
+            out = _normalise(self._tt1, self._tt2 + erfa.dtdb(self._tt1, self._tt2, 0.0, 0.0,
+                                                               0.0, 0.0) / SECONDS_PER_DAY)
+        out = (np.asarray(out[0]), np.asarray(out[1]))
+        self._cache[scale] = out
+        return out
+
+    def jd(self, scale: str = "utc"):
+        """Julian date(s) in ``scale`` as float64 (about 20 us resolution; use jd2 for more)."""
+        a, b = self.jd2(scale)
+        return scalar_out(a + b)
+
+    def mjd(self, scale: str = "utc"):
+        a, b = self.jd2(scale)
+        return scalar_out((a - MJD_OFFSET) + b)
+
+    def centuries_since_j2000(self, scale: str = "tt"):
+        """Julian centuries since J2000.0 in ``scale`` (TT by default)."""
+        a, b = self.jd2(scale)
+        return scalar_out(((a - 2451545.0) + b) / 36525.0)
+
+    def tai_minus_utc_s(self):
+        """TAI-UTC (s): the override, or the IERS table (it steps at 0h UTC after a leap second)."""
+        if self.tai_utc_override is not None:
+            return scalar_out(np.broadcast_to(self.tai_utc_override, self.shape))
+        u1, u2 = self.jd2("utc")
+        mjd = (u1 - MJD_OFFSET) + u2
+        pre1972 = mjd < 41317.0
+        out = eop.tai_minus_utc_s(mjd)
+        if np.any(pre1972):  # 1960-1971: ERFA's drifting-offset formula
+            import erfa
+            y, mo, d, f = erfa.jd2cal(u1, u2)
+            with eop.quiet_erfa():
+                out = np.where(pre1972, erfa.dat(y, mo, d, f), out)
+        return scalar_out(out)
+
+    def ut1_minus_utc_s(self):
+        if self.dut1_override is not None:
+            return scalar_out(np.broadcast_to(self.dut1_override, self.shape))
+        return scalar_out(eop.ut1_minus_utc_s(self._utc_mjd_for_lookup()))
+
+    def polar_motion_rad(self) -> tuple:
+        """Pole coordinates (xp, yp) in radians, from IERS or the override."""
+        if self.pm_override is not None:
+            xp = np.broadcast_to(self.pm_override[0], self.shape)
+            yp = np.broadcast_to(self.pm_override[1], self.shape)
+            return scalar_out(xp), scalar_out(yp)
+        xp, yp = eop.polar_motion_rad(self._utc_mjd_for_lookup())
+        return scalar_out(xp), scalar_out(yp)
+
+    # ------------------------------------------------------------------ calendar views
+    def _ymdhms(self, ndp: int = 9):
+        import erfa
+        u1, u2 = self.jd2("utc")
+        with eop.quiet_erfa():
+            y, mo, d, ihmsf = erfa.d2dtf("UTC", ndp, u1, u2)
+        return y, mo, d, ihmsf
+
+    def iso(self, digits: int = 6):
+        """ISO-8601 UTC strings ending in 'Z' (``digits`` decimals of the second)."""
+        y, mo, d, f = self._ymdhms(digits)
+        y, mo, d = np.atleast_1d(y), np.atleast_1d(mo), np.atleast_1d(d)
+        f = np.atleast_1d(f)
+        out = []
+        for i in range(y.size):
+            s = (f"{y.flat[i]:04d}-{mo.flat[i]:02d}-{d.flat[i]:02d}T{f['h'].flat[i]:02d}:"
+                 f"{f['m'].flat[i]:02d}:{f['s'].flat[i]:02d}")
+            if digits > 0:
+                s += f".{f['f'].flat[i]:0{digits}d}"
+            out.append(s + "Z")
+        if self.shape == ():
+            return out[0]
+        return np.array(out).reshape(self.shape)
+
+    def datetime64(self):
+        """UTC as numpy datetime64[ns] (a leap second 23:59:60 maps onto the next second)."""
+        u1, u2 = self.jd2("utc")
+        ns = np.round(((u1 - _UNIX_EPOCH_JD) + u2) * 86400e9).astype("int64")
+        return scalar_out(ns.astype("datetime64[ns]"))
+
+    def datetime(self):
+        """UTC as timezone-aware datetime(s) (microsecond resolution)."""
+        d64 = np.atleast_1d(self.datetime64()).astype("datetime64[us]")
+        out = [_dt.datetime(1970, 1, 1, tzinfo=_dt.timezone.utc)
+               + _dt.timedelta(microseconds=int(x)) for x in d64.astype("int64").ravel()]
+        return out[0] if self.shape == () else np.array(out, dtype=object).reshape(self.shape)
+
+    def decimal_year(self):
+        """UTC decimal year: year + (time since 1 Jan 0h) / (length of that year)."""
+        import erfa
+        u1, u2 = self.jd2("utc")
+        with eop.quiet_erfa():
+            y, _, _, _ = erfa.jd2cal(u1, u2)
+            s1, s2 = erfa.cal2jd(y, 1, 1)
+            e1, e2 = erfa.cal2jd(y + 1, 1, 1)
+        frac = ((u1 - s1) + (u2 - s2)) / ((e1 - s1) + (e2 - s2))
+        return scalar_out(y + frac)
+
+    # ------------------------------------------------------------------ array protocol
+    @property
+    def shape(self) -> tuple:
+        return np.shape(self._tt1)
+
+    @property
+    def size(self) -> int:
+        return int(np.size(self._tt1))
+
+    @property
+    def ndim(self) -> int:
+        return len(self.shape)
+
+    def __len__(self) -> int:
+        if self.shape == ():
+            raise TypeError("a scalar Epoch has no len()")
+        return self.shape[0]
+
+    def _sliced_override(self, value, key):
+        if value is None:
+            return None
+        v = np.asarray(value)
+        if v.ndim == 0:
+            return v
+        return np.broadcast_to(v, self.shape)[key]
+
+    def __getitem__(self, key) -> "Epoch":
+        out = Epoch._from_tt(np.asarray(self._tt1)[key], np.asarray(self._tt2)[key], self)
+        out.tai_utc_override = self._sliced_override(self.tai_utc_override, key)
+        out.dut1_override = self._sliced_override(self.dut1_override, key)
+        if self.pm_override is not None:
+            out.pm_override = (self._sliced_override(self.pm_override[0], key),
+                               self._sliced_override(self.pm_override[1], key))
+        return out
+
+    def __iter__(self):
+        for i in range(len(self)):
+            yield self[i]
+
+    def reshape(self, *shape) -> "Epoch":
+        return Epoch._from_tt(np.reshape(self._tt1, *shape), np.reshape(self._tt2, *shape), self)
+
+    def ravel(self) -> "Epoch":
+        return self.reshape(-1)
+
+    # ------------------------------------------------------------------ arithmetic
+    def __add__(self, seconds) -> "Epoch":
+        if isinstance(seconds, Epoch):
+            return NotImplemented
+        s = as_float_array("seconds", seconds)
+        tt1, tt2 = np.broadcast_arrays(self._tt1, self._tt2 + s / SECONDS_PER_DAY)
+        return Epoch._from_tt(tt1.copy(), tt2.copy(), self)
+
+    __radd__ = __add__
+
+    def __sub__(self, other):
+        if isinstance(other, Epoch):
+            return scalar_out(((self._tt1 - other._tt1) + (self._tt2 - other._tt2))
+                              * SECONDS_PER_DAY)
+        return self.__add__(-as_float_array("seconds", other))
+
+    def __repr__(self) -> str:
+        try:
+            text = self.iso(3)
+        except Exception:  # noqa: BLE001 - repr must not fail
+            text = f"TT JD {self.jd('tt')}"
+        if self.shape == ():
+            return f"Epoch('{text}')"
+        flat = np.asarray(text).ravel()
+        head = ", ".join(flat[:3]) + (", ..." if flat.size > 3 else "")
+        return f"Epoch(shape={self.shape}, [{head}])"
+
+
+def _at(idx) -> str:
+    return "" if idx is None else f" at index {idx}"
+
+
+def _check_utc_range(jd_utc) -> None:
+    """UTC is defined (with ERFA's tables) from 1960; earlier 'UTC' does not exist."""
+    bad = np.asarray(jd_utc) < 2436934.5  # 1960-01-01
+    if bad.any():
+        from .errors import OutOfDomainError
+        idx = first_index(bad)
+        raise OutOfDomainError(
+            f"UTC is defined from 1960-01-01; got an earlier epoch{_at(idx)}. "
+            "Give earlier epochs as Julian dates in TT (Epoch.from_jd(jd, scale='tt')).",
+            field="epoch", index=idx, valid_range=("1960-01-01", None))
+
+
+def _dtf2d(y, mo, d, h, mi, s):
+    """UTC calendar fields -> two-part UTC JD, with range checks naming the field."""
+    import erfa
+    checks = (("month", mo, 1, 12), ("day", d, 1, 31), ("hour", h, 0, 23),
+              ("minute", mi, 0, 59), ("second", s, 0, 61))
+    for name, val, lo, hi in checks:
+        bad = (val < lo) | (val >= hi if name == "second" else val > hi)
+        if np.any(bad):
+            idx = first_index(np.asarray(bad))
+            raise InputError(f"{name} must be within [{lo}, {hi}]; got {np.asarray(val)[idx] if idx is not None else val}{_at(idx)}",
+                             field=name, index=idx, valid_range=(lo, hi))
+    eop.leap_seconds()
+    y, mo, d, h, mi, s = np.broadcast_arrays(y, mo, d, h, mi, s)
+    try:
+        with eop.quiet_erfa():
+            return erfa.dtf2d("UTC", y.astype(int), mo.astype(int), d.astype(int),
+                              h.astype(int), mi.astype(int), s)
+    except Exception as exc:  # erfa reports bad day-of-month or a non-leap 60th second
+        raise InputError(f"invalid calendar date or time: {exc}", field="epoch") from None
+
+
+def _parse(value, scale):
+    """Any accepted input -> (jd1, jd2, scale)."""
+    if isinstance(value, (_dt.datetime, _dt.date)) and not isinstance(value, np.ndarray):
+        value = np.array([value], dtype=object)[0:1]
+        jd1, jd2 = _parse_objects(value)
+        return jd1[0], jd2[0], "utc"
+    if isinstance(value, str):
+        jd1, jd2 = _parse_strings(np.array([value]))
+        return jd1[0], jd2[0], "utc"
+    if isinstance(value, np.datetime64):
+        jd1, jd2 = _from_datetime64(np.array([value]))
+        return jd1[0], jd2[0], "utc"
+    arr = np.asarray(value)
+    if arr.dtype.kind in "US":
+        return (*_parse_strings(arr), "utc")
+    if arr.dtype.kind == "M":
+        return (*_from_datetime64(arr), "utc")
+    if arr.dtype.kind == "O":
+        flat = arr.ravel()
+        if all(isinstance(x, str) for x in flat):
+            return (*_parse_strings(arr.astype(str)), "utc")
+        j1, j2 = _parse_objects(flat)
+        return j1.reshape(arr.shape), j2.reshape(arr.shape), "utc"
+    if arr.dtype.kind in "fiu":
+        scale = _check_scale(scale)
+        jd = as_float_array("epoch", arr)
+        w = np.floor(jd)
+        return w, jd - w, scale
+    raise InputError(f"epoch must be an ISO-8601 string, datetime, datetime64, Epoch or "
+                     f"Julian date; got {type(value).__name__}", field="epoch")
+
+
+def _from_datetime64(arr):
+    nat = np.isnat(arr)
+    if nat.any():
+        idx = first_index(nat)
+        raise InputError(f"epoch is NaT (not a time){_at(idx)}", field="epoch", index=idx)
+    ns = arr.astype("datetime64[ns]").astype("int64")
+    day_ns = 86400 * 10**9
+    days = np.floor_divide(ns, day_ns)
+    rem = ns - days * day_ns
+    return _UNIX_EPOCH_JD + days.astype(float), rem / float(day_ns)
+
+
+def _parse_objects(flat):
+    out1 = np.empty(len(flat))
+    out2 = np.empty(len(flat))
+    for i, x in enumerate(flat):
+        if isinstance(x, _dt.datetime):
+            if x.tzinfo is not None:
+                x = x.astimezone(_dt.timezone.utc).replace(tzinfo=None)
+            d64 = np.datetime64(x, "us")
+        elif isinstance(x, _dt.date):
+            d64 = np.datetime64(x, "D")
+        elif isinstance(x, np.datetime64):
+            d64 = x
+        elif isinstance(x, str):
+            a, b = _parse_strings(np.array([x]))
+            out1[i], out2[i] = a[0], b[0]
+            continue
+        else:
+            raise InputError(f"epoch must be a string or datetime; got {type(x).__name__}"
+                             f" at index {i}", field="epoch", index=i)
+        a, b = _from_datetime64(np.array([d64]))
+        out1[i], out2[i] = a[0], b[0]
+    return out1, out2
+
+
+def _parse_strings(arr: np.ndarray):
+    """ISO-8601 UTC strings (any shape) -> two-part UTC JD. Vectorised for the common form."""
+    shape = arr.shape
+    flat = arr.ravel().astype(str)
+    # Fast path: numpy parses plain ISO strings in C; strip a trailing Z (numpy deprecates zones).
+    stripped = np.char.rstrip(np.char.strip(flat), "Zz")
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # numpy warns on zone offsets; they go the slow way
+            d64 = stripped.astype("datetime64[ns]")
+        if not np.isnat(d64).any() and not np.char.endswith(stripped, ":60").any():
+            j1, j2 = _from_datetime64(d64)
+            return j1.reshape(shape), j2.reshape(shape)
+    except ValueError:
+        pass
+    fields = np.zeros((flat.size, 6))
+    for i, s in enumerate(flat):
+        m = _ISO_RE.match(s)
+        if m is None:
+            raise InputError(f"epoch must be an ISO-8601 UTC string like "
+                             f"'2026-12-12T12:00:00Z'; got {str(s)!r}" + (f" at index {i}"
+                                                                     if flat.size > 1 or shape
+                                                                     else ""),
+                             field="epoch", index=i if shape else None)
+        g = m.groupdict()
+        fields[i] = (int(g["y"]), int(g["mo"]), int(g["d"]), int(g["h"] or 0),
+                     int(g["mi"] or 0), float(g["s"] or 0.0))
+        tz = g["tz"]
+        if tz and tz not in ("Z", "z", "UTC"):
+            sign = -1 if tz[0] == "-" else 1
+            digits = tz[1:].replace(":", "")
+            offset_min = sign * (int(digits[:2]) * 60 + int(digits[2:]))
+            fields[i, 4] -= offset_min  # normalised below through datetime arithmetic
+            if fields[i, 4] < 0 or fields[i, 4] > 59:
+                base = _dt.datetime(int(fields[i, 0]), int(fields[i, 1]), int(fields[i, 2]),
+                                    int(fields[i, 3])) + _dt.timedelta(minutes=fields[i, 4])
+                fields[i, :5] = (base.year, base.month, base.day, base.hour, base.minute)
+    try:
+        j1, j2 = _dtf2d(*fields.T)
+    except InputError as exc:
+        raise InputError(f"epoch string is not a valid UTC date/time: {exc.message}",
+                         field="epoch", index=exc.index) from None
+    return np.asarray(j1).reshape(shape), np.asarray(j2).reshape(shape)
