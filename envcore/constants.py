@@ -56,6 +56,11 @@ M0_KG_KMOL = 28.9644                        # sea-level mean molar mass of air
 G0_M_S2 = 9.80665                           # standard gravity
 GAMMA_AIR = 1.4                             # ratio of specific heats
 R_AIR_J_KG_K = R_STAR_J_KMOL_K / M0_KG_KMOL  # 287.0531...
+BOLTZMANN_US76_J_K = 1.380622e-23           # Boltzmann constant as defined in US76
+AVOGADRO_US76_PER_KMOL = 6.022169e26        # Avogadro constant as defined in US76 (per kmol)
+R0_US76_M = 6356766.0                       # US76 effective Earth radius for geopotential height
+P0_PA = 101325.0                            # standard sea-level pressure (US76, ICAO)
+T0_K = 288.15                               # standard sea-level temperature (US76, ICAO)
 
 # --- Conversions ------------------------------------------------------------------------------
 ARCSEC_RAD = math.pi / (180.0 * 3600.0)
