@@ -1,0 +1,500 @@
+"""The environment: one named, composed configuration that every vehicle shares.
+
+``Environment(config)`` is built from a plain JSON-able dict (shared/DESIGN.md section 4); every
+key has a default, so ``Environment()`` works out of the box::
+
+    {"name": "default", "planet": "earth", "epoch": "2026-01-01T00:00:00Z",
+     "rotation": "iau2006", "ellipsoid": "wgs84",
+     "gravity": {"model": "j2", "degree": null, "third_bodies": [], "ephemeris": "analytic"},
+     "atmosphere": {"model": "us76", "geoid": false, "above_top": "vacuum"},
+     "wind": {"mean": "none", "turbulence": "none", "seed": 0},
+     "magnetic": {"model": "wmm2025"},
+     "ephemeris": {"source": "analytic"}}
+
+Shorthands: ``"magnetic": "wmm2020"``, ``"atmosphere": "isa3"``, ``"gravity": "zonal6"``. The
+model-specific options of a section (``f107``, ``f107a``, ``ap`` of NRLMSISE-00; ``degree`` of
+spherical harmonics) are the model's registry ``parameters`` and are checked against them.
+
+``env.at(t, r_ecef_m, v_ecef_m_s)`` answers an :class:`EnvironmentSample` with every field a
+vehicle needs: geodetic position, atmosphere, mean wind and turbulence in NED, gravity in ECEF and
+NED, magnetic field, Sun and Moon positions, shadow factor. ``t`` is anything ``Epoch`` accepts,
+or a number: seconds since the environment's epoch. Vectorised over points; a single point
+(``r_ecef_m`` of shape (3,) and a scalar ``t``) takes a fast path with plain floats.
+``include=`` limits the sample to some fields (the others are None), e.g. a flight loop asks for
+``("atmosphere", "wind", "gravity")`` only.
+
+Policies (explicit, never silent):
+- A domain whose package is not installed in this build leaves its fields None and is listed in
+  ``env.unavailable``; a configuration that names a model of an installed domain is checked
+  against that domain's registry (UnknownModelError listing the valid names).
+- ``atmosphere.above_top = "vacuum"`` (default): points above the atmosphere model's validity
+  ceiling get density and pressure 0 and the temperature and speed of sound of the ceiling (an
+  orbit still samples cleanly); ``"error"`` raises OutOfDomainError instead.
+- Turbulence is stateful per vehicle: ``at(..., vehicle="id")`` advances that vehicle's filter
+  from its previous call; different vehicles never share turbulence state.
+"""
+from __future__ import annotations
+
+import copy
+import dataclasses
+import importlib
+import json
+import math
+import re
+import threading
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from . import geodesy, rotation
+from ._validate import as_float_array, as_vectors
+from .constants import WGS84_A_M, WGS84_E2, WGS84_F
+from .errors import DataUnavailableError, InputError, UnknownModelError
+from .results import ResultMixin, to_jsonable
+from .timescales import Epoch
+
+NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")
+
+PLANETS = ("earth",)
+FIELDS = ("geodetic", "atmosphere", "wind", "gravity", "magnetic", "ephemeris", "shadow")
+
+DEFAULTS: dict = {
+    "name": "default",
+    "description": "",
+    "planet": "earth",
+    "epoch": "2026-01-01T00:00:00Z",
+    "rotation": "iau2006",
+    "ellipsoid": "wgs84",
+    "gravity": {"model": "j2", "third_bodies": [], "ephemeris": "analytic"},
+    "atmosphere": {"model": "us76", "geoid": False, "above_top": "vacuum"},
+    "wind": {"mean": "none", "turbulence": "none", "seed": 0},
+    "magnetic": {"model": "wmm2025"},
+    "ephemeris": {"source": "analytic"},
+}
+
+_SECTION_KEYS = {
+    "gravity": {"model", "third_bodies", "ephemeris"},
+    "atmosphere": {"model", "geoid", "above_top"},
+    "wind": {"mean", "turbulence", "seed"},
+    "magnetic": {"model"},
+    "ephemeris": {"source"},
+}
+_SHORTHAND = {"gravity": "model", "atmosphere": "model", "magnetic": "model",
+              "ephemeris": "source"}
+_TOP_KEYS = set(DEFAULTS)
+
+
+def domain(name: str):
+    """The envcore domain package ``name``, or None when this build does not have it."""
+    try:
+        mod = importlib.import_module(f"envcore.{name}")
+    except ModuleNotFoundError as exc:
+        if exc.name and (exc.name == f"envcore.{name}" or exc.name.startswith(f"envcore.{name}.")):
+            return None
+        raise
+    if getattr(mod, "__file__", None) is None:
+        return None  # an empty folder (namespace package): the domain has not landed
+    return mod
+
+
+def _err(msg: str, field: str, valid=None):
+    return InputError(msg, field=field, valid_range=valid)
+
+
+def validate_config(config: dict | None = None) -> dict:
+    """The complete configuration (defaults filled in) or an InputError naming the field."""
+    if config is None:
+        config = {}
+    if not isinstance(config, dict):
+        raise _err(f"an environment configuration must be a JSON object; got "
+                   f"{type(config).__name__}", "config")
+    try:
+        json.dumps(config, allow_nan=False)
+    except (TypeError, ValueError) as exc:
+        raise _err(f"an environment configuration must be plain JSON: {exc}", "config") from None
+    unknown = sorted(set(config) - _TOP_KEYS)
+    if unknown:
+        raise _err(f"unknown configuration key {unknown[0]!r}; valid: {', '.join(DEFAULTS)}",
+                   unknown[0], sorted(_TOP_KEYS))
+    out = copy.deepcopy(DEFAULTS)
+    for key, value in config.items():
+        if key in _SECTION_KEYS:
+            if isinstance(value, str) and key in _SHORTHAND:
+                value = {_SHORTHAND[key]: value}
+            if not isinstance(value, dict):
+                raise _err(f"{key} must be an object (or a model name); got {value!r}", key)
+            section = dict(out[key])
+            section.update(value)
+            out[key] = section
+        else:
+            out[key] = value
+    name = out["name"]
+    if not isinstance(name, str) or not NAME_RE.match(name):
+        raise _err("name must be 1-64 characters of letters, digits, '.', '_' or '-', starting "
+                   f"with a letter or digit; got {name!r}", "name")
+    if not isinstance(out["description"], str):
+        raise _err("description must be a string", "description")
+    if out["planet"] not in PLANETS:
+        raise _err(f"planet must be one of {', '.join(PLANETS)}; got {out['planet']!r}",
+                   "planet", list(PLANETS))
+    if out["rotation"] not in rotation.MODELS:
+        raise UnknownModelError(f"unknown rotation model {out['rotation']!r}; valid: "
+                                f"{', '.join(rotation.MODELS)}", field="rotation",
+                                valid_range=list(rotation.MODELS))
+    if out["ellipsoid"] not in geodesy.ELLIPSOIDS:
+        raise _err(f"ellipsoid must be one of {', '.join(geodesy.ELLIPSOIDS)}; got "
+                   f"{out['ellipsoid']!r}", "ellipsoid", list(geodesy.ELLIPSOIDS))
+    try:
+        Epoch(out["epoch"]) if isinstance(out["epoch"], str) else None
+    except InputError as exc:
+        raise _err(f"epoch: {exc.message}", "epoch") from None
+    if not isinstance(out["epoch"], str):
+        raise _err("epoch must be an ISO-8601 UTC string like '2026-01-01T00:00:00Z'", "epoch")
+    _check_sections(out)
+    return out
+
+
+def _check_sections(out: dict) -> None:
+    for section, allowed_keys in _SECTION_KEYS.items():
+        sec = out[section]
+        modname = _section_model_key(section)
+        info = _model_info(section, sec.get(modname))
+        option_names = {p.name for p in info.parameters} if info is not None else set()
+        for key, value in sec.items():
+            if key in allowed_keys:
+                continue
+            if info is None and domain(_DOMAIN_OF[section]) is None:
+                continue  # a domain this build lacks: options cannot be checked yet
+            if key not in option_names:
+                valid = sorted(allowed_keys | option_names)
+                raise _err(f"unknown {section} option {key!r} for model {sec.get(modname)!r}; "
+                           f"valid: {', '.join(valid)}", f"{section}.{key}", valid)
+            _check_parameter(section, info, key, value)
+    atm = out["atmosphere"]
+    if atm["above_top"] not in ("vacuum", "error"):
+        raise _err("atmosphere.above_top must be 'vacuum' or 'error'", "atmosphere.above_top",
+                   ["vacuum", "error"])
+    if not isinstance(atm["geoid"], bool):
+        raise _err("atmosphere.geoid must be true or false", "atmosphere.geoid")
+    grav = out["gravity"]
+    tb = grav["third_bodies"]
+    if not isinstance(tb, list) or any(b not in ("sun", "moon") for b in tb):
+        raise _err("gravity.third_bodies must be a list of 'sun' and/or 'moon'",
+                   "gravity.third_bodies", ["sun", "moon"])
+    seed = out["wind"]["seed"]
+    if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
+        raise _err("wind.seed must be a non-negative integer", "wind.seed")
+
+
+_DOMAIN_OF = {"gravity": "gravity", "atmosphere": "atmosphere", "wind": "wind",
+              "magnetic": "magnetic", "ephemeris": "ephemeris"}
+
+
+def _section_model_key(section: str) -> str:
+    return {"ephemeris": "source", "wind": "mean"}.get(section, "model")
+
+
+def _model_info(section: str, name):
+    """The registry entry of a section's model (None when the domain is not installed)."""
+    if section == "wind":
+        return None
+    mod = domain(_DOMAIN_OF[section])
+    if mod is None:
+        return None
+    models = getattr(mod, "MODELS", None)
+    if models is None:
+        return None
+    from .registry import lookup
+    try:
+        return lookup(models, name, section)
+    except UnknownModelError as exc:
+        raise UnknownModelError(exc.message, field=f"{section}.{_section_model_key(section)}",
+                                valid_range=exc.valid_range) from None
+
+
+def _check_parameter(section: str, info, key: str, value) -> None:
+    param = next(p for p in info.parameters if p.name == key)
+    if param.valid_range and isinstance(value, (int, float)) and not isinstance(value, bool):
+        lo, hi = param.valid_range[0], param.valid_range[1]
+        if (lo is not None and value < lo) or (hi is not None and value > hi):
+            raise _err(f"{section}.{key} must be within [{lo}, {hi}]; got {value}",
+                       f"{section}.{key}", [lo, hi])
+
+
+def _options(section: dict, fixed: set) -> dict:
+    return {k: v for k, v in section.items() if k not in fixed}
+
+
+# ----------------------------------------------------------------------------- the sample
+@dataclass(frozen=True)
+class EnvironmentSample(ResultMixin):
+    """Everything a vehicle needs at one or many points (fields not asked for are None).
+
+    Frames: ECEF is ITRS/WGS84, ECI is GCRS; NED is the local geodetic North-East-Down frame."""
+    epoch: Any                      # Epoch
+    r_ecef_m: Any
+    v_ecef_m_s: Any
+    lat_deg: Any = None
+    lon_deg: Any = None
+    alt_m: Any = None               # height above the ellipsoid
+    alt_msl_m: Any = None           # height above the geoid (= alt_m when geoid is off)
+    atmosphere: Any = None          # AtmosphereState
+    wind_ned_m_s: Any = None        # mean wind
+    turbulence_ned_m_s: Any = None
+    gravity_ecef_m_s2: Any = None
+    gravity_ned_m_s2: Any = None
+    magnetic: Any = None            # MagneticField (north_nT, east_nT, down_nT, ...)
+    sun_ecef_m: Any = None
+    moon_ecef_m: Any = None
+    sun_eci_m: Any = None
+    moon_eci_m: Any = None
+    shadow_factor: Any = None       # 1 = full sunlight, 0 = umbra
+
+    def to_dict(self) -> dict:
+        out = {}
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            if f.name == "epoch":
+                out["epoch"] = v.iso(6) if isinstance(v, Epoch) else v
+                out["epoch"] = to_jsonable(out["epoch"])
+            else:
+                out[f.name] = to_jsonable(v)
+        return out
+
+    def __getitem__(self, key):
+        kwargs = {}
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            if isinstance(v, Epoch):
+                kwargs[f.name] = v if v.shape == () else v[key]
+            elif isinstance(v, ResultMixin):
+                kwargs[f.name] = v[key]
+            elif isinstance(v, np.ndarray) and v.ndim > 0:
+                kwargs[f.name] = v[key]
+            else:
+                kwargs[f.name] = v
+        return type(self)(**kwargs)
+
+
+# ------------------------------------------------------------------------ scalar geodesy
+def _geodetic_scalar(x: float, y: float, z: float):
+    """ECEF -> geodetic (rad, rad, m) on WGS84 for one point: the same two Bowring passes as
+    :func:`envcore.geodesy.ecef_to_geodetic`, in plain floats."""
+    a = WGS84_A_M
+    b = a * (1.0 - WGS84_F)
+    e2 = WGS84_E2
+    ep2 = e2 / (1.0 - e2)
+    p = math.hypot(x, y)
+    lam = math.atan2(y, x)
+    sb, cb = a * z, b * p
+    n = math.hypot(sb, cb) or 1.0
+    sb, cb = sb / n, cb / n
+    num = z + ep2 * b * sb * sb * sb
+    den = p - e2 * a * cb * cb * cb
+    sb, cb = (1.0 - WGS84_F) * num, den
+    n = math.hypot(sb, cb) or 1.0
+    sb, cb = sb / n, cb / n
+    num = z + ep2 * b * sb * sb * sb
+    den = p - e2 * a * cb * cb * cb
+    n = math.hypot(num, den)
+    if n == 0.0:
+        return math.pi / 2, lam, -b
+    sphi, cphi = num / n, den / n
+    h = p * cphi + z * sphi - a * math.sqrt(1.0 - e2 * sphi * sphi)
+    return math.atan2(num, den), lam, h
+
+
+def _ned_rows_scalar(phi: float, lam: float):
+    sp, cp, sl, cl = math.sin(phi), math.cos(phi), math.sin(lam), math.cos(lam)
+    return ((-sp * cl, -sp * sl, cp), (-sl, cl, 0.0), (-cp * cl, -cp * sl, -sp))
+
+
+def _rot3(rows, v):
+    return np.array([rows[0][0] * v[0] + rows[0][1] * v[1] + rows[0][2] * v[2],
+                     rows[1][0] * v[0] + rows[1][1] * v[1] + rows[1][2] * v[2],
+                     rows[2][0] * v[0] + rows[2][1] * v[1] + rows[2][2] * v[2]])
+
+
+# --------------------------------------------------------------------------- environment
+class Environment:
+    """A named, validated environment; ``at(t, r_ecef_m, v_ecef_m_s)`` samples it."""
+
+    def __init__(self, config: dict | None = None):
+        self.config = validate_config(config)
+        self.name = self.config["name"]
+        self.epoch = Epoch(self.config["epoch"])
+        self.rotation_model = self.config["rotation"]
+        self.ellipsoid = geodesy.ellipsoid(self.config["ellipsoid"])
+        self.unavailable: dict[str, str] = {}
+        self._turbulence: dict = {}
+        self._lock = threading.Lock()
+        self._setup_domains()
+
+    def __repr__(self) -> str:
+        return f"Environment({self.name!r})"
+
+    def to_dict(self) -> dict:
+        return copy.deepcopy(self.config)
+
+    # ------------------------------------------------------------------ domain set-up
+    def _setup_domains(self) -> None:
+        cfg = self.config
+        self._atm = self._grav = self._mag = self._eph = self._wind = self._effects = None
+        atm_mod = domain("atmosphere")
+        if atm_mod is None:
+            self.unavailable["atmosphere"] = "envcore.atmosphere is not part of this build"
+        else:
+            sec = cfg["atmosphere"]
+            self._atm = (atm_mod, sec["model"], _options(sec, _SECTION_KEYS["atmosphere"]))
+            self._atm_info = _model_info("atmosphere", sec["model"])
+        grav_mod = domain("gravity")
+        if grav_mod is None:
+            self.unavailable["gravity"] = "envcore.gravity is not part of this build"
+        else:
+            sec = cfg["gravity"]
+            self._grav = (grav_mod, sec["model"], _options(sec, _SECTION_KEYS["gravity"]))
+        mag_mod = domain("magnetic")
+        if mag_mod is None:
+            self.unavailable["magnetic"] = "envcore.magnetic is not part of this build"
+        else:
+            self._mag = (mag_mod, cfg["magnetic"]["model"])
+        if cfg["gravity"]["third_bodies"]:
+            raise DataUnavailableError("gravity.third_bodies is not supported by this build "
+                                       "(needs envcore.gravity's third-body model and "
+                                       "envcore.ephemeris); use []",
+                                       field="gravity.third_bodies")
+        eph_mod = domain("ephemeris")
+        if eph_mod is None:
+            self.unavailable["ephemeris"] = "envcore.ephemeris is not part of this build"
+        else:
+            self._eph = (eph_mod, cfg["ephemeris"]["source"])
+        wind = cfg["wind"]
+        if wind["mean"] != "none" or wind["turbulence"] != "none":
+            if domain("wind") is None:
+                raise DataUnavailableError("wind models need envcore.wind, which is not part "
+                                           "of this build; use wind.mean = 'none'",
+                                           field="wind.mean")
+        if domain("effects") is None:
+            self.unavailable["shadow"] = "envcore.effects is not part of this build"
+
+    # ------------------------------------------------------------------ sampling
+    def epoch_at(self, t) -> Epoch:
+        """An Epoch from ``t``: an Epoch, anything Epoch() accepts, or seconds since the
+        environment's epoch (numbers)."""
+        if isinstance(t, Epoch):
+            return t
+        if t is None:
+            return self.epoch
+        if isinstance(t, (int, float, np.floating, np.integer)) and not isinstance(t, bool):
+            return self.epoch + float(t)
+        arr = np.asarray(t)
+        if arr.dtype.kind in "fiu":
+            return self.epoch + as_float_array("t", arr)
+        return Epoch(t)
+
+    def at(self, t, r_ecef_m, v_ecef_m_s=None, *, vehicle: str | None = None,
+           include=None) -> EnvironmentSample:
+        """Sample the environment at epoch(s) ``t`` and ECEF position(s) ``r_ecef_m`` (m) with
+        ECEF velocity ``v_ecef_m_s`` (m/s, default 0: needed for turbulence)."""
+        want = self._include(include)
+        epoch = self.epoch_at(t)
+        if (isinstance(r_ecef_m, (list, tuple, np.ndarray)) and np.ndim(r_ecef_m) == 1
+                and epoch.shape == () and (v_ecef_m_s is None or np.ndim(v_ecef_m_s) == 1)):
+            return self._at_point(epoch, r_ecef_m, v_ecef_m_s, vehicle, want)
+        return self._at_array(epoch, r_ecef_m, v_ecef_m_s, vehicle, want)
+
+    def _include(self, include):
+        if include is None:
+            return frozenset(FIELDS)
+        if isinstance(include, str):
+            include = (include,)
+        bad = [f for f in include if f not in FIELDS]
+        if bad:
+            raise InputError(f"unknown sample field {bad[0]!r}; valid: {', '.join(FIELDS)}",
+                             field="include", valid_range=list(FIELDS))
+        return frozenset(include) | {"geodetic"}
+
+    def _at_point(self, epoch, r, v, vehicle, want):
+        r = as_vectors("r_ecef_m", r)
+        v = np.zeros(3) if v is None else as_vectors("v_ecef_m_s", v)
+        x, y, z = float(r[0]), float(r[1]), float(r[2])
+        if self.ellipsoid is geodesy.WGS84:
+            phi, lam, h = _geodetic_scalar(x, y, z)
+            lat, lon = math.degrees(phi), math.degrees(lam)
+        else:
+            lat, lon, h = (float(q) for q in geodesy.ecef_to_geodetic(r, self.ellipsoid))
+            phi, lam = math.radians(lat), math.radians(lon)
+        ned = _ned_rows_scalar(phi, lam)
+        return self._fill(epoch, r, v, lat, lon, h, lambda vec: _rot3(ned, vec), vehicle,
+                          want)
+
+    def _at_array(self, epoch, r, v, vehicle, want):
+        r = as_vectors("r_ecef_m", r)
+        v = np.zeros_like(r) if v is None else as_vectors("v_ecef_m_s", v)
+        try:
+            shape = np.broadcast_shapes(r.shape[:-1], v.shape[:-1], epoch.shape)
+        except ValueError:
+            raise InputError(f"shapes do not broadcast together: r_ecef_m {r.shape}, "
+                             f"v_ecef_m_s {v.shape}, t {epoch.shape}", field="r_ecef_m") from None
+        r = np.broadcast_to(r, shape + (3,))
+        v = np.broadcast_to(v, shape + (3,))
+        lat, lon, h = geodesy.ecef_to_geodetic(r, self.ellipsoid)
+        lat, lon, h = np.asarray(lat), np.asarray(lon), np.asarray(h)
+        basis = geodesy.ned_basis(lat, lon)
+        return self._fill(epoch, r, v, lat, lon, h,
+                          lambda vec: (basis @ np.asarray(vec)[..., None])[..., 0], vehicle,
+                          want)
+
+    def _fill(self, epoch, r, v, lat, lon, h, to_ned, vehicle, want):
+        out: dict = {"epoch": epoch, "r_ecef_m": r, "v_ecef_m_s": v,
+                     "lat_deg": lat, "lon_deg": lon, "alt_m": h, "alt_msl_m": h}
+        if self.config["atmosphere"]["geoid"] and ("atmosphere" in want or "wind" in want):
+            out["alt_msl_m"] = h - geodesy.geoid_undulation_m(lat, lon)
+        if "atmosphere" in want and self._atm is not None:
+            out["atmosphere"] = self._atmosphere(out["alt_msl_m"], lat, lon, epoch)
+        if "gravity" in want and self._grav is not None:
+            mod, model, opts = self._grav
+            g = np.asarray(mod.acceleration(model, r, epoch, **opts))
+            out["gravity_ecef_m_s2"] = g
+            out["gravity_ned_m_s2"] = to_ned(g)
+        if "magnetic" in want and self._mag is not None:
+            mod, model = self._mag
+            out["magnetic"] = mod.field(model, lat, lon, h, epoch)
+        if ("ephemeris" in want or "shadow" in want) and self._eph is not None:
+            self._bodies(out, epoch)
+        return EnvironmentSample(**out)
+
+    def _atmosphere(self, alt, lat, lon, epoch):
+        mod, model, opts = self._atm
+        info = self._atm_info
+        top = info.validity.get("alt_m", (None, None))[1] if info is not None else None
+        if (self.config["atmosphere"]["above_top"] == "vacuum" and top is not None
+                and np.max(alt) > top):
+            return self._atmosphere_vacuum(alt, lat, lon, epoch, top)
+        return mod.evaluate(model, alt, lat, lon, epoch, **opts)
+
+    def _atmosphere_vacuum(self, alt, lat, lon, epoch, top):
+        mod, model, opts = self._atm
+        above = np.asarray(alt) > top
+        state = mod.evaluate(model, np.minimum(alt, top), lat, lon, epoch, **opts)
+        kwargs = {}
+        for f in dataclasses.fields(state):
+            val = getattr(state, f.name)
+            if f.name in ("density_kg_m3", "pressure_Pa") or f.name.startswith("density_"):
+                val = np.where(above, 0.0, val)
+            kwargs[f.name] = val if np.ndim(val) else np.asarray(val)[()]
+        return type(state)(**kwargs)
+
+    def _bodies(self, out, epoch):
+        mod, source = self._eph
+        sun = np.asarray(mod.position("sun", epoch, source=source, frame="eci"))
+        moon = np.asarray(mod.position("moon", epoch, source=source, frame="eci"))
+        m = rotation.gcrs_to_itrs_matrix(epoch, self.rotation_model)
+        out["sun_eci_m"], out["moon_eci_m"] = sun, moon
+        out["sun_ecef_m"] = (m @ sun[..., None])[..., 0]
+        out["moon_ecef_m"] = (m @ moon[..., None])[..., 0]
+
+
+def default_environment() -> Environment:
+    return Environment()

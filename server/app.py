@@ -1,0 +1,54 @@
+"""The FastAPI application: ``create_app(settings)``."""
+from __future__ import annotations
+
+import logging
+
+from fastapi import FastAPI
+
+import envcore
+
+from . import docs, errors
+from .limits import BodyLimitMiddleware
+from .settings import Settings
+from .store import EnvironmentStore
+from .streams import SceneHub
+
+log = logging.getLogger("envcore.server")
+
+DESCRIPTION = """One consistent aerospace environment for every vehicle of a simulation.
+
+Every model has a GET for one point (query parameters) and a POST for batches (JSON, or
+msgpack with `Content-Type: application/msgpack`; answers in msgpack with
+`Accept: application/msgpack`). Field names carry their units. Errors are
+`{type, detail, field, index, valid_range}`. WebSocket streams: `/v1/stream/{environment}`
+(vehicle state in, environment sample out) and `/v1/scene/{environment}` (vehicle states to
+subscribers); see the README.
+"""
+
+
+def create_app(settings: Settings | None = None) -> FastAPI:
+    settings = settings or Settings.from_env()
+    app = FastAPI(title="envcore environment service", version=envcore.__version__,
+                  description=DESCRIPTION, docs_url=None, redoc_url=None)
+    app.state.settings = settings
+    app.state.store = EnvironmentStore(settings.data_dir, settings.max_environments)
+    app.state.scene = SceneHub()
+    app.state.ws_open = 0
+    errors.install(app)
+    from .routers import basics, catalogue, domains, environments
+    from . import streams
+    for r in (basics.router, catalogue.router, domains.router, environments.router,
+              streams.router):
+        app.include_router(r)
+    docs.install(app)
+    app.add_middleware(BodyLimitMiddleware, max_body_bytes=settings.max_body_bytes)
+    if settings.cors_origins:
+        from fastapi.middleware.cors import CORSMiddleware
+        app.add_middleware(CORSMiddleware, allow_origins=list(settings.cors_origins),
+                           allow_methods=["GET", "POST", "DELETE"],
+                           allow_headers=["content-type", "accept", "x-api-key"])
+    if not settings.is_loopback and settings.api_key is None:
+        log.warning("envcore service bound to %s without ENVCORE_API_KEY: anyone who reaches "
+                    "it can create and delete environments and publish vehicles",
+                    settings.host)
+    return app

@@ -1,0 +1,32 @@
+"""``envcore serve``: run the service with uvicorn (127.0.0.1:8000 by default)."""
+from __future__ import annotations
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("serve", help="run the environment service (uvicorn)")
+    p.add_argument("--host", default=None, help="bind address (ENVCORE_HOST, 127.0.0.1)")
+    p.add_argument("--port", type=int, default=None, help="port (ENVCORE_PORT, 8000)")
+    p.add_argument("--data-dir", default=None, help="environment store (ENVCORE_DATA_DIR)")
+    p.add_argument("--workers", type=int, default=1, help="uvicorn worker processes")
+    p.add_argument("--log-level", default="info")
+    p.set_defaults(func=serve)
+
+
+def serve(args) -> int:
+    import os
+
+    import uvicorn
+
+    from .settings import Settings
+    overrides = {k: v for k, v in (("host", args.host), ("port", args.port),
+                                   ("data_dir", args.data_dir)) if v is not None}
+    settings = Settings.from_env(**overrides)
+    # Workers re-create the app from the environment: pass the overrides on through it.
+    for k, v in overrides.items():
+        os.environ["ENVCORE_" + k.upper()] = str(v)
+    print(f"envcore service on http://{settings.host}:{settings.port}  "
+          f"(docs: http://{settings.host}:{settings.port}/docs)", flush=True)
+    uvicorn.run("server.app:create_app", factory=True, host=settings.host, port=settings.port,
+                workers=args.workers, log_level=args.log_level,
+                ws_max_size=4 * settings.max_ws_message_bytes, ws_per_message_deflate=False)
+    return 0

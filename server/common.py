@@ -1,0 +1,229 @@
+"""Helpers shared by the routers: environments, epochs, query vectors, bodies, answers."""
+from __future__ import annotations
+
+import hmac
+from typing import Any
+
+import numpy as np
+from fastapi import Request
+from fastapi.responses import Response
+
+from envcore.errors import InputError
+from envcore.timescales import Epoch
+
+from . import codec
+from .errors import ServiceError
+
+# What every batch endpoint accepts as its request body (the JSON schema comes from the
+# endpoint's pydantic model; the binary form carries the same fields).
+def body_doc(model) -> dict:
+    ref = {"$ref": f"#/components/schemas/{model.__name__}"}
+    return {"requestBody": {"required": True, "content": {
+        "application/json": {"schema": ref},
+        "application/msgpack": {"schema": {"type": "string", "format": "binary",
+                                           "description": "the same fields in msgpack; arrays "
+                                           "may be {dtype, shape, data} maps (see README)"}},
+    }}}
+
+
+BINARY_RESPONSE = {"content": {"application/msgpack": {
+    "schema": {"type": "string", "format": "binary"}}}}
+
+
+def settings(request: Request):
+    return request.app.state.settings
+
+
+def store(request: Request):
+    return request.app.state.store
+
+
+def environment(request: Request, name: str | None):
+    return request.app.state.store.get(name)
+
+
+def require_key(request: Request) -> None:
+    """Writes need ``X-API-Key`` when ENVCORE_API_KEY is set (constant-time comparison)."""
+    key = request.app.state.settings.api_key
+    if key is None:
+        return
+    given = request.headers.get("x-api-key", "")
+    if not hmac.compare_digest(given.encode(), key.encode()):
+        raise ServiceError(401, "Unauthorized", "this write needs the service's API key in the "
+                           "X-API-Key header", field="X-API-Key",
+                           headers={"WWW-Authenticate": "ApiKey"})
+
+
+def parse_epoch(value, scale: str = "utc", env=None, field: str = "epoch") -> Epoch:
+    """An Epoch from an ISO string, a Julian date (number, in ``scale``), arrays of these, or
+    None (the environment's epoch)."""
+    if value is None:
+        return env.epoch if env is not None else Epoch.now()
+    try:
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            return Epoch.from_jd(float(value), scale=scale)
+        if isinstance(value, np.ndarray) and value.dtype.kind in "fiu":
+            return Epoch.from_jd(value.astype(float), scale=scale)
+        if isinstance(value, list) and value and all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
+            return Epoch.from_jd(np.asarray(value, float), scale=scale)
+        if isinstance(value, str):
+            text = value.strip()
+            try:
+                return Epoch.from_jd(float(text), scale=scale)
+            except ValueError:
+                return Epoch(text)
+        if isinstance(value, list):
+            if not all(isinstance(v, str) for v in value):
+                raise InputError(f"{field} must be ISO-8601 strings or Julian dates (not mixed)",
+                                 field=field)
+            return Epoch(np.array(value, dtype=str))
+        return Epoch(value)
+    except InputError as exc:
+        raise InputError(exc.message, field=field, index=exc.index,
+                         valid_range=exc.valid_range) from None
+
+
+def query_vector(text: str | None, field: str, required: bool = True):
+    """'x,y,z' -> array (3,); None stays None unless required."""
+    if text is None:
+        if required:
+            raise InputError(f"{field} is required (three comma-separated numbers x,y,z)",
+                             field=field)
+        return None
+    parts = [p for p in text.replace(";", ",").split(",") if p.strip()]
+    try:
+        vals = [float(p) for p in parts]
+    except ValueError:
+        raise InputError(f"{field} must be three comma-separated numbers x,y,z; got {text!r}",
+                         field=field) from None
+    if len(vals) != 3:
+        raise InputError(f"{field} must have 3 components (x,y,z); got {len(vals)}",
+                         field=field, valid_range=[3, 3])
+    return np.array(vals)
+
+
+def query_list(text: str | None) -> list | None:
+    if text is None:
+        return None
+    return [p.strip() for p in text.split(",") if p.strip()]
+
+
+async def read_body(request: Request, model, array_fields: tuple = ()) -> dict:
+    """The request body as a dict: JSON validated by ``model`` (pydantic), or msgpack (arrays
+    as numpy), with the same fields. The point limit is checked on the array fields."""
+    raw = await request.body()
+    ct = request.headers.get("content-type")
+    if codec.is_msgpack(ct):
+        data = codec.unpack(raw, request.app.state.settings.max_body_bytes)
+        if not isinstance(data, dict):
+            raise InputError("the msgpack body must be a map of the request's fields",
+                             field="body")
+        plain = {k: v for k, v in data.items() if not isinstance(v, np.ndarray)}
+        arrays = {k: v for k, v in data.items() if isinstance(v, np.ndarray)}
+        unknown = [k for k in arrays if k not in model.model_fields]
+        if unknown:
+            raise InputError(f"unknown field {unknown[0]!r}; valid: "
+                             f"{', '.join(model.model_fields)}", field=unknown[0])
+        bad = [k for k in arrays if k not in array_fields]
+        if bad:
+            raise InputError(f"{bad[0]} cannot be a binary array", field=bad[0])
+        from pydantic import ValidationError
+        try:
+            obj = _binary_model(model, array_fields).model_validate(data)
+        except ValidationError as exc:
+            from .errors import from_validation
+            b = from_validation(list(exc.errors()))
+            raise InputError(b["detail"], field=b["field"], index=b["index"]) from None
+        out = obj.model_dump(exclude_unset=True)
+        out.update(arrays)
+    else:
+        if ct and "json" not in ct.lower():
+            raise ServiceError(415, "UnsupportedMediaType", f"content type {ct!r} is not "
+                               "accepted; send application/json or application/msgpack",
+                               field="content-type",
+                               valid_range=["application/json", "application/msgpack"])
+        from pydantic import ValidationError
+        try:
+            obj = model.model_validate_json(raw or b"{}")
+        except ValidationError as exc:
+            from .errors import from_validation
+            errs = list(exc.errors())
+            if errs and errs[0].get("type") == "json_invalid":
+                raise InputError(f"body is not valid JSON: {errs[0].get('msg')}",
+                                 field="body") from None
+            b = from_validation(errs)
+            raise InputError(b["detail"], field=b["field"], index=b["index"]) from None
+        out = obj.model_dump(exclude_unset=True)
+    limit = request.app.state.settings.max_points
+    for k in array_fields:
+        v = out.get(k)
+        if v is None:
+            continue
+        n = _points(v, k)
+        codec.check_points(n, limit, k)
+    return out
+
+
+def _points(v, name) -> int:
+    if isinstance(v, np.ndarray):
+        return int(v.size // 3) if name.startswith(("r_", "v_")) and v.ndim >= 1 else int(v.size)
+    if isinstance(v, list):
+        return len(v)
+    return 1
+
+
+_BINARY_MODELS: dict = {}
+
+
+def _binary_model(model, array_fields):
+    """``model`` with its array fields typed Any (they arrive as numpy arrays)."""
+    key = (model, array_fields)
+    if key not in _BINARY_MODELS:
+        from pydantic import create_model
+        fields = {k: (Any, model.model_fields[k].default if not
+                      model.model_fields[k].is_required() else ...)
+                  for k in array_fields if k in model.model_fields}
+        _BINARY_MODELS[key] = create_model(model.__name__ + "Binary", __base__=model, **fields)
+    return _BINARY_MODELS[key]
+
+
+def answer(request: Request, value: Any, status_code: int = 200) -> Response:
+    """JSON, or msgpack when the client asked for it with Accept."""
+    if codec.wants_msgpack(request.headers.get("accept")):
+        return Response(codec.pack(value), status_code=status_code,
+                         media_type=codec.MSGPACK)
+    return Response(codec.dumps_json(value), status_code=status_code,
+                    media_type=codec.JSON)
+
+
+def as_array(name: str, value):
+    from envcore._validate import as_float_array
+    if isinstance(value, list) and value and isinstance(value[0], list):
+        lens = {len(x) if isinstance(x, list) else -1 for x in value}
+        if len(lens) != 1:
+            bad = next(i for i, x in enumerate(value)
+                       if not isinstance(x, list) or len(x) != len(value[0]))
+            raise InputError(f"{name} rows must all have the same length; row {bad} differs",
+                             field=name, index=bad)
+    return as_float_array(name, value)
+
+
+def match_length(**named) -> int | None:
+    """Check that 1-d batch arrays have equal lengths (scalars broadcast)."""
+    n = None
+    first = None
+    for k, v in named.items():
+        if v is None:
+            continue
+        a = np.asarray(v) if not isinstance(v, Epoch) else v
+        if a.shape == ():
+            continue
+        m = a.shape[0]
+        if n is None:
+            n, first = m, k
+        elif m != n:
+            raise InputError(f"shape mismatch: {k} has {m} points but {first} has {n}; give "
+                             "arrays of equal length or scalars", field=k,
+                             valid_range=[n, n])
+    return n

@@ -1,0 +1,137 @@
+"""One error body for every failure: ``{type, detail, field, index, valid_range}``.
+
+envcore's errors carry these parts (``EnvcoreError.to_dict()``); pydantic/FastAPI validation
+errors, unknown routes, oversized bodies and unexpected exceptions are reshaped into the same
+body. No stack trace ever reaches a client: unexpected exceptions are logged server-side and
+answered with a 500 naming only an error id.
+"""
+from __future__ import annotations
+
+import json
+import logging
+import uuid
+
+from fastapi import FastAPI, Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import JSONResponse
+from starlette.exceptions import HTTPException as StarletteHTTPException
+
+from envcore.errors import (DataUnavailableError, EnvcoreError, OutOfDomainError,
+                            UnknownModelError)
+
+log = logging.getLogger("envcore.server")
+
+
+class ServiceError(Exception):
+    """An error of the service itself (not of envcore): status code plus the error body."""
+
+    def __init__(self, status: int, type_: str, detail: str, *, field=None, index=None,
+                 valid_range=None, headers=None):
+        super().__init__(detail)
+        self.status = status
+        self.body = {"type": type_, "detail": detail, "field": field, "index": index,
+                     "valid_range": valid_range}
+        self.headers = headers
+
+
+class NotFound(ServiceError):
+    def __init__(self, detail, *, field=None, valid=None):
+        super().__init__(404, "NotFound", detail, field=field, valid_range=valid)
+
+
+class PayloadTooLarge(ServiceError):
+    def __init__(self, detail, *, field=None, limit=None):
+        super().__init__(413, "PayloadTooLarge", detail, field=field,
+                         valid_range=[0, limit] if limit is not None else None)
+
+
+def body(type_: str, detail: str, field=None, index=None, valid_range=None) -> dict:
+    return {"type": type_, "detail": detail, "field": field, "index": index,
+            "valid_range": valid_range}
+
+
+def status_of(exc: EnvcoreError) -> int:
+    if isinstance(exc, UnknownModelError):
+        return 404
+    if isinstance(exc, DataUnavailableError):
+        return 422
+    return 422  # InputError, OutOfDomainError
+
+
+def envcore_body(exc: EnvcoreError) -> dict:
+    d = exc.to_dict()
+    return {k: _plain(d.get(k)) for k in ("type", "detail", "field", "index", "valid_range")}
+
+
+def _plain(v):
+    """Make a value JSON-safe (valid_range may hold None, numbers, strings; inf -> None)."""
+    import math
+    if isinstance(v, (list, tuple)):
+        return [_plain(x) for x in v]
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    if hasattr(v, "item"):
+        return _plain(v.item())
+    return v
+
+
+def from_validation(errors: list) -> dict:
+    """Reshape a pydantic error list into the error body (first error; the count in detail)."""
+    if not errors:
+        return body("InputError", "invalid request")
+    e = errors[0]
+    loc = [p for p in e.get("loc", ()) if p not in ("body", "query", "path", "header")]
+    names = [str(p) for p in loc if not isinstance(p, int)]
+    # pydantic puts union member names ("float", "list[float]") into loc; drop those.
+    names = [n for n in names if not _is_type_name(n)]
+    idx = [p for p in loc if isinstance(p, int)]
+    field = ".".join(names) if names else None
+    msg = e.get("msg", "invalid value")
+    where = f" at index {idx[0] if len(idx) == 1 else idx}" if idx else ""
+    more = f" ({len(errors) - 1} more problem(s))" if len(errors) > 1 else ""
+    detail = f"{field or 'request'}: {msg}{where}{more}"
+    index = None if not idx else (idx[0] if len(idx) == 1 else idx)
+    return body("InputError", detail, field, index)
+
+
+def _is_type_name(n: str) -> bool:
+    return (n in ("float", "int", "str", "bool", "none", "list", "dict")
+            or n.startswith(("list[", "dict[", "function-", "tuple[", "constrained-"))
+            or "[" in n)
+
+
+def install(app: FastAPI) -> None:
+    @app.exception_handler(EnvcoreError)
+    async def _envcore(request: Request, exc: EnvcoreError):
+        return JSONResponse(envcore_body(exc), status_code=status_of(exc))
+
+    @app.exception_handler(ServiceError)
+    async def _service(request: Request, exc: ServiceError):
+        return JSONResponse(exc.body, status_code=exc.status, headers=exc.headers)
+
+    @app.exception_handler(RequestValidationError)
+    async def _validation(request: Request, exc: RequestValidationError):
+        return JSONResponse(from_validation(list(exc.errors())), status_code=422)
+
+    @app.exception_handler(StarletteHTTPException)
+    async def _http(request: Request, exc: StarletteHTTPException):
+        if exc.status_code == 404:
+            b = body("NotFound", f"no such path {request.url.path}; the API is under /v1 "
+                     "(see /docs or /openapi.json)", field="path")
+        elif exc.status_code == 413:
+            from .limits import _body_413
+            return JSONResponse(json.loads(_body_413(request.app.state.settings.max_body_bytes)),
+                                status_code=413)
+        elif exc.status_code == 405:
+            b = body("MethodNotAllowed", f"{request.method} is not allowed on "
+                     f"{request.url.path}", field="method")
+        else:
+            b = body("HTTPError", str(exc.detail))
+        return JSONResponse(b, status_code=exc.status_code, headers=getattr(exc, "headers", None))
+
+    @app.exception_handler(Exception)
+    async def _unexpected(request: Request, exc: Exception):
+        err_id = uuid.uuid4().hex[:12]
+        log.exception("unexpected error %s on %s %s", err_id, request.method, request.url.path)
+        return JSONResponse(body("InternalError", f"internal error {err_id}; the details are "
+                                 "in the server log"), status_code=500)

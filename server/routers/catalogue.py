@@ -1,0 +1,33 @@
+"""GET /v1/models: every model with its parameters, units, validity and reference."""
+from __future__ import annotations
+
+from typing import Any
+
+from fastapi import APIRouter
+
+from .. import catalogue as cat
+from .. import schemas as S
+from ..errors import NotFound
+
+router = APIRouter(tags=["models"])
+
+
+@router.get("/v1/models", response_model=S.Catalogue)
+async def models():
+    """The catalogue of every model of every domain this build has (from envcore's registries),
+    and the domains it lacks."""
+    return cat.catalogue()
+
+
+@router.get("/v1/models/{domain}", response_model=dict[str, Any], responses=S.ERRORS)
+async def models_of(domain: str):
+    return cat.domain_catalogue(domain)
+
+
+@router.get("/v1/models/{domain}/{name}", response_model=dict[str, Any], responses=S.ERRORS)
+async def model_info(domain: str, name: str):
+    models = cat.domain_catalogue(domain)
+    if name not in models:
+        raise NotFound(f"unknown {domain} model {name!r}; valid: {', '.join(models)}",
+                       field="model", valid=list(models))
+    return models[name]

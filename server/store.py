@@ -1,0 +1,173 @@
+"""The environment store: named configurations that survive a restart.
+
+One JSON file ``<data_dir>/environments.json``. Every write is a read-modify-write under an
+exclusive ``flock`` on ``environments.lock`` (safe with several worker processes), written to
+a temporary file in the same directory, fsynced and moved over the old file with
+``os.replace`` (atomic on POSIX): a crash at any moment leaves either the old or the new file,
+never a half-written one. Readers re-read the file when its modification stamp changes, so
+every worker sees the others' writes.
+
+The ``default`` environment is built in (``Environment()``'s defaults), always present and
+read-only.
+"""
+from __future__ import annotations
+
+import fcntl
+import json
+import os
+import tempfile
+import threading
+from contextlib import contextmanager
+
+from envcore.environment import Environment, validate_config
+
+from .errors import NotFound, ServiceError
+
+DEFAULT = "default"
+_FILE = "environments.json"
+
+
+class EnvironmentStore:
+    def __init__(self, data_dir: str, max_environments: int = 1000):
+        self.dir = os.path.abspath(data_dir)
+        os.makedirs(self.dir, exist_ok=True)
+        self.path = os.path.join(self.dir, _FILE)
+        self.lock_path = os.path.join(self.dir, "environments.lock")
+        self.max_environments = max_environments
+        self._mutex = threading.Lock()
+        self._stamp = None
+        self._configs: dict[str, dict] = {}
+        self._envs: dict[str, tuple[str, Environment]] = {}
+        self._default = Environment()
+        self._reload(force=True)
+
+    # ------------------------------------------------------------------ file handling
+    @contextmanager
+    def _flock(self):
+        with open(self.lock_path, "a+") as fh:
+            fcntl.flock(fh, fcntl.LOCK_EX)
+            try:
+                yield
+            finally:
+                fcntl.flock(fh, fcntl.LOCK_UN)
+
+    def _file_stamp(self):
+        try:
+            st = os.stat(self.path)
+        except FileNotFoundError:
+            return None
+        return (st.st_mtime_ns, st.st_size, st.st_ino)
+
+    def _reload(self, force: bool = False) -> None:
+        stamp = self._file_stamp()
+        if not force and stamp == self._stamp:
+            return
+        configs = {}
+        if stamp is not None:
+            with open(self.path, encoding="utf-8") as fh:
+                doc = json.load(fh)
+            configs = doc.get("environments", {})
+        self._configs = configs
+        self._stamp = stamp
+
+    def _write(self, configs: dict) -> None:
+        doc = {"format": "envcore-environments", "version": 1, "environments": configs}
+        fd, tmp = tempfile.mkstemp(prefix=".environments.", suffix=".tmp", dir=self.dir)
+        try:
+            with os.fdopen(fd, "w", encoding="utf-8") as fh:
+                json.dump(doc, fh, indent=1, sort_keys=True)
+                fh.flush()
+                os.fsync(fh.fileno())
+            os.replace(tmp, self.path)
+        except BaseException:
+            try:
+                os.unlink(tmp)
+            except FileNotFoundError:
+                pass
+            raise
+        dfd = os.open(self.dir, os.O_RDONLY)
+        try:
+            os.fsync(dfd)
+        finally:
+            os.close(dfd)
+
+    # ------------------------------------------------------------------ API
+    def names(self) -> list[str]:
+        with self._mutex:
+            self._reload()
+            return [DEFAULT] + sorted(self._configs)
+
+    def config(self, name: str) -> dict:
+        if name == DEFAULT:
+            return self._default.to_dict()
+        with self._mutex:
+            self._reload()
+            try:
+                return dict(self._configs[name])
+            except KeyError:
+                raise self._not_found(name) from None
+
+    def get(self, name: str | None) -> Environment:
+        """The Environment called ``name`` (None = default), built once and cached."""
+        if name is None or name == DEFAULT:
+            return self._default
+        with self._mutex:
+            self._reload()
+            cfg = self._configs.get(name)
+            if cfg is None:
+                raise self._not_found(name)
+            key = json.dumps(cfg, sort_keys=True)
+            cached = self._envs.get(name)
+            if cached is not None and cached[0] == key:
+                return cached[1]
+        env = Environment(cfg)
+        with self._mutex:
+            self._envs[name] = (key, env)
+        return env
+
+    def put(self, config: dict, *, replace: bool = True) -> tuple[dict, bool]:
+        """Validate and store; returns (stored config, created?)."""
+        full = validate_config(config)
+        Environment(full)  # everything that construction checks (domains, options)
+        name = full["name"]
+        if name == DEFAULT:
+            raise ServiceError(409, "Conflict", "the 'default' environment is built in and "
+                               "read-only; give your environment another name", field="name")
+        with self._mutex, self._flock():
+            self._reload()
+            configs = dict(self._configs)
+            created = name not in configs
+            if not created and not replace:
+                raise ServiceError(409, "Conflict", f"environment {name!r} exists",
+                                   field="name")
+            if created and len(configs) >= self.max_environments:
+                raise ServiceError(409, "StoreFull", "the store holds "
+                                   f"{len(configs)} environments, the limit "
+                                   "(ENVCORE_MAX_ENVIRONMENTS); delete some first",
+                                   field="name", valid_range=[0, self.max_environments])
+            configs[name] = full
+            self._write(configs)
+            self._configs = configs
+            self._stamp = self._file_stamp()
+        return full, created
+
+    def delete(self, name: str) -> None:
+        if name == DEFAULT:
+            raise ServiceError(409, "Conflict", "the 'default' environment cannot be deleted",
+                               field="name")
+        with self._mutex, self._flock():
+            self._reload()
+            if name not in self._configs:
+                raise self._not_found(name)
+            configs = dict(self._configs)
+            del configs[name]
+            self._write(configs)
+            self._configs = configs
+            self._stamp = self._file_stamp()
+            self._envs.pop(name, None)
+
+    def _not_found(self, name: str) -> NotFound:
+        names = [DEFAULT] + sorted(self._configs)
+        shown = ", ".join(names[:50]) + (", ..." if len(names) > 50 else "")
+        return NotFound(f"unknown environment {name!r}; valid: {shown}", field="environment",
+                        valid=names[:1000])
