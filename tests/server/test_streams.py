@@ -1,0 +1,173 @@
+"""WebSocket streams: order, malformed messages, binary frames, disconnects, the scene."""
+from __future__ import annotations
+
+import json
+import time
+
+import msgpack
+import numpy as np
+import pytest
+
+from envcore import Environment
+
+R = [6378137.0 + 5000.0, 0.0, 1000.0]
+V = [0.0, 300.0, 50.0]
+
+
+def _ws(live, path, **kw):
+    from websockets.sync.client import connect
+    return connect(live.ws_url + path, max_size=None, compression=None, **kw)
+
+
+def test_replies_in_order_with_seq_and_values(live):
+    env = Environment()
+    with _ws(live, "/v1/stream/default") as ws:
+        for seq in range(50):               # pipelined: all sent before any is read
+            ws.send(json.dumps({"seq": seq, "t": seq * 0.1, "r_ecef_m": R, "v_ecef_m_s": V}))
+        replies = [json.loads(ws.recv()) for _ in range(50)]
+    assert [m["seq"] for m in replies] == list(range(50))
+    assert all(m["type"] == "sample" for m in replies)
+    assert replies[7]["sample"] == env.at(0.7000000000000001, R, V).to_dict()
+
+
+def test_malformed_messages_get_errors_and_the_stream_goes_on(live):
+    bad = ["not json", "[1, 2, 3]", json.dumps({"seq": 1}),
+           json.dumps({"seq": 2, "t": 0, "r_ecef_m": [1, 2]}),
+           json.dumps({"seq": 3, "t": "soon", "r_ecef_m": R}),
+           json.dumps({"seq": 4, "t": 0, "r_ecef_m": [float("nan"), 0, 0]}).replace(
+               "NaN", "NaN"),
+           json.dumps({"seq": "x", "t": 0, "r_ecef_m": R}),
+           json.dumps({"seq": 5, "t": 0, "epoch": "2026-01-01T00:00:00Z", "r_ecef_m": R}),
+           json.dumps({"seq": 6, "t": 0, "r_ecef_m": R, "include": ["colour"]})]
+    with _ws(live, "/v1/stream/default") as ws:
+        for i, text in enumerate(bad):
+            ws.send(text)
+            m = json.loads(ws.recv())
+            assert m["type"] == "error", (text, m)
+            assert set(m["error"]) == {"type", "detail", "field", "index", "valid_range"}
+        ws.send(b"\xc1\xc1garbage")        # binary garbage: a msgpack error, in msgpack
+        m = msgpack.unpackb(ws.recv())
+        assert m["type"] == "error"
+        ws.send(json.dumps({"seq": 99, "t": 1.0, "r_ecef_m": R}))
+        m = json.loads(ws.recv())
+        assert m["type"] == "sample" and m["seq"] == 99
+
+
+def test_error_carries_seq_and_field(live):
+    with _ws(live, "/v1/stream/default") as ws:
+        ws.send(json.dumps({"seq": 4, "t": 0, "r_ecef_m": [1, 2]}))
+        m = json.loads(ws.recv())
+    assert m["seq"] == 4 and m["error"]["field"] == "r_ecef_m"
+
+
+def test_msgpack_frames_and_batches(live):
+    with _ws(live, "/v1/stream/default") as ws:
+        ws.send(msgpack.packb({"seq": 1, "t": 2.0, "r_ecef_m": R, "v_ecef_m_s": V}))
+        m = msgpack.unpackb(ws.recv())
+        assert m["seq"] == 1 and m["sample"]["alt_m"] == Environment().at(2.0, R, V).alt_m
+        rs = np.array([R, [0, 7e6, 0]])
+        a = np.ascontiguousarray(rs, "<f8")
+        ws.send(msgpack.packb({"seq": 2, "t": [0.0, 1.0], "r_ecef_m": {
+            "dtype": "<f8", "shape": [2, 3], "data": a.tobytes()}}))
+        from server.codec import unpack
+        m = unpack(ws.recv())
+        np.testing.assert_array_equal(m["sample"]["alt_m"],
+                                      Environment().at(np.array([0.0, 1.0]), rs).alt_m)
+
+
+def test_oversized_message_is_an_error(tmp_path):
+    from server.testing import LiveServer
+    with LiveServer(tmp_path, env={"ENVCORE_MAX_WS_MESSAGE_BYTES": "1000"}) as srv:
+        with _ws(srv, "/v1/stream/default") as ws:
+            ws.send(json.dumps({"seq": 1, "t": 0, "r_ecef_m": R, "pad": "x" * 2000}))
+            m = json.loads(ws.recv())
+            assert m["error"]["type"] == "PayloadTooLarge"
+            ws.send(json.dumps({"seq": 2, "t": 0, "r_ecef_m": R}))
+            assert json.loads(ws.recv())["seq"] == 2
+
+
+def test_unknown_environment_closes_with_4404(live):
+    from websockets.exceptions import ConnectionClosed
+    with _ws(live, "/v1/stream/nowhere") as ws:
+        m = json.loads(ws.recv())
+        assert m["error"]["type"] == "NotFound" and m["error"]["valid_range"][0] == "default"
+        with pytest.raises(ConnectionClosed) as exc:
+            ws.recv()
+    assert exc.value.rcvd.code == 4404
+
+
+def test_client_disconnects_leave_the_server_well(live):
+    import httpx
+    for _ in range(5):
+        ws = _ws(live, "/v1/stream/default")
+        for seq in range(20):
+            ws.send(json.dumps({"seq": seq, "t": 0, "r_ecef_m": R, "id": f"gone-{seq % 3}"}))
+        ws.close()                          # before reading any answer
+    ws = _ws(live, "/v1/stream/default")
+    ws.send(json.dumps({"seq": 0, "t": 0, "r_ecef_m": R}))
+    assert json.loads(ws.recv())["seq"] == 0
+    ws.close()
+    assert httpx.get(live.url + "/healthz").status_code == 200
+
+
+def test_scene_receives_published_vehicles_and_gone(live):
+    with _ws(live, "/v1/scene/default") as scene:
+        snap = json.loads(scene.recv())
+        assert snap["type"] == "snapshot" and snap["environment"] == "default"
+        with _ws(live, "/v1/stream/default") as veh:
+            for seq in range(3):
+                veh.send(json.dumps({"seq": seq, "t": seq, "r_ecef_m": R, "v_ecef_m_s": V,
+                                     "id": "J246", "extra": {"mach": 0.5}}))
+                json.loads(veh.recv())
+            seen = []
+            deadline = time.monotonic() + 5
+            while time.monotonic() < deadline and not any(s["seq"] == 2 for s in seen):
+                m = json.loads(scene.recv(timeout=5))
+                if m["type"] == "states":
+                    seen += m["states"]
+            assert seen[-1]["id"] == "J246" and seen[-1]["seq"] == 2
+            assert seen[-1]["r_ecef_m"] == R and seen[-1]["extra"] == {"mach": 0.5}
+            # a new subscriber gets the vehicle in its snapshot
+            with _ws(live, "/v1/scene/default") as late:
+                snap = json.loads(late.recv())
+                assert [s["id"] for s in snap["states"]] == ["J246"]
+        m = json.loads(scene.recv(timeout=5))
+        while m["type"] != "gone":
+            m = json.loads(scene.recv(timeout=5))
+        assert m == {"type": "gone", "id": "J246"}
+
+
+def test_slow_subscriber_gets_the_newest_state(live):
+    """A subscriber that does not read while 500 states are published gets (at least) the
+    newest one, and the publisher is never held up."""
+    with _ws(live, "/v1/scene/default") as scene:
+        json.loads(scene.recv())
+        with _ws(live, "/v1/scene/default") as pub:
+            t0 = time.perf_counter()
+            for seq in range(500):
+                pub.send(json.dumps({"type": "state", "id": "fast", "seq": seq, "t": seq,
+                                     "r_ecef_m": R}))
+            pub_time = time.perf_counter() - t0
+            last = None
+            while last is None or last["seq"] != 499:
+                m = json.loads(scene.recv(timeout=5))
+                if m["type"] == "states":
+                    last = m["states"][-1]
+        assert pub_time < 5.0
+
+
+def test_scene_publish_needs_key_when_set(tmp_path):
+    from server.testing import LiveServer
+    with LiveServer(tmp_path, env={"ENVCORE_API_KEY": "k"}) as srv:
+        with _ws(srv, "/v1/scene/default") as ws:
+            json.loads(ws.recv())
+            ws.send(json.dumps({"type": "state", "id": "a", "t": 0, "r_ecef_m": R}))
+            assert json.loads(ws.recv())["error"]["type"] == "Unauthorized"
+        with _ws(srv, "/v1/stream/default") as ws:   # samples without publishing stay open
+            ws.send(json.dumps({"seq": 1, "t": 0, "r_ecef_m": R}))
+            assert json.loads(ws.recv())["type"] == "sample"
+            ws.send(json.dumps({"seq": 2, "t": 0, "r_ecef_m": R, "id": "v"}))
+            assert json.loads(ws.recv())["error"]["type"] == "Unauthorized"
+        with _ws(srv, "/v1/stream/default?api_key=k") as ws:
+            ws.send(json.dumps({"seq": 3, "t": 0, "r_ecef_m": R, "id": "v"}))
+            assert json.loads(ws.recv())["type"] == "sample"
