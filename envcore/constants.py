@@ -62,6 +62,11 @@ R0_US76_M = 6356766.0                       # US76 effective Earth radius for ge
 P0_PA = 101325.0                            # standard sea-level pressure (US76, ICAO)
 T0_K = 288.15                               # standard sea-level temperature (US76, ICAO)
 
+# --- Fundamental (SI 2019 exact values; CODATA 2018) ------------------------------------------
+BOLTZMANN_J_K = 1.380649e-23                # exact
+AVOGADRO_PER_MOL = 6.02214076e23            # exact
+AMU_KG = 1.66053906660e-27                  # unified atomic mass unit (CODATA 2018)
+
 # --- Conversions ------------------------------------------------------------------------------
 ARCSEC_RAD = math.pi / (180.0 * 3600.0)
 DEG_RAD = math.pi / 180.0
