@@ -27,6 +27,12 @@ WGS84_GAMMA_POLE_M_S2 = 9.8321849378
 EGM96_GM_M3_S2 = 3.986004415e14
 EGM96_A_M = 6378136.3
 EGM96_C20_NORMALIZED = -4.84165371736e-4    # fully normalised C(2,0)
+# Fully normalised zonal coefficients C(n,0), n = 3..6 (EGM96 coefficient file egm96_to360,
+# tide free); J_n = -sqrt(2n+1) C(n,0) (Heiskanen & Moritz 1967, eq. 1-82).
+EGM96_C30_NORMALIZED = 0.957254173792e-6
+EGM96_C40_NORMALIZED = 0.539873863789e-6
+EGM96_C50_NORMALIZED = 0.685323475630e-7
+EGM96_C60_NORMALIZED = -0.149957994714e-6
 
 # --- Earth rotation (IERS Conventions 2010, eq. 5.15) ----------------------------------------
 # ERA(Tu) = 2 pi (0.7790572732640 + 1.00273781191135448 Tu), Tu = JD_UT1 - 2451545.0

@@ -1,0 +1,261 @@
+"""Low-precision analytic Sun and Moon: van Flandern & Pulkkinen (1979), vectorised.
+
+T. C. van Flandern & K. F. Pulkkinen, "Low-precision formulae for planetary positions",
+Astrophysical Journal Supplement 41, 391-411 (1979): trigonometric series in the fundamental
+arguments (mean longitudes and anomalies, in revolutions, linear in d = JD - 2451545.0) for the
+geocentric ecliptic longitude, latitude and distance of the Moon (terms to ~1") and the Sun.
+The authors give their accuracy as about 1 arcminute over several centuries around 2000.
+Measured here against JPL DE405 over 1900-2100 (tests/test_ephemeris.py, 2000 random epochs):
+Sun direction <= 0.6 arcmin, distance <= 1e-4 relative; Moon direction <= 3.5 arcmin, distance
+<= 0.2 % relative (see that test for the exact bounds asserted).
+
+Frame: the series refer to the true ecliptic and equinox of date (they carry the principal
+nutation term, -17.2" sin(Omega), and the obliquity carries +9.2" cos(Omega)). Here the
+principal nutation is removed (longitude and obliquity then refer to the mean ecliptic and
+equinox of date) and the vector is precessed to the mean equator and equinox of J2000 with the
+IAU 1976 angles zeta_A, z_A, theta_A (Lieske et al. 1977, A&A 58, 1). The result is within the
+23 mas frame bias of GCRS/ICRF axes, which is far below the accuracy of the series: the
+positions are "ECI" in the GCRS sense. Geometric positions (no light time, no aberration).
+
+Time argument: TT (TDB-TT < 2 ms is irrelevant at this accuracy).
+
+Speed: for many epochs within a short span (the usual case: a trajectory), the series are
+evaluated on a grid of nodes every 1/16 day and interpolated with 4-point (cubic) Lagrange
+polynomials; the interpolation error (< 2 m for the Moon, ~1e-3 arcsec) is negligible against
+the series' own. Sparse epochs are evaluated directly.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..constants import ARCSEC_RAD, AU_M
+
+# Fundamental arguments (revolutions): value at J2000.0 and rate per day (V&P 1979, table 1).
+#                      name: (at J2000,   per day)
+_ARGS = {
+    "lm": (0.606434, 0.03660110129),   # Moon mean longitude
+    "gm": (0.374897, 0.03629164709),   # Moon mean anomaly
+    "fm": (0.259091, 0.03674819520),   # Moon argument of latitude
+    "em": (0.827362, 0.03386319198),   # Moon mean elongation from the Sun
+    "rm": (0.347343, -0.00014709391),  # longitude of the Moon's ascending node
+    "ls": (0.779072, 0.00273790931),   # Sun mean longitude
+    "gs": (0.993126, 0.00273777850),   # Sun mean anomaly
+    "lv": (0.505498, 0.00445046867),   # Venus mean longitude
+    "g2": (0.140023, 0.00445036173),   # Venus mean anomaly
+    "g4": (0.053856, 0.00145561327),   # Mars mean anomaly
+    "g5": (0.056531, 0.00023080893),   # Jupiter mean anomaly
+}
+_NAMES = tuple(_ARGS)
+_IDX = {n: i for i, n in enumerate(_NAMES)}
+_A0 = np.array([_ARGS[n][0] for n in _NAMES])
+_A1 = np.array([_ARGS[n][1] for n in _NAMES])
+
+
+def _term(coef, expr, func="sin", tcoef=0.0):
+    """One series term: coef * func(sum of multiples of the arguments) (+ tcoef * T * ...).
+    ``expr`` is like "gm-2em+gs" (integer multiples of argument names)."""
+    mult = np.zeros(len(_NAMES))
+    for token in expr.replace("-", "+-").split("+"):
+        token = token.strip()
+        if not token:
+            continue
+        sign = -1.0 if token.startswith("-") else 1.0
+        token = token.lstrip("-")
+        digits = ""
+        while token[0].isdigit():
+            digits, token = digits + token[0], token[1:]
+        mult[_IDX[token]] += sign * (float(digits) if digits else 1.0)
+    return coef, tcoef, func, mult
+
+
+# Moon: ecliptic longitude (arcsec, added to lm), V&P 1979 table 4.
+_MOON_LON = [
+    _term(22640, "gm"), _term(-4586, "gm-2em"), _term(2370, "2em"), _term(769, "2gm"),
+    _term(-668, "gs"), _term(-412, "2fm"), _term(-212, "2gm-2em"), _term(-206, "gm-2em+gs"),
+    _term(192, "gm+2em"), _term(165, "2em-gs"), _term(148, "gm-gs"), _term(-125, "em"),
+    _term(-110, "gm+gs"), _term(-55, "2fm-2em"), _term(-45, "gm+2fm"), _term(40, "gm-2fm"),
+    _term(-38, "gm-4em"), _term(36, "3gm"), _term(-31, "2gm-4em"), _term(28, "gm-2em-gs"),
+    _term(-24, "2em+gs"), _term(19, "gm-em"), _term(18, "em+gs"), _term(15, "gm+2em-gs"),
+    _term(14, "2gm+2em"), _term(14, "4em"), _term(-13, "3gm-2em"), _term(-10, "rm"),
+    _term(-11, "gm+16ls-18lv", tcoef=4), _term(9, "gm+16ls-18lv", "cos", tcoef=4),
+    _term(10, "2gm-gs"), _term(9, "gm-2fm-2em"), _term(-9, "2gm-2em+gs"), _term(-8, "gm+em"),
+    _term(8, "2em-2gs"), _term(-8, "2gm+gs"), _term(-7, "2gs"), _term(-7, "gm-2em+2gs"),
+    _term(-6, "gm-2fm+2em"), _term(-6, "2fm+2em"), _term(-4, "gm-4em+gs"),
+    _term(-4, "2gm+2fm"), _term(3, "gm-3em"), _term(-3, "gm+2em+gs"),
+    _term(-3, "2gm-4em+gs"), _term(3, "gm-2gs"), _term(3, "gm-2em-2gs"),
+    _term(-2, "2gm-2em-gs"), _term(-2, "2fm-2em+gs"), _term(2, "gm+4em"), _term(2, "4gm"),
+    _term(2, "4em-gs"), _term(2, "2gm-em"),
+]
+# (the -10" sin(rm) above is V&P's -17" nutation term plus their +7" lunar term; the nutation
+# part is removed again in _mean_of_date, leaving the mean-equinox longitude.)
+
+# Moon: ecliptic latitude (arcsec).
+_MOON_LAT = [
+    _term(18461, "fm"), _term(1010, "gm+fm"), _term(1000, "gm-fm"), _term(-624, "fm-2em"),
+    _term(-199, "gm-fm-2em"), _term(-167, "gm+fm-2em"), _term(117, "fm+2em"),
+    _term(62, "2gm+fm"), _term(33, "gm-fm+2em"), _term(32, "2gm-fm"), _term(-30, "fm-2em+gs"),
+    _term(-16, "2gm-2em+fm"), _term(15, "gm+fm+2em"), _term(12, "fm-2em-gs"),
+    _term(-9, "gm-fm-2em+gs"), _term(-8, "fm+rm"), _term(8, "fm+2em-gs"),
+    _term(-7, "gm+fm-2em+gs"), _term(7, "gm+fm-gs"), _term(-7, "gm+fm-4em"), _term(-6, "fm+gs"),
+    _term(-6, "3fm"), _term(6, "gm-fm-gs"), _term(-5, "fm+em"), _term(-5, "gm+fm+gs"),
+    _term(-5, "gm-fm+gs"), _term(5, "fm-gs"), _term(5, "fm-em"), _term(4, "3gm+fm"),
+    _term(-4, "fm-4em"), _term(-3, "gm-fm-4em"), _term(3, "gm-3fm"), _term(-2, "2gm-fm-4em"),
+    _term(-2, "3fm-2em"), _term(2, "2gm-fm+2em"), _term(2, "gm-fm+2em-gs"),
+    _term(2, "2gm-fm-2em"), _term(2, "3gm-fm"),
+]
+
+# Moon: distance (Earth radii of 6378.14 km); constant 60.36298.
+_MOON_DIST = [
+    _term(-3.27746, "gm", "cos"), _term(-0.57994, "gm-2em", "cos"),
+    _term(-0.46357, "2em", "cos"), _term(-0.08904, "2gm", "cos"),
+    _term(0.03865, "2gm-2em", "cos"), _term(-0.03237, "2em-gs", "cos"),
+    _term(-0.02688, "gm+2em", "cos"), _term(-0.02358, "gm-2em+gs", "cos"),
+    _term(-0.02030, "gm-gs", "cos"), _term(0.01719, "em", "cos"),
+    _term(0.01671, "gm+gs", "cos"), _term(0.01247, "gm-2fm", "cos"),
+    _term(0.00704, "gs", "cos"), _term(0.00529, "2em+gs", "cos"),
+    _term(-0.00524, "gm-4em", "cos"), _term(0.00398, "gm-2em-gs", "cos"),
+    _term(-0.00366, "3gm", "cos"), _term(-0.00295, "2gm-4em", "cos"),
+    _term(-0.00263, "em+gs", "cos"), _term(0.00249, "3gm-2em", "cos"),
+    _term(-0.00221, "gm+2em-gs", "cos"), _term(0.00185, "2fm-2em", "cos"),
+    _term(-0.00161, "2em-2gs", "cos"), _term(0.00147, "gm+2fm-2em", "cos"),
+    _term(-0.00142, "4em", "cos"), _term(0.00139, "2gm-2em+gs", "cos"),
+    _term(-0.00118, "gm-4em+gs", "cos"), _term(-0.00116, "2gm+2em", "cos"),
+    _term(-0.00110, "2gm-gs", "cos"),
+]
+_MOON_DIST0 = 60.36298
+_EARTH_RADIUS_VP_M = 6378140.0
+
+# Sun: ecliptic longitude (arcsec, added to ls), V&P 1979 table 3; -17" sin(rm) is nutation.
+_SUN_LON = [
+    _term(6910, "gs", tcoef=-17), _term(72, "2gs"), _term(-7, "gs-g5", "cos"),
+    _term(6, "lm-ls"), _term(5, "4gs-8g4+3g5"), _term(-5, "2gs-2g2", "cos"),
+    _term(-4, "gs-g2"), _term(4, "4gs-8g4+3g5", "cos"), _term(3, "2gs-2g2"), _term(-3, "g5"),
+    _term(-3, "2gs-2g5"), _term(-17, "rm"),
+]
+# Sun: distance (AU); constant 1.00014.
+_SUN_DIST = [_term(-0.01675, "gs", "cos"), _term(-0.00014, "2gs", "cos")]
+_SUN_DIST0 = 1.00014
+
+# Principal nutation (IAU 1980 theory, leading terms): dpsi = -17.1996" sin(Omega),
+# deps = 9.2025" cos(Omega). Mean obliquity eps_A = 84428" - 47" t (t centuries from 1900).
+_DPSI0 = -17.1996
+_DEPS0 = 9.2025
+
+
+class _Series:
+    """A list of terms as matrices: phases = args @ mult.T, value = sin/cos(phases) @ coef."""
+
+    def __init__(self, terms, const=0.0):
+        self.const = const
+        self.parts = []
+        for func in ("sin", "cos"):
+            sel = [t for t in terms if t[2] == func]
+            if sel:
+                mult = np.array([t[3] for t in sel]).T.copy()   # (n_args, n_terms)
+                coef = np.array([t[0] for t in sel], float)
+                tcoef = np.array([t[1] for t in sel], float)
+                self.parts.append((np.sin if func == "sin" else np.cos, mult, coef,
+                                   tcoef if tcoef.any() else None))
+
+    def __call__(self, args_rad, t_1900):
+        out = np.full(args_rad.shape[0], self.const)
+        for func, mult, coef, tcoef in self.parts:
+            trig = func(args_rad @ mult)
+            out += trig @ coef
+            if tcoef is not None:
+                out += t_1900 * (trig @ tcoef)
+        return out
+
+
+_MOON = (_Series(_MOON_LON), _Series(_MOON_LAT), _Series(_MOON_DIST, _MOON_DIST0))
+_SUN = (_Series(_SUN_LON), None, _Series(_SUN_DIST, _SUN_DIST0))
+_TWO_PI = 2.0 * np.pi
+
+
+def _arguments(days: np.ndarray) -> np.ndarray:
+    """Fundamental arguments (n, n_args) in radians, reduced to [0, 2 pi)."""
+    rev = _A0 + np.multiply.outer(days, _A1)
+    rev -= np.floor(rev)
+    return rev * _TWO_PI
+
+
+def _precession_to_j2000(t_c: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Mean equator/equinox of date -> of J2000: r_J2000 = P^T r_date, with
+    P = R3(-z_A) R2(theta_A) R3(-zeta_A) (Lieske et al. 1977; IAU 1976 precession)."""
+    zeta = (2306.2181 + (0.30188 + 0.017998 * t_c) * t_c) * t_c * ARCSEC_RAD
+    z = (2306.2181 + (1.09468 + 0.018203 * t_c) * t_c) * t_c * ARCSEC_RAD
+    theta = (2004.3109 - (0.42665 + 0.041833 * t_c) * t_c) * t_c * ARCSEC_RAD
+    x, y, w = v[:, 0], v[:, 1], v[:, 2]
+    # P^T = R3(zeta) R2(-theta) R3(z): apply R3(z) first.
+    cz, sz = np.cos(z), np.sin(z)
+    x1 = cz * x + sz * y
+    y1 = -sz * x + cz * y
+    ct, st = np.cos(theta), np.sin(theta)
+    x2 = ct * x1 + st * w
+    w2 = -st * x1 + ct * w
+    cq, sq = np.cos(zeta), np.sin(zeta)
+    return np.stack([cq * x2 + sq * y1, -sq * x2 + cq * y1, w2], axis=-1)
+
+
+def _direct(body: str, days: np.ndarray) -> np.ndarray:
+    """Geocentric position (n, 3) in metres, J2000 mean equator (~GCRS), at TT days from J2000."""
+    args = _arguments(days)
+    t_1900 = days / 36525.0 + 1.0          # V&P's T: Julian centuries from 1900.0
+    lon_s, lat_s, dist_s = _MOON if body == "moon" else _SUN
+    rm = args[:, _IDX["rm"]]
+    base = args[:, _IDX["lm" if body == "moon" else "ls"]]
+    # Remove the principal nutation in longitude: mean ecliptic and equinox of date.
+    lon = base + (lon_s(args, t_1900) - _DPSI0 * np.sin(rm)) * ARCSEC_RAD
+    lat = lat_s(args, t_1900) * ARCSEC_RAD if lat_s is not None else 0.0
+    if body == "moon":
+        dist = dist_s(args, t_1900) * _EARTH_RADIUS_VP_M
+    else:
+        dist = dist_s(args, t_1900) * AU_M
+    eps = (84428.0 - 47.0 * t_1900) * ARCSEC_RAD          # mean obliquity of date
+    cb = np.cos(lat)
+    xe, ye, ze = cb * np.cos(lon), cb * np.sin(lon), np.sin(lat)
+    ce, se = np.cos(eps), np.sin(eps)
+    v = np.stack([xe, ce * ye - se * ze, se * ye + ce * ze], axis=-1) * dist[:, None]
+    return _precession_to_j2000((days / 36525.0), v)
+
+
+_GRID_DAYS = 1.0 / 16.0
+_CHUNK = 8192
+
+
+def position_days(body: str, days: np.ndarray) -> np.ndarray:
+    """Geocentric position (n, 3) m, J2000/GCRS axes, at 1-d TT days since J2000.0."""
+    days = np.asarray(days, float).ravel()
+    n = days.size
+    if n == 0:
+        return np.empty((0, 3))
+    d0 = np.floor(days.min())
+    u = (days - d0) / _GRID_DAYS
+    k = np.floor(u).astype(np.int64)
+    kmin, kmax = int(k.min()), int(k.max())
+    if kmax - kmin + 4 > n // 4:                  # sparse epochs: evaluate directly
+        out = np.empty((n, 3))
+        for s in range(0, n, _CHUNK):
+            out[s:s + _CHUNK] = _direct(body, days[s:s + _CHUNK])
+        return out
+    nodes = np.arange(kmin - 1, kmax + 3)          # 4-point Lagrange: k-1, k, k+1, k+2
+    v = _direct(body, d0 + nodes * _GRID_DAYS)
+    v0, v1, v2, v3 = v[:-3], v[1:-2], v[2:-1], v[3:]
+    # The cubic through the four nodes, as a polynomial in f = u - k in [0, 1) per interval:
+    # table (12, n_intervals): rows c0, c1, c2, c3 for x, y, z (component-major, so that the
+    # evaluation runs on contiguous 1-d arrays).
+    table = np.concatenate([v1, -v0 / 3.0 - v1 / 2.0 + v2 - v3 / 6.0,
+                            v0 / 2.0 - v1 + v2 / 2.0,
+                            (v3 - v0) / 6.0 + (v1 - v2) / 2.0], axis=1).T.copy()
+    f = u - k
+    c = np.take(table, k - kmin, axis=1)
+    out = np.empty((n, 3))
+    for i in range(3):
+        o = c[9 + i] * f
+        o += c[6 + i]
+        o *= f
+        o += c[3 + i]
+        o *= f
+        o += c[i]
+        out[:, i] = o
+    return out
