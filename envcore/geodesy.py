@@ -8,8 +8,10 @@ ECEF -> geodetic uses Bowring's iteration on the parametric (reduced) latitude
 geocentric-scaled guess and run ``_BOWRING_ITERATIONS`` times (each pass gains about three orders of magnitude): from -10 km to lunar
 distance its error is far below 0.1 mm (tests/test_geodesy.py). The height uses the form
 h = p cos(phi) + z sin(phi) - a sqrt(1 - e^2 sin^2 phi), well conditioned at the poles.
-At the centre of the Earth (p = z = 0) geodetic coordinates are not unique; lat = 90 deg,
-lon = 0, h = -b is returned.
+Points deeper than about half-way to the centre are solved exactly instead (the nearest point of
+the meridian ellipse, by bisection): there Bowring's iteration converges slowly and, inside the
+evolute, not at all. At the centre of the Earth (p = z = 0) geodetic coordinates are not unique;
+lat = 90 deg, lon = 0, h = -b is returned.
 """
 from __future__ import annotations
 
@@ -23,6 +25,8 @@ from .constants import GRS80_A_M, GRS80_INV_F, WGS84_A_M, WGS84_INV_F
 from .errors import InputError
 
 _BOWRING_ITERATIONS = 2
+_DEEP_Q2 = 0.25        # (p/a)^2 + (z/b)^2 below this: the exact interior solution instead
+_BISECTIONS = 100      # halvings of [z/b, 1]: full relative precision down to z/b ~ 1e-12
 
 
 @dataclass(frozen=True)
@@ -144,15 +148,48 @@ def _ecef_to_geodetic_rad(x, y, z, ell: Ellipsoid):
         cb /= n
     phi = np.arctan2(num, den)
     n = np.sqrt(num * num + den * den)
-    centre = n == 0.0
-    n[centre] = 1.0
+    n[n == 0.0] = 1.0
     sphi = num / n
     cphi = den / n
     h = p * cphi + z * sphi - a * np.sqrt(1.0 - e2 * sphi * sphi)
-    if np.any(centre):
-        phi = np.where(centre, np.pi / 2, phi)
-        h = np.where(centre, -b, h)
+    # Deep inside (more than ~half-way to the centre) two passes do not converge, and inside
+    # the evolute (p < e^2 a) the iteration can leave [-90, 90]: solve those few points exactly.
+    deep = (p * p) * (1.0 / (a * a)) + (z * z) * (1.0 / (b * b)) < _DEEP_Q2
+    if deep.any():
+        phi[deep], h[deep] = _nearest_foot_point(p[deep], z[deep], a, b)
     return phi, lam, h
+
+
+def _nearest_foot_point(p, z, a, b):
+    """Geodetic latitude (rad) and height (m) of points (p >= 0, z) inside the ellipsoid from the
+    nearest point of the meridian ellipse (Eberly, "Distance from a point to an ellipse",
+    Geometric Tools 2013): the Lagrange condition is solved by bisection in u = s + 1 (his s),
+    which keeps the small values near the poles relatively accurate. Robust for any interior
+    point, the centre included (there the pole is taken: lat 90 deg, h = -b)."""
+    y0, y1 = p, np.abs(z)
+    r0m1 = (a * a - b * b) / (b * b)        # (a/b)^2 - 1
+    z0, z1 = y0 / a, y1 / b
+    n0 = (1.0 + r0m1) * z0
+    lo, hi = z1, np.ones_like(z1)           # interior points: the root lies in [z1, 1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for _ in range(_BISECTIONS):
+            u = 0.5 * (lo + hi)
+            g = (n0 / (u + r0m1)) ** 2 + (z1 / u) ** 2 - 1.0
+            outside = g > 0.0
+            lo = np.where(outside, u, lo)
+            hi = np.where(outside, hi, u)
+        u = 0.5 * (lo + hi)
+        x0 = (1.0 + r0m1) * y0 / (u + r0m1)
+        x1 = y1 / u
+    # Within 6 um of the equatorial plane: the closed form for z = 0 (Eberly's y1 = 0 case).
+    on_axis = z1 < 1e-12
+    if on_axis.any():
+        xde = np.minimum(y0 * a / (a * a - b * b), 1.0)
+        x0 = np.where(on_axis, a * xde, x0)
+        x1 = np.where(on_axis, b * np.sqrt(1.0 - xde * xde), x1)
+    phi = np.arctan2(a * a * x1, b * b * x0)
+    phi = np.where(z < 0.0, -phi, phi)
+    return phi, -np.hypot(y0 - x0, y1 - x1)
 
 
 def ecef_to_geodetic(r_ecef_m, ellipsoid_=None):

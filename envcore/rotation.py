@@ -4,18 +4,20 @@ Two models, as in the DLR Environment Library:
 
 - ``"era"``: rotation about the z axis by the Earth Rotation Angle only
   (IERS Conventions 2010, eq. 5.15, via ERFA ``era00``). No precession, nutation or polar motion:
-  the "ECI" of this model is the true-of-date CIRS-like frame, which drifts from GCRS by
-  precession (~50"/yr, tens of km at the surface after 20 years).
+  the "ECI" of this model is the CIRS of date, whose pole leaves the GCRS pole by ~20"/yr
+  (X grows 2004"/century: 2.5 km at the surface in 2004, 19 km in 2030).
 - ``"iau2006"``: the full CIO-based transformation GCRS -> ITRS of IERS Conventions 2010
   (ch. 5): [ITRS] = W(xp, yp, s') R3(ERA) Q(X, Y, s)^T [GCRS], with X, Y, s from IAU 2006/2000A
   precession-nutation (ERFA ``xys06a``), ERA from UT1, and polar motion from IERS EOP.
   The celestial-pole offsets dX, dY (< 0.3 mas) are not applied.
 
-Speed: the precession-nutation series cost ~40 us per epoch. X, Y and s vary slowly (the
+Speed: the precession-nutation series cost ~40-60 us per epoch. X, Y and s vary slowly (the
 fastest sizeable terms have periods of 5.6-13.7 days), so they are evaluated on a grid of
-``_GRID_DAYS`` in TT and interpolated with 4-point Lagrange polynomials; ERA and polar motion stay
-exact per epoch. The interpolation error is below 0.01 mas (tests/test_rotation.py checks
-< 0.1 mas against direct ``c2t06a`` over a year of random epochs).
+``_GRID_DAYS`` (1 day) in TT and interpolated with ``_ORDER``-point (6) Lagrange polynomials;
+ERA and polar motion stay exact per epoch. Measured over a year of random epochs the
+interpolated X, Y differ from direct ``xys06a`` by < 0.03 mas (a 0.5-day grid with 4 points
+gives 0.02 mas at twice the series evaluations); tests/test_rotation.py checks the whole matrix
+against direct ``c2t06a`` to < 0.1 mas. bench/frames.py measures the speed.
 
 Velocities: v_itrs = R v_gcrs - omega x r_itrs with omega = (0, 0, dERA/dt) in ITRS
 (the polar-motion and precession rates, < 1e-7 relative, are neglected).
@@ -26,11 +28,12 @@ import numpy as np
 
 from ._validate import as_vectors
 from .constants import ARCSEC_RAD, EARTH_ROTATION_RATE_RAD_S
-from .errors import InputError, UnknownModelError
+from .errors import InputError
+from .registry import ModelInfo, lookup
 from .timescales import Epoch
 
-_GRID_DAYS = 0.5
-_ORDER = 4
+_GRID_DAYS = 1.0
+_ORDER = 6
 _OMEGA = np.array([0.0, 0.0, EARTH_ROTATION_RATE_RAD_S])
 
 
@@ -101,7 +104,7 @@ def _interpolated(tt1, tt2, func):
 def cip_xys(t, exact: bool = False):
     """CIP coordinates X, Y and CIO locator s (rad), IAU 2006/2000A (ERFA xys06a).
 
-    ``exact=False`` interpolates on a 0.5-day grid (error < 0.01 mas)."""
+    ``exact=False`` interpolates on a 1-day grid (error < 0.03 mas)."""
     import erfa
     tt1, tt2 = _epoch(t).jd2("tt")
     if exact:
@@ -120,81 +123,38 @@ def _rz(angle):
     return m
 
 
-def _matrix_era(t: Epoch):
+def _matrix_era(t: Epoch, exact: bool = False):
     return _rz(era_rad(t))
 
 
-def _polar_motion_matrix(xp, yp, sp):
-    """W = Rx(-yp) Ry(-xp) Rz(sp) (IERS 2010 eq. 5.3; ERFA pom00), elementwise."""
-    cx, sx = np.cos(xp), np.sin(xp)
-    cy, sy = np.cos(yp), np.sin(yp)
-    cs, ss = np.cos(sp), np.sin(sp)
-    shape = np.broadcast_shapes(np.shape(xp), np.shape(yp), np.shape(sp))
-    w = np.empty(shape + (3, 3))
-    # Ry(-xp) Rz(sp)
-    w[..., 0, 0] = cx * cs
-    w[..., 0, 1] = cx * ss
-    w[..., 0, 2] = sx
-    w[..., 1, 0] = -ss
-    w[..., 1, 1] = cs
-    w[..., 1, 2] = 0.0
-    w[..., 2, 0] = -sx * cs
-    w[..., 2, 1] = -sx * ss
-    w[..., 2, 2] = cx
-    # Rx(-yp) applied on the left mixes rows 1 and 2.
-    r1 = w[..., 1, :].copy()
-    r2 = w[..., 2, :].copy()
-    w[..., 1, :] = cy[..., None] * r1 - sy[..., None] * r2 if np.ndim(cy) else cy * r1 - sy * r2
-    w[..., 2, :] = sy[..., None] * r1 + cy[..., None] * r2 if np.ndim(sy) else sy * r1 + cy * r2
-    return w
-
-
 def _matrix_iau2006(t: Epoch, exact: bool = False):
+    """[ITRS] = W(xp, yp, s') R3(ERA) Q(X, Y, s)^T [GCRS] (IERS 2010 eq. 5.1), composed in C by
+    ERFA (c2ixys, pom00, c2tcio): fewer temporaries than numpy products of (n, 3, 3) stacks."""
     import erfa
     x, y, s = cip_xys(t, exact=exact)
-    rc2i = erfa.c2ixys(x, y, s)
-    era = era_rad(t)
     xp, yp = t.polar_motion_rad()
     tt1, tt2 = t.jd2("tt")
     sp = -47e-6 * ARCSEC_RAD * ((tt1 - 2451545.0) + tt2) / 36525.0   # s' (IERS 2010 eq. 5.13)
-    # R3(ERA) applied to rc2i: mixes its first two rows.
-    c, sn = np.cos(era)[..., None], np.sin(era)[..., None]
-    m = np.empty_like(rc2i)
-    m[..., 0, :] = c * rc2i[..., 0, :] + sn * rc2i[..., 1, :]
-    m[..., 1, :] = -sn * rc2i[..., 0, :] + c * rc2i[..., 1, :]
-    m[..., 2, :] = rc2i[..., 2, :]
-    return _polar_motion_matrix(np.asarray(xp), np.asarray(yp), sp) @ m
+    return erfa.c2tcio(erfa.c2ixys(x, y, s), era_rad(t), erfa.pom00(xp, yp, sp))
 
 
 MODELS = {
-    "era": {"matrix": _matrix_era,
-            "description": "rotation about z by the Earth Rotation Angle only",
-            "reference": "IERS Conventions 2010, eq. 5.15"},
-    "iau2006": {"matrix": _matrix_iau2006,
-                "description": "GCRS<->ITRS, IAU 2006/2000A precession-nutation (CIO based), "
-                               "ERA, polar motion",
-                "reference": "IERS Conventions 2010, ch. 5; ERFA xys06a/c2tcio"},
+    "era": ModelInfo(
+        "era", _matrix_era, "rotation about z by the Earth Rotation Angle only",
+        "IERS Conventions 2010, eq. 5.15", outputs=("gcrs_to_itrs_matrix",)),
+    "iau2006": ModelInfo(
+        "iau2006", _matrix_iau2006,
+        "GCRS<->ITRS, IAU 2006/2000A precession-nutation (CIO based), ERA, polar motion",
+        "IERS Conventions 2010, ch. 5; ERFA xys06a/c2ixys/pom00/c2tcio",
+        outputs=("gcrs_to_itrs_matrix",)),
 }
-
-
-def _model(model: str):
-    try:
-        return MODELS[model]
-    except (KeyError, TypeError):
-        raise UnknownModelError(f"unknown rotation model {model!r}; valid: "
-                                f"{', '.join(MODELS)}", field="model",
-                                valid_range=list(MODELS)) from None
 
 
 def gcrs_to_itrs_matrix(t, model: str = "iau2006", exact: bool = False) -> np.ndarray:
     """Rotation matrices (..., 3, 3) with r_itrs = M @ r_gcrs at the epochs ``t``.
 
     ``exact=True`` evaluates precession-nutation directly at every epoch (slower)."""
-    entry = _model(model)
-    t = _epoch(t)
-    if model == "iau2006":
-        return _matrix_iau2006(t, exact=exact)
-    return entry["matrix"](t)
+    return lookup(MODELS, model, "rotation").function(_epoch(t), exact=exact)
 
 
 def itrs_to_gcrs_matrix(t, model: str = "iau2006", exact: bool = False) -> np.ndarray:
@@ -202,7 +162,7 @@ def itrs_to_gcrs_matrix(t, model: str = "iau2006", exact: bool = False) -> np.nd
 
 
 def _apply(m, v):
-    return (m @ v[..., None])[..., 0]
+    return np.einsum("...ij,...j->...i", m, v)
 
 
 def _check_shapes(m, r, name):

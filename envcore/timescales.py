@@ -325,9 +325,18 @@ class Epoch:
         return np.array(out).reshape(self.shape)
 
     def datetime64(self):
-        """UTC as numpy datetime64[ns] (a leap second 23:59:60 maps onto the next second)."""
+        """UTC as numpy datetime64[ns] (datetime64 has no leap seconds: 23:59:60.x maps onto
+        00:00:00.x of the next day)."""
         u1, u2 = self.jd2("utc")
-        ns = np.round(((u1 - _UNIX_EPOCH_JD) + u2) * 86400e9).astype("int64")
+        # Whole days and the fraction kept apart (1e18 ns overflow float64's 53 bits), and the
+        # fraction scaled by the length of its UTC day (86401 s on a leap-second day, as ERFA).
+        d = np.asarray(u1 - _UNIX_EPOCH_JD, dtype=float)
+        whole = np.floor(d)
+        rem = (d - whole) + u2
+        extra = np.floor(rem)
+        day = whole + extra
+        sec = (rem - extra) * _utc_day_length_s(day + (_UNIX_EPOCH_JD - MJD_OFFSET))
+        ns = day.astype("int64") * (86400 * 10**9) + np.round(sec * 1e9).astype("int64")
         return scalar_out(ns.astype("datetime64[ns]"))
 
     def datetime(self):
@@ -388,7 +397,19 @@ class Epoch:
             yield self[i]
 
     def reshape(self, *shape) -> "Epoch":
-        return Epoch._from_tt(np.reshape(self._tt1, *shape), np.reshape(self._tt2, *shape), self)
+        if len(shape) == 1 and isinstance(shape[0], (tuple, list)):
+            shape = tuple(shape[0])
+        out = Epoch._from_tt(np.reshape(self._tt1, shape), np.reshape(self._tt2, shape), self)
+
+        def reshaped(v):
+            if v is None or np.ndim(v) == 0:
+                return v
+            return np.reshape(np.broadcast_to(v, self.shape), out.shape)
+        out.tai_utc_override = reshaped(self.tai_utc_override)
+        out.dut1_override = reshaped(self.dut1_override)
+        if self.pm_override is not None:
+            out.pm_override = tuple(reshaped(v) for v in self.pm_override)
+        return out
 
     def ravel(self) -> "Epoch":
         return self.reshape(-1)
@@ -446,16 +467,32 @@ def _dtf2d(y, mo, d, h, mi, s):
         bad = (val < lo) | (val >= hi if name == "second" else val > hi)
         if np.any(bad):
             idx = first_index(np.asarray(bad))
-            raise InputError(f"{name} must be within [{lo}, {hi}]; got {np.asarray(val)[idx] if idx is not None else val}{_at(idx)}",
+            got = float(np.asarray(val)[idx] if idx is not None else val)
+            bound = f"[{lo}, {hi})" if name == "second" else f"[{lo}, {hi}]"
+            raise InputError(f"{name} must be within {bound}; got {got:g}{_at(idx)}",
                              field=name, index=idx, valid_range=(lo, hi))
     eop.leap_seconds()
     y, mo, d, h, mi, s = np.broadcast_arrays(y, mo, d, h, mi, s)
     try:
         with eop.quiet_erfa():
-            return erfa.dtf2d("UTC", y.astype(int), mo.astype(int), d.astype(int),
-                              h.astype(int), mi.astype(int), s)
-    except Exception as exc:  # erfa reports bad day-of-month or a non-leap 60th second
+            out = erfa.dtf2d("UTC", y.astype(int), mo.astype(int), d.astype(int),
+                             h.astype(int), mi.astype(int), s)
+    except Exception as exc:  # erfa reports a bad day of the month
         raise InputError(f"invalid calendar date or time: {exc}", field="epoch") from None
+    # ERFA only warns ("time is after end of day") for a 60th second outside a leap second.
+    late = s >= 60.0
+    if np.any(late):
+        _, mjd = erfa.cal2jd(y.astype(int), mo.astype(int), d.astype(int))
+        leap_s = _utc_day_length_s(np.asarray(mjd, dtype=float)) - SECONDS_PER_DAY
+        limit = np.where((h == 23) & (mi == 59), 60.0 + leap_s, 60.0)
+        bad = late & (s >= limit)
+        if np.any(bad):
+            idx = first_index(np.asarray(bad))
+            got = np.asarray(s)[idx] if idx is not None else s
+            raise InputError(f"second must be below 60 except in a leap second (23:59:60 on a "
+                             f"day that has one); got {float(got):g}{_at(idx)}",
+                             field="second", index=idx, valid_range=(0, 60))
+    return out
 
 
 def _parse(value, scale):
@@ -465,8 +502,8 @@ def _parse(value, scale):
         jd1, jd2 = _parse_objects(value)
         return jd1[0], jd2[0], "utc"
     if isinstance(value, str):
-        jd1, jd2 = _parse_strings(np.array([value]))
-        return jd1[0], jd2[0], "utc"
+        jd1, jd2 = _parse_strings(np.array(value))
+        return jd1[()], jd2[()], "utc"
     if isinstance(value, np.datetime64):
         jd1, jd2 = _from_datetime64(np.array([value]))
         return jd1[0], jd2[0], "utc"
@@ -499,7 +536,30 @@ def _from_datetime64(arr):
     day_ns = 86400 * 10**9
     days = np.floor_divide(ns, day_ns)
     rem = ns - days * day_ns
-    return _UNIX_EPOCH_JD + days.astype(float), rem / float(day_ns)
+    # ERFA's two-part UTC JD (which utctai reads) divides the seconds of the day by that day's
+    # length, 86401 s on a day ending in a leap second; datetime64 counts 86400 s every day.
+    day_s = _utc_day_length_s(days.astype(float) + (_UNIX_EPOCH_JD - MJD_OFFSET))
+    return _UNIX_EPOCH_JD + days.astype(float), rem / (day_s * 1e9)
+
+
+def _utc_day_length_s(mjd: np.ndarray) -> np.ndarray:
+    """Length (SI s) of the UTC days starting at the integer MJDs ``mjd``: 86400 plus the step of
+    TAI-UTC at its end (the IERS table from 1972; before, ERFA's rule as in its dtf2d)."""
+    table = eop.leap_seconds()
+    out = 86400.0 + (eop.tai_minus_utc_s(mjd + 1.0) - eop.tai_minus_utc_s(mjd))
+    early = mjd < table.mjd_utc[0]
+    if np.any(early):
+        import erfa
+        m = mjd[early]
+        with eop.quiet_erfa():
+            y, mo, d, _ = erfa.jd2cal(MJD_OFFSET, m)
+            y2, mo2, d2, _ = erfa.jd2cal(MJD_OFFSET, m + 1.0)
+            dat0 = erfa.dat(y, mo, d, 0.0)
+            dat12 = erfa.dat(y, mo, d, 0.5)
+            dat24 = erfa.dat(y2, mo2, d2, 0.0)
+        out = np.array(out, dtype=float)
+        out[early] = 86400.0 + dat24 - (2.0 * dat12 - dat0)
+    return out
 
 
 def _parse_objects(flat):
@@ -536,7 +596,10 @@ def _parse_strings(arr: np.ndarray):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # numpy warns on zone offsets; they go the slow way
             d64 = stripped.astype("datetime64[ns]")
-        if not np.isnat(d64).any() and not np.char.endswith(stripped, ":60").any():
+        # numpy also reads 'now', 'today' and bare years: only dates pass (digit first).
+        if (not np.isnat(d64).any() and not np.char.endswith(stripped, ":60").any()
+                and np.char.isdigit(stripped.astype("U1")).all()
+                and (np.char.str_len(stripped) >= 10).all()):
             j1, j2 = _from_datetime64(d64)
             return j1.reshape(shape), j2.reshape(shape)
     except ValueError:
@@ -564,7 +627,7 @@ def _parse_strings(arr: np.ndarray):
                                     int(fields[i, 3])) + _dt.timedelta(minutes=fields[i, 4])
                 fields[i, :5] = (base.year, base.month, base.day, base.hour, base.minute)
     try:
-        j1, j2 = _dtf2d(*fields.T)
+        j1, j2 = _dtf2d(*(f.reshape(shape) for f in fields.T))
     except InputError as exc:
         raise InputError(f"epoch string is not a valid UTC date/time: {exc.message}",
                          field="epoch", index=exc.index) from None
