@@ -1,0 +1,15 @@
+"""Physical effects on a vehicle built on the environment models: gravity-gradient torque
+(``gravity_gradient``), solar radiation pressure and drag (added separately).
+
+Submodules load lazily so that importing one effect does not import the others."""
+from __future__ import annotations
+
+import importlib
+
+_SUBMODULES = {"gravity_gradient", "srp", "drag"}
+
+
+def __getattr__(name):
+    if name in _SUBMODULES:
+        return importlib.import_module(f".{name}", __name__)
+    raise AttributeError(f"module 'envcore.effects' has no attribute {name!r}")

@@ -1,0 +1,91 @@
+"""Gravity-gradient torque on a rigid body (the seed's equation (2)).
+
+A body of inertia tensor I_B (about its centre of mass, body axes) at position r feels, to
+first order in its size over |r|, the torque (Hughes, Spacecraft Attitude Dynamics, 1986,
+sec. 8.1; Wertz 1978, sec. 17.2)
+
+    tau_i = -eps_ijk (I_B G_B)_jk       (eps: Levi-Civita symbol; sum over j, k)
+
+where G_B = T_a G T_a^T is the gravity-gradient tensor d a/d r (symmetric, s^-2) in body axes
+and T_a the attitude (body-from-frame DCM). For a point mass, G = GM/r^3 (3 n n^T - 1) and this
+reduces to the familiar
+
+    tau_B = 3 GM/r^3 (n_B x I_B n_B),   n_B = T_a r/|r|   (unit vector to the point, body axes)
+
+What is used:
+- ``model="point"`` (default): the closed form above with GM = EGM96 GM (or ``gm_m3_s2``), in
+  any frame: r and the DCM only need to refer to the same axes (ECI or ECEF).
+- any other envcore.gravity model (``j2``, ``zonal6``, ``spherical_harmonics``, ...): the full
+  tensor G of that model, by central differences of its acceleration in ECEF (step 10 m: the
+  truncation error is ~1e-12 relative and the rounding ~1e-9 relative of G). Then r must be ECEF
+  and the DCM body-from-ECEF. The J2 part changes the torque by ~3e-3 relative in LEO.
+- Gravitation only: the centrifugal term of the rotating frame is not a gravity gradient of the
+  body's attraction (``centrifugal=True`` is refused).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .. import constants as K
+from .._validate import as_float_array, as_vectors
+from ..errors import InputError, OutOfDomainError
+
+_STEP_M = 10.0
+
+
+def _matrices(name, value):
+    arr = as_float_array(name, value)
+    if arr.ndim < 2 or arr.shape[-2:] != (3, 3):
+        raise InputError(f"{name} must have shape (..., 3, 3); got {arr.shape}", field=name)
+    return arr
+
+
+def gradient_tensor(model, r_ecef_m, epoch=None, step_m: float = _STEP_M, **options):
+    """Gravity-gradient tensor d a/d r (..., 3, 3) in s^-2, ECEF axes, of an envcore.gravity
+    model, by central differences (gravitation only; third bodies if given in ``options``)."""
+    from .. import gravity
+    if options.get("centrifugal"):
+        raise InputError("the gravity-gradient torque uses gravitation; centrifugal=True is not "
+                         "meaningful here", field="centrifugal")
+    r = as_vectors("r_m", r_ecef_m)
+    cols = []
+    for i in range(3):
+        e = np.zeros(3)
+        e[i] = step_m
+        ap = np.asarray(gravity.acceleration(model, r + e, epoch, **options))
+        am = np.asarray(gravity.acceleration(model, r - e, epoch, **options))
+        cols.append((ap - am) / (2.0 * step_m))
+    g = np.stack(cols, axis=-1)              # g[..., i, j] = d a_i / d r_j
+    return 0.5 * (g + np.swapaxes(g, -1, -2))
+
+
+def torque(inertia_kg_m2, r_m, dcm_body_from_frame=None, model="point", epoch=None,
+           gm_m3_s2: float = K.EGM96_GM_M3_S2, **options):
+    """Gravity-gradient torque (..., 3) in N m, body axes.
+
+    ``inertia_kg_m2``: (..., 3, 3) about the centre of mass, body axes. ``r_m``: (..., 3)
+    position of the centre of mass from the Earth's centre (any frame for ``model="point"``;
+    ECEF otherwise). ``dcm_body_from_frame``: (..., 3, 3) T_a with v_body = T_a v_frame
+    (identity if None). Other ``options`` go to the gravity model (e.g. ``degree``)."""
+    inertia = _matrices("inertia_kg_m2", inertia_kg_m2)
+    r = as_vectors("r_m", r_m)
+    dcm = np.eye(3) if dcm_body_from_frame is None else _matrices("dcm_body_from_frame",
+                                                                   dcm_body_from_frame)
+    r2 = np.einsum("...i,...i->...", r, r)
+    if r2.size and r2.min() == 0.0:
+        raise OutOfDomainError("gravity-gradient torque is undefined at the centre (r = 0)",
+                               field="r_m")
+    if model == "point":
+        if options:
+            raise InputError(f"unknown option(s) {', '.join(sorted(options))} for the "
+                             "point-mass gravity-gradient torque", field=sorted(options)[0])
+        rn = np.sqrt(r2)
+        n_b = (dcm @ (r / rn[..., None])[..., None])[..., 0]
+        i_n = (inertia @ n_b[..., None])[..., 0]
+        return (3.0 * gm_m3_s2 / rn ** 3)[..., None] * np.cross(n_b, i_n)
+    g = gradient_tensor(model, r, epoch, **options)
+    g_b = dcm @ g @ np.swapaxes(dcm, -1, -2)
+    m = inertia @ g_b
+    # tau_i = -eps_ijk M_jk
+    return -np.stack([m[..., 1, 2] - m[..., 2, 1], m[..., 2, 0] - m[..., 0, 2],
+                      m[..., 0, 1] - m[..., 1, 0]], axis=-1)
