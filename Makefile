@@ -8,11 +8,12 @@ EXTRAS ?= dev,de405,server
 
 .PHONY: setup test serve bench clean
 
-$(STAMP): pyproject.toml clients/python/pyproject.toml
+$(STAMP): pyproject.toml clients/python/pyproject.toml clients/typescript/package-lock.json
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e ".[$(EXTRAS)]"
 	$(PY) -m pip install --quiet -e clients/python
+	if command -v npm >/dev/null; then cd clients/typescript && npm ci --no-audit --no-fund --silent; fi
 	touch $(STAMP)
 
 setup: $(STAMP)

@@ -26,6 +26,30 @@ subscribers); see the README.
 """
 
 
+def _request_schemas_in_openapi(app: FastAPI) -> None:
+    """The batch endpoints read their bodies themselves (JSON or msgpack), so FastAPI does not
+    see their pydantic models: add those schemas to the document's components."""
+    from fastapi.openapi.utils import get_openapi
+
+    from .common import REQUEST_MODELS
+
+    def openapi():
+        if app.openapi_schema:
+            return app.openapi_schema
+        doc = get_openapi(title=app.title, version=app.version, description=app.description,
+                          routes=app.routes)
+        schemas = doc.setdefault("components", {}).setdefault("schemas", {})
+        for name, model in sorted(REQUEST_MODELS.items()):
+            js = model.model_json_schema(ref_template="#/components/schemas/{model}")
+            for dname, dschema in js.pop("$defs", {}).items():
+                schemas.setdefault(dname, dschema)
+            schemas.setdefault(name, js)
+        app.openapi_schema = doc
+        return doc
+
+    app.openapi = openapi
+
+
 def create_app(settings: Settings | None = None) -> FastAPI:
     settings = settings or Settings.from_env()
     app = FastAPI(title="envcore environment service", version=envcore.__version__,
@@ -41,6 +65,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
               streams.router):
         app.include_router(r)
     docs.install(app)
+    _request_schemas_in_openapi(app)
     app.add_middleware(BodyLimitMiddleware, max_body_bytes=settings.max_body_bytes)
     if settings.cors_origins:
         from fastapi.middleware.cors import CORSMiddleware

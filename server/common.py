@@ -16,7 +16,11 @@ from .errors import ServiceError
 
 # What every batch endpoint accepts as its request body (the JSON schema comes from the
 # endpoint's pydantic model; the binary form carries the same fields).
+REQUEST_MODELS: dict = {}
+
+
 def body_doc(model) -> dict:
+    REQUEST_MODELS[model.__name__] = model
     ref = {"$ref": f"#/components/schemas/{model.__name__}"}
     return {"requestBody": {"required": True, "content": {
         "application/json": {"schema": ref},
