@@ -12,7 +12,7 @@ $(STAMP): pyproject.toml clients/python/pyproject.toml clients/typescript/packag
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e ".[$(EXTRAS)]"
-	$(PY) -m pip install --quiet -e clients/python
+	$(PY) -m pip install --quiet -e "clients/python[jsbsim]"
 	if command -v npm >/dev/null; then cd clients/typescript && npm ci --no-audit --no-fund --silent; fi
 	touch $(STAMP)
 

@@ -1,0 +1,143 @@
+"""The same ascent under several atmosphere models (the seed's Figure 8).
+
+Each model gets an environment that differs from the default only in ``atmosphere.model``
+(``fly-compare-<model>``); the J246 ascent is flown in each, and ``figure8.png`` shows
+
+- top: temperature and density along each ascent vs altitude, altitude vs time;
+- bottom: the differences from the reference model (``us76``): temperature (K) and density (%)
+  at the same altitude, and the trajectory (altitude and Earth-relative speed vs time).
+
+``compare.csv`` lists each flight's summary (max q, MECO, apogee) and its differences from the
+reference's.
+"""
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+
+from .runner import fly
+from .summary import summarize
+
+
+def model_config(model: str, epoch: str | None = None) -> dict:
+    cfg = {"name": f"fly-compare-{model}", "description": f"envcore fly-compare: {model}",
+           "atmosphere": {"model": model}}
+    if epoch:
+        cfg["epoch"] = epoch
+    return cfg
+
+
+def _ascent(log):
+    """Rows of the climb (up to the apogee), where altitude is increasing."""
+    alt = log["alt_m"]
+    j = int(np.nanargmax(alt))
+    keep = np.r_[True, np.diff(alt[: j + 1]) > 0]
+    return np.nonzero(keep)[0]
+
+
+def fly_models(models, *, source_factory, epoch=None, progress=False, **flight_kwargs) -> dict:
+    """{model: FlightResult} for the same script under each atmosphere model."""
+    results = {}
+    for m in models:
+        cfg = model_config(m, epoch)
+        src = source_factory(cfg["name"], cfg)
+        bar = None
+        prog = None
+        if progress:
+            from .cli import _progress_bar
+            prog, bar = _progress_bar(True, f"{m:>10}")
+        results[m] = fly(src, progress=prog, **flight_kwargs)
+        if bar:
+            bar()
+    return results
+
+
+def compare_atmospheres(models, *, reference="us76", out_dir="out/fly-compare",
+                        source_factory=None, epoch=None, progress=False, **flight_kwargs):
+    """Fly every model, write ``figure8.png`` and ``compare.csv``; returns their paths."""
+    if source_factory is None:
+        from .local import LocalSource
+        source_factory = lambda name, cfg: LocalSource(name, config=cfg)  # noqa: E731
+    models = list(models)
+    if reference not in models:
+        models.append(reference)
+    results = fly_models(models, source_factory=source_factory, epoch=epoch,
+                         progress=progress, **flight_kwargs)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    for m, res in results.items():
+        res.log.write_csv(out / f"flight-{m}.csv")
+    paths = [plot_comparison(results, reference, out / "figure8.png"),
+             write_table(results, reference, out / "compare.csv")]
+    return paths
+
+
+def write_table(results, reference, path) -> Path:
+    sums = {m: summarize(r.log) for m, r in results.items()}
+    ref = sums[reference]
+    fields = ["max_q_Pa", "max_q_t_s", "meco_t_s", "meco_alt_m", "meco_v_inertial_m_s",
+              "apogee_alt_m", "apogee_t_s"]
+    with Path(path).open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["model", *fields, *(f"d_{k}" for k in fields)])
+        for m, s in sums.items():
+            vals = [getattr(s, k) for k in fields]
+            refs = [getattr(ref, k) for k in fields]
+            diffs = [(v - r) if v is not None and r is not None else None
+                     for v, r in zip(vals, refs)]
+            w.writerow([m, *vals, *diffs])
+    return Path(path)
+
+
+def plot_comparison(results, reference, path) -> Path:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(2, 3, figsize=(15, 8.5))
+    ref = results[reference].log
+    ri = _ascent(ref)
+    ref_alt = ref["alt_m"][ri]
+    ref_T = ref["env_temperature_K"][ri]
+    ref_rho = ref["env_density_kg_m3"][ri]
+    t_ref = ref["t_s"]
+    for m, res in results.items():
+        log = res.log
+        i = _ascent(log)
+        alt_km = log["alt_m"][i] / 1000
+        T = log["env_temperature_K"][i]
+        rho = log["env_density_kg_m3"][i]
+        style = {"lw": 2.0 if m == reference else 1.2, "label": m}
+        ax[0, 0].plot(T, alt_km, **style)
+        pos = rho > 0
+        ax[0, 1].semilogx(rho[pos], alt_km[pos], **style)
+        ax[0, 2].plot(log["t_s"], log["alt_m"] / 1000, **style)
+        within = (log["alt_m"][i] >= ref_alt[0]) & (log["alt_m"][i] <= ref_alt[-1])
+        a = log["alt_m"][i][within]
+        ax[1, 0].plot(T[within] - np.interp(a, ref_alt, ref_T), a / 1000, **style)
+        rr = np.interp(a, ref_alt, ref_rho)
+        ok = rr > 0
+        ax[1, 1].plot(100 * (rho[within][ok] / rr[ok] - 1), a[ok] / 1000, **style)
+        n = min(len(log["t_s"]), len(t_ref))
+        d_alt = log["alt_m"][:n] - ref["alt_m"][:n]
+        ax[1, 2].plot(log["t_s"][:n], d_alt, **style)
+    ax[0, 0].set(xlabel="temperature (K)", ylabel="altitude (km)",
+                 title="temperature along the ascent")
+    ax[0, 1].set(xlabel="density (kg/m$^3$)", ylabel="altitude (km)",
+                 title="density along the ascent")
+    ax[0, 2].set(xlabel="time (s)", ylabel="altitude (km)", title="trajectory")
+    ax[1, 0].set(xlabel=f"temperature - {reference} (K)", ylabel="altitude (km)")
+    ax[1, 1].set(xlabel=f"density / {reference} - 1 (%)", ylabel="altitude (km)")
+    ax[1, 2].set(xlabel="time (s)", ylabel=f"altitude - {reference} (m)")
+    for a in ax.ravel():
+        a.grid(True, alpha=0.3)
+    ax[0, 2].legend(loc="best", fontsize="small")
+    first = next(iter(results.values()))
+    epoch = first.info.epoch if first.info else ""
+    fig.suptitle(f"J246 ascent under {', '.join(results)} (epoch {epoch}); differences from "
+                 f"{reference}")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)

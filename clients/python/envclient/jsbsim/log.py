@@ -1,0 +1,92 @@
+"""The flight log: one row per logged step, SI units, written as CSV.
+
+Columns (``COLUMNS``): time and step; ECEF position and velocity (relative to the Earth, ECEF
+axes); JSBSim's ECI position and Earth position angle; geodetic latitude, longitude, height;
+mass, Mach, dynamic pressure, propulsive force (body axes); the environment values used for the
+step (``env_*``: the values written before the step, evaluated at its predicted state; NaN in a
+vanilla run); JSBSim's own values (``jsb_*``: what JSBSim reports for the step, and its own
+gravitation at the vehicle's position, which the correction force tops up to ``env_gravity``);
+``prediction_error_m``: distance between the state the environment was evaluated at and the
+state JSBSim actually reached in that step.
+"""
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+
+COLUMNS = (
+    "t_s", "step",
+    "r_ecef_x_m", "r_ecef_y_m", "r_ecef_z_m", "v_ecef_x_m_s", "v_ecef_y_m_s", "v_ecef_z_m_s",
+    "r_eci_x_m", "r_eci_y_m", "r_eci_z_m", "earth_angle_rad",
+    "lat_deg", "lon_deg", "alt_m", "mass_kg", "mach", "qbar_Pa",
+    "f_prop_x_N", "f_prop_y_N", "f_prop_z_N",
+    "env_temperature_K", "env_pressure_Pa", "env_density_kg_m3", "env_speed_of_sound_m_s",
+    "env_wind_north_m_s", "env_wind_east_m_s", "env_wind_down_m_s",
+    "env_gravity_x_m_s2", "env_gravity_y_m_s2", "env_gravity_z_m_s2",
+    "jsb_temperature_K", "jsb_pressure_Pa", "jsb_density_kg_m3", "jsb_speed_of_sound_m_s",
+    "jsb_gravity_x_m_s2", "jsb_gravity_y_m_s2", "jsb_gravity_z_m_s2",
+    "prediction_error_m",
+)
+
+
+class FlightLog:
+    """Rows appended during the flight; columns as numpy arrays afterwards."""
+
+    def __init__(self, columns=COLUMNS):
+        self.columns = tuple(columns)
+        self.rows: list[tuple] = []
+        self.meta: dict = {}
+        self._array = None
+
+    def __len__(self) -> int:
+        return len(self.rows)
+
+    @property
+    def array(self) -> np.ndarray:
+        if self._array is None or len(self._array) != len(self.rows):
+            self._array = (np.array(self.rows, dtype=float) if self.rows
+                           else np.empty((0, len(self.columns))))
+        return self._array
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.array[:, self.columns.index(name)]
+
+    def vector(self, prefix: str) -> np.ndarray:
+        """(n, 3) array of ``prefix`` + ``x/y/z`` columns, e.g. ``vector("r_ecef_")``."""
+        names = [c for c in self.columns if c.startswith(prefix)]
+        return np.stack([self[c] for c in names], axis=-1)
+
+    def write_csv(self, path: str | Path) -> Path:
+        """CSV with ``# key: value`` metadata lines, a header and full-precision numbers."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with path.open("w", newline="") as f:
+            for key, value in self.meta.items():
+                f.write(f"# {key}: {value}\n")
+            w = csv.writer(f)
+            w.writerow(self.columns)
+            for row in self.rows:
+                w.writerow([repr(float(x)) if x == x else "nan" for x in row])
+        return path
+
+    @classmethod
+    def read_csv(cls, path: str | Path) -> "FlightLog":
+        path = Path(path)
+        log = None
+        meta = {}
+        with path.open() as f:
+            lines = []
+            for line in f:
+                if line.startswith("#"):
+                    key, _, value = line[1:].strip().partition(":")
+                    meta[key.strip()] = value.strip()
+                else:
+                    lines.append(line)
+        reader = csv.reader(lines)
+        header = next(reader)
+        log = cls(header)
+        log.rows = [tuple(float(x) for x in row) for row in reader if row]
+        log.meta = meta
+        return log

@@ -1,0 +1,73 @@
+"""PNG plots of a flight (matplotlib, Agg backend: no display needed)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+PANELS = (
+    ("altitude", "geodetic altitude (km)", lambda log: log["alt_m"] / 1000),
+    ("velocity", "velocity (m/s)", None),
+    ("mach", "Mach number", lambda log: log["mach"]),
+    ("qbar", "dynamic pressure (kPa)", lambda log: log["qbar_Pa"] / 1000),
+)
+
+
+def _velocity(ax, log):
+    from .summary import _inertial_speed
+    t = log["t_s"]
+    ax.plot(t, _inertial_speed(log), label="inertial")
+    ax.plot(t, np.linalg.norm(log.vector("v_ecef_"), axis=1), label="Earth-relative")
+    ax.legend(loc="best", fontsize="small")
+
+
+def plot_flight(log, out_dir: str | Path, title: str = "", summary=None) -> list[Path]:
+    """``flight.png`` (the four panels) and one PNG per panel; returns the paths."""
+    plt = _plt()
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    t = log["t_s"]
+    paths = []
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7.5), sharex=True)
+    for ax, (name, label, fn) in zip(axes.ravel(), PANELS):
+        if fn is None:
+            _velocity(ax, log)
+        else:
+            ax.plot(t, fn(log))
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+    if summary is not None and summary.meco_t_s is not None:
+        for ax in axes.ravel():
+            ax.axvline(summary.meco_t_s, color="0.5", ls=":", lw=1)
+    for ax in axes[1]:
+        ax.set_xlabel("time (s)")
+    fig.suptitle(title or "JSBSim flight")
+    fig.tight_layout()
+    p = out_dir / "flight.png"
+    fig.savefig(p, dpi=110)
+    plt.close(fig)
+    paths.append(p)
+    for name, label, fn in PANELS:
+        fig, ax = plt.subplots(figsize=(7, 4))
+        if fn is None:
+            _velocity(ax, log)
+        else:
+            ax.plot(t, fn(log))
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+        ax.set_title(title)
+        fig.tight_layout()
+        p = out_dir / f"{name}.png"
+        fig.savefig(p, dpi=100)
+        plt.close(fig)
+        paths.append(p)
+    return paths

@@ -1,0 +1,12 @@
+"""Fixtures of the JSBSim adapter tests (shortened flights keep the suite fast)."""
+from __future__ import annotations
+
+import pytest
+
+jsbsim = pytest.importorskip("jsbsim", reason="the JSBSim adapter needs the jsbsim package")
+
+
+def pytest_configure(config):
+    # jsbsim's get_Tec2b() answers a numpy.matrix (shared/notes/jsbsim.md)
+    config.addinivalue_line("filterwarnings",
+                            "ignore:the matrix subclass:PendingDeprecationWarning")
