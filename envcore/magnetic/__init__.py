@@ -1,0 +1,330 @@
+"""The geomagnetic main field: the World Magnetic Model (WMM2010, 2015, 2020, 2025).
+
+``field(model, lat_deg, lon_deg, alt_m, epoch)`` evaluates the WMM at arrays of points (our own
+vectorised degree-12 synthesis with secular variation, see ``_synthesis.py``) and returns a
+:class:`MagneticField` with the north/east/down components, the derived elements (horizontal
+and total intensity, inclination, declination, grid variation), their secular-variation rates
+(per year, as the WMM defines them) and the field vector in ECEF (ITRS) and ECI (GCRS).
+
+Models: ``wmm2010`` ... ``wmm2025`` by name, or ``wmm``, which picks for every point the model
+whose five-year span contains its epoch. Epochs outside a model's span [t0, t0 + 5) and heights
+outside the WMM's stated range (-1 km to 850 km above the WGS84 ellipsoid) raise
+:class:`~envcore.errors.OutOfDomainError` unless ``allow_extrapolation=True`` (the secular
+variation is then extrapolated linearly, and the field is continued upward as the potential
+field it is; accuracy degrades, as the WMM reports warn).
+
+Reference: A. Chulliat et al., The US/UK World Magnetic Model for 2020-2025 (and 2015-2020,
+2025-2030), NOAA Technical Reports, sections 1.2-1.4 (equations numbered as there).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache, partial
+
+import numpy as np
+
+from .._validate import as_float_array, broadcast, check_latitude, check_range, first_index
+from ..constants import WGS84_E2
+from ..errors import DataUnavailableError, InputError, OutOfDomainError
+from ..registry import ModelInfo, Parameter, lookup
+from ..results import ResultMixin
+from ..timescales import Epoch
+from ._coefficients import FILES, SPAN_YEARS, WMMCoefficients, load
+from ._synthesis import Synthesis
+
+__all__ = ["field", "MagneticField", "MODELS", "coefficients", "model_for_year"]
+
+ALT_RANGE_M = (-1000.0, 850000.0)    # WMM report: "from 1 km below to 850 km above the ellipsoid"
+_POLAR_LAT_DEG = 55.0                # grid variation uses the polar-stereographic grid beyond this
+
+
+@dataclass(frozen=True)
+class MagneticField(ResultMixin):
+    """The main geomagnetic field at points (arrays of the points' shape; vectors (..., 3)).
+
+    Components are in the local geodetic North-East-Down frame (WMM X, Y, Z). Angles in degrees:
+    inclination positive down, declination and grid variation positive east of true / grid
+    north. Rates are the WMM secular variation, per (Julian) year.
+    """
+    north_nT: np.ndarray
+    east_nT: np.ndarray
+    down_nT: np.ndarray
+    horizontal_nT: np.ndarray
+    total_nT: np.ndarray
+    inclination_deg: np.ndarray
+    declination_deg: np.ndarray
+    grid_variation_deg: np.ndarray
+    north_rate_nT_yr: np.ndarray | None
+    east_rate_nT_yr: np.ndarray | None
+    down_rate_nT_yr: np.ndarray | None
+    horizontal_rate_nT_yr: np.ndarray | None
+    total_rate_nT_yr: np.ndarray | None
+    inclination_rate_deg_yr: np.ndarray | None
+    declination_rate_deg_yr: np.ndarray | None
+    b_ned_nT: np.ndarray
+    b_ecef_nT: np.ndarray
+    b_eci_nT: np.ndarray | None
+    decimal_year: np.ndarray
+    model: object                      # model name, or an array of names when "wmm" mixed them
+
+
+def coefficients(model: str) -> WMMCoefficients:
+    """The coefficient set of a named WMM (``wmm2010`` ... ``wmm2025``)."""
+    if model not in FILES:
+        lookup({k: None for k in FILES}, model, "magnetic")
+    return load(model)
+
+
+def model_for_year(decimal_year, allow_extrapolation: bool = False) -> np.ndarray:
+    """Name of the WMM whose span contains each decimal year (array of str)."""
+    years = np.asarray(decimal_year, dtype=float)
+    names = sorted(FILES, key=lambda k: load(k).epoch_year)
+    starts = np.array([load(k).epoch_year for k in names])
+    idx = np.searchsorted(starts, years, side="right") - 1
+    if not allow_extrapolation:
+        _check_span(years, starts[0], starts[-1] + SPAN_YEARS, "wmm (WMM2010-WMM2025)")
+    idx = np.clip(idx, 0, len(names) - 1)
+    return np.asarray(names, dtype=object)[np.asarray(idx).ravel()].reshape(np.shape(years))
+
+
+@lru_cache(maxsize=None)
+def _unit_kernels(model: str) -> tuple[Synthesis, Synthesis]:
+    """Kernels of the main field at t0 and of the secular variation of one model."""
+    c = load(model)
+    return Synthesis([(c.g, c.h)]), Synthesis([(c.gd, c.hd)])
+
+
+def _synthesis(model: str, year: float | None, with_rates: bool) -> Synthesis:
+    """Kernel for one model: at a fixed decimal year (main field g0 + dt gd [and the rates]) or,
+    with ``year=None``, for per-point epochs (main field at t0 and rates)."""
+    main, rate = _unit_kernels(model)
+    if year is None:
+        return Synthesis.linear([[(1.0, main)], [(1.0, rate)]])
+    dt = year - load(model).epoch_year        # g(t) = g(t0) + (t - t0) dg/dt (WMM eq. 9)
+    sets = [[(1.0, main), (dt, rate)]]
+    if with_rates:
+        sets.append([(1.0, rate)])
+    return Synthesis.linear(sets)
+
+
+def _check_span(years, lo, hi, name):
+    bad = ~((years >= lo) & (years < hi))
+    if np.any(bad):
+        idx = first_index(bad)
+        got = years[idx] if idx is not None else years
+        where = "" if idx is None else f" at index {idx}"
+        raise OutOfDomainError(
+            f"epoch (decimal year {float(got):.4f}) is outside the span [{lo:g}, {hi:g}) of "
+            f"{name}{where}; use model='wmm' to choose the model by epoch, or "
+            "allow_extrapolation=True", field="epoch", index=idx, valid_range=(lo, hi))
+
+
+def _decimal_years(epoch, decimal_year):
+    if decimal_year is not None:
+        if epoch is not None:
+            raise InputError("give either epoch or decimal_year, not both", field="epoch")
+        years = as_float_array("decimal_year", decimal_year)
+        return years, None
+    if epoch is None:
+        raise InputError("the WMM needs an epoch (an Epoch, ISO-8601 UTC string, datetime, "
+                         "datetime64) or decimal_year=", field="epoch")
+    t = epoch if isinstance(epoch, Epoch) else Epoch(epoch)
+    return np.asarray(t.decimal_year(), dtype=float), t
+
+
+def _epoch_from_years(years: np.ndarray) -> Epoch:
+    """UTC instants of decimal years (year + fraction of that calendar year), for the ECI
+    rotation only. A decimal year carries no Earth-orientation data, so UT1 = UTC and a zero
+    pole are used (below 1 arcsec, i.e. < 0.3 nT on the rotated vector)."""
+    y = np.floor(years)
+    start = Epoch.from_calendar(y, 1, 1, dut1_s=0.0, polar_motion_rad=(0.0, 0.0))
+    end = Epoch.from_calendar(y + 1, 1, 1, dut1_s=0.0, polar_motion_rad=(0.0, 0.0))
+    return start + (years - y) * (end - start)
+
+
+def field(model: str = "wmm", lat_deg=0.0, lon_deg=0.0, alt_m=0.0, epoch=None, *,
+          decimal_year=None, allow_extrapolation: bool = False, secular_variation: bool = True,
+          rotation: str | None = "iau2006") -> MagneticField:
+    """The WMM main field at geodetic points.
+
+    Parameters
+    ----------
+    model : "wmm2010" | "wmm2015" | "wmm2020" | "wmm2025" | "wmm" (chosen by epoch)
+    lat_deg, lon_deg, alt_m : geodetic latitude, longitude (deg) and height above the WGS84
+        ellipsoid (m); arrays broadcast together (and with the epochs).
+    epoch : anything ``Epoch`` accepts (UTC); the WMM's time argument is its UTC decimal year.
+    decimal_year : the decimal year directly (instead of ``epoch``), as in NOAA's test values.
+    allow_extrapolation : evaluate outside the model's 5-year span and height range.
+    secular_variation : also return the rates (free for per-point epochs; for one epoch,
+        ``False`` halves the work).
+    rotation : rotation model for ``b_eci_nT`` ("iau2006" or "era"; None skips the ECI vector).
+    """
+    years, t = _decimal_years(epoch, decimal_year)
+    lat = as_float_array("lat_deg", lat_deg)
+    lon = as_float_array("lon_deg", lon_deg)
+    alt = as_float_array("alt_m", alt_m)
+    check_latitude(lat)
+    if model != "wmm":
+        coefs = coefficients(model)
+        if not allow_extrapolation:
+            _check_span(years, *coefs.span, model)
+    if not allow_extrapolation:
+        check_range("alt_m", alt, *ALT_RANGE_M, context="the WMM (or allow_extrapolation=True)",
+                    unit=" m")
+    else:
+        check_range("alt_m", alt, -0.5 * 6371200.0, None, context="the WMM")
+    lat, lon, alt, yrs = broadcast(lat_deg=lat, lon_deg=lon, alt_m=alt, epoch=years)
+    shape = lat.shape
+    names = (np.full(shape, model, dtype=object) if model != "wmm"
+             else model_for_year(yrs, allow_extrapolation))
+    flat = [np.ascontiguousarray(a, dtype=float).ravel() for a in (lat, lon, alt, yrs)]
+    res = _evaluate(names.ravel(), *flat, scalar_year=years.ndim == 0,
+                    with_rates=secular_variation)
+    out = {k: _scalar(res[k].reshape(shape)) if k in res else None for k in _ELEMENTS + _RATES}
+    b_ecef = res["b_ecef_nT"].reshape(shape + (3,))
+    b_eci = None
+    if rotation is not None:
+        from ..rotation import itrs_to_gcrs_matrix
+        tt = t if t is not None else _epoch_from_years(years)
+        try:
+            m = itrs_to_gcrs_matrix(tt, rotation)
+        except DataUnavailableError as exc:
+            raise DataUnavailableError(f"{exc.message} (the magnetic field itself needs no "
+                                       "Earth-orientation data: rotation=None skips b_eci_nT)",
+                                       field="epoch", index=exc.index) from None
+        b_eci = np.einsum("...ij,...j->...i", m, b_ecef)
+    unique = set(names.ravel().tolist())
+    model_out = unique.pop() if len(unique) == 1 else names
+    return MagneticField(b_ned_nT=res["b_ned_nT"].reshape(shape + (3,)), b_ecef_nT=b_ecef,
+                         b_eci_nT=b_eci, decimal_year=_scalar(yrs), model=model_out, **out)
+
+
+def _scalar(a):
+    a = np.asarray(a)
+    return a[()] if a.ndim == 0 else a
+
+
+_ELEMENTS = ("north_nT", "east_nT", "down_nT", "horizontal_nT", "total_nT", "inclination_deg",
+             "declination_deg", "grid_variation_deg")
+_RATES = ("north_rate_nT_yr", "east_rate_nT_yr", "down_rate_nT_yr", "horizontal_rate_nT_yr",
+          "total_rate_nT_yr", "inclination_rate_deg_yr", "declination_rate_deg_yr")
+
+
+def _evaluate(names, lat, lon, alt, years, scalar_year: bool, with_rates: bool) -> dict:
+    """Every output for flat arrays of points, evaluated model group by model group and chunk
+    by chunk (the derived elements are computed while the chunk is in cache)."""
+    from ..geodesy import _sincos_deg
+    n = lat.size
+    sphi, cphi = _sincos_deg(lat)
+    slam, clam = _sincos_deg(lon)
+    res = {k: np.empty(n) for k in _ELEMENTS + (_RATES if with_rates else ())}
+    res["b_ned_nT"] = np.empty((n, 3))
+    res["b_ecef_nT"] = np.empty((n, 3))
+    groups = [names[0]] if n and (names == names[0]).all() else sorted(set(names.tolist()))
+    for name in groups:
+        sel = None if len(groups) == 1 else np.flatnonzero(names == name)
+        args = [a if sel is None else a[sel] for a in (sphi, cphi, slam, clam, alt, lat, lon,
+                                                       years)]
+        t0 = load(name).epoch_year
+        if scalar_year:
+            kern = _synthesis(name, float(years[0]) if n else t0, with_rates)
+        else:
+            kern = _synthesis(name, None, True)
+
+        def post(start, stop, chunk, args=args, sel=sel, t0=t0):
+            part = slice(start, stop)
+            b, db = chunk[0], (chunk[1] if chunk.shape[0] > 1 else None)
+            if not scalar_year:
+                b = b + (args[7][part] - t0) * db
+            where = part if sel is None else sel[part]
+            _elements(b, db if with_rates else None, *(a[part] for a in args[:4]),
+                      args[5][part], args[6][part], res, where)
+
+        kern.evaluate(*args[:5], post=post)
+    return res
+
+
+def _elements(b, db, sphi, cphi, slam, clam, lat, lon, res, where):
+    """Derived elements (WMM report section 1.2, eqs. 19 and 22) into ``res[...][where]``."""
+    x, y, z = b[0], b[1], b[2]
+    h2 = x * x + y * y
+    hor = np.sqrt(h2)
+    tot = np.sqrt(h2 + z * z)
+    decl = np.degrees(np.arctan2(y, x))
+    out = {"north_nT": x, "east_nT": y, "down_nT": z, "horizontal_nT": hor, "total_nT": tot,
+           "inclination_deg": np.degrees(np.arctan2(z, hor)), "declination_deg": decl,
+           "grid_variation_deg": _grid_variation(decl, lat, lon, sphi, cphi)}
+    if db is not None:
+        dx, dy, dz = db[0], db[1], db[2]
+        dh = (x * dx + y * dy) / hor
+        out.update(zip(_RATES, (dx, dy, dz, dh, (x * dx + y * dy + z * dz) / tot,
+                                np.degrees((hor * dz - z * dh) / (tot * tot)),
+                                np.degrees((x * dy - y * dx) / h2))))
+    for k, v in out.items():
+        res[k][where] = v
+    ned = res["b_ned_nT"]
+    ned[where, 0], ned[where, 1], ned[where, 2] = x, y, z
+    # ECEF = N x + E y + D z with N = (-sp cl, -sp sl, cp), E = (-sl, cl, 0), D = (-cp cl, -cp sl, -sp)
+    u = sphi * x + cphi * z
+    ecef = res["b_ecef_nT"]
+    ecef[where, 0] = -u * clam - slam * y
+    ecef[where, 1] = -u * slam + clam * y
+    ecef[where, 2] = cphi * x - sphi * z
+
+
+def _grid_variation(decl_deg, lat_deg, lon_deg, sphi, cphi):
+    """Grid variation (deg), as NOAA's WMM software defines it (MAG_CalculateGridVariation):
+    north of 55 N, GV = D - lambda; south of 55 S, GV = D + lambda (polar-stereographic grids);
+    between, GV = D - gamma with gamma the meridian convergence of the point's UTM zone.
+
+    gamma from the standard transverse-Mercator series (e.g. Hofmann-Wellenhof, Lichtenegger &
+    Wasle, GNSS, eq. for the meridian convergence): gamma = dl sin(phi) [1 + dl^2 cos^2(phi)/3
+    (1 + 3 eta^2 + 2 eta^4) + dl^4 cos^4(phi)/15 (2 - tan^2 phi)], eta^2 = e'^2 cos^2 phi;
+    within a 6-degree zone the neglected terms are below 1e-7 deg. Result in (-180, 180].
+    """
+    lon = (lon_deg + 180.0) % 360.0 - 180.0
+    lat = lat_deg
+    zone = np.floor((lon + 180.0) / 6.0) + 1.0
+    dl = np.radians(lon - (6.0 * zone - 183.0))
+    c2 = cphi * cphi
+    eta2 = WGS84_E2 / (1.0 - WGS84_E2) * c2
+    t2 = sphi * sphi / np.maximum(c2, 1e-30)     # tan^2; only used below 55 deg
+    x2 = dl * dl * c2
+    gamma = np.degrees(dl * sphi * (1.0 + x2 / 3.0 * (1.0 + 3.0 * eta2 + 2.0 * eta2 * eta2)
+                                    + x2 * x2 / 15.0 * (2.0 - t2)))
+    gv = np.where(lat >= _POLAR_LAT_DEG, decl_deg - lon,
+                  np.where(lat <= -_POLAR_LAT_DEG, decl_deg + lon, decl_deg - gamma))
+    return 180.0 - (180.0 - gv) % 360.0
+
+
+# ----------------------------------------------------------------------------- registry
+_VALIDITY_COMMON = {"lat_deg": (-90.0, 90.0, "deg"), "alt_m": (*ALT_RANGE_M, "m")}
+_PARAMETERS = (
+    Parameter("allow_extrapolation", "", False,
+              "evaluate outside the 5-year span and the -1..850 km height range"),
+    Parameter("secular_variation", "", True, "also return the yearly rates"),
+    Parameter("rotation", "", "iau2006", "rotation model for b_eci_nT: iau2006, era or None"),
+)
+_OUTPUTS = tuple(MagneticField.__dataclass_fields__)
+
+
+def _info(name: str) -> ModelInfo:
+    if name == "wmm":
+        return ModelInfo(
+            name="wmm", function=partial(field, "wmm"),
+            description="World Magnetic Model chosen per point by epoch (WMM2010-WMM2025)",
+            reference="Chulliat et al., NOAA Technical Reports (WMM2010-WMM2025)",
+            validity={**_VALIDITY_COMMON, "decimal_year": (2010.0, 2030.0, "yr")},
+            parameters=_PARAMETERS, outputs=_OUTPUTS)
+    year = int(name[3:])
+    return ModelInfo(
+        name=name, function=partial(field, name),
+        description=f"World Magnetic Model {year} (degree 12, main field and secular "
+                    "variation)",
+        reference=f"Chulliat et al., The US/UK World Magnetic Model for {year}-{year + 5}, "
+                  "NOAA NCEI; coefficients envcore/data/wmm/" + FILES[name],
+        validity={**_VALIDITY_COMMON, "decimal_year": (float(year), year + 5.0, "yr")},
+        parameters=_PARAMETERS, outputs=_OUTPUTS)
+
+
+MODELS = {name: _info(name) for name in ("wmm2010", "wmm2015", "wmm2020", "wmm2025", "wmm")}
