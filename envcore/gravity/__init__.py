@@ -8,7 +8,8 @@ Models (``MODELS``; the server's catalogue is built from it):
 - ``none``: zero. ``uniform``: a constant vector ``g_m_s2`` (default (0, 0, -9.80665)), as
   Modelica.Mechanics.MultiBody's UniformGravity; expressed in the axes of ``r``.
 - ``point``: GM/r^2 towards the centre (EGM96 GM unless ``gm_m3_s2`` is given).
-- ``j2``: point mass + J2 (EGM96 C(2,0)); ``zonal6``: point mass + J2..J6 (EGM96), Bate,
+- ``j2``: point mass + J2 (EGM96 C(2,0); options ``gm_m3_s2``, ``j2``, ``radius_m`` for another
+  set, e.g. JSBSim's WGS84 values); ``zonal6``: point mass + J2..J6 (EGM96), Bate,
   Mueller & White 1971 / Vallado 2013 sec. 8.6.1, in pole-free Cartesian form.
 - ``spherical_harmonics`` (alias of the data sets ``egm2008``, ``egm96``): the fully normalised
   field to ``degree`` and ``order`` (Montenbruck & Gill 2000 sec. 3.2 recursion, normalised; see
@@ -131,9 +132,13 @@ def _point(r, pot, gm_m3_s2=_simple.GM, **_):
     return _simple.point(r, gm, pot)
 
 
-def _j2(r, pot, **_):
+def _j2(r, pot, gm_m3_s2=_simple.GM, j2=_simple.J_EGM96[2], radius_m=_simple.A, **_):
     _check_outside(r, "j2")
-    return _simple.zonal(r, {2: _simple.J_EGM96[2]}, potential=pot)
+    gm, j2, a = (float(gm_m3_s2), float(j2), float(radius_m))
+    if not (gm > 0 and a > 0):
+        raise InputError(f"gm_m3_s2 and radius_m must be positive; got {gm_m3_s2!r}, "
+                         f"{radius_m!r}", field="gm_m3_s2" if not gm > 0 else "radius_m")
+    return _simple.zonal(r, {2: j2}, gm, a, potential=pot)
 
 
 def _zonal6(r, pot, **_):
@@ -191,9 +196,13 @@ MODELS = {
     "point": _info("point", "point mass GM/r^2 (EGM96 GM by default)", _M_AND_G,
                    params=(Parameter("gm_m3_s2", "m^3/s^2", _simple.GM,
                                      "gravitational parameter"),)),
-    "j2": _info("j2", "point mass + J2 (EGM96 C20 = -4.84165371736e-4)",
+    "j2": _info("j2", "point mass + J2 (EGM96 C20 = -4.84165371736e-4 by default; GM, J2 and "
+                "the reference radius may be given, e.g. WGS84's or another simulator's)",
                 "Lemoine et al. 1998 (EGM96), NASA/TP-1998-206861; Vallado 2013 sec. 8.6.1",
-                _OUTSIDE),
+                _OUTSIDE,
+                (Parameter("gm_m3_s2", "m^3/s^2", _simple.GM, "gravitational parameter"),
+                 Parameter("j2", "", _simple.J_EGM96[2], "unnormalised J2 = -C(2,0)"),
+                 Parameter("radius_m", "m", _simple.A, "reference radius a of the J2 term"))),
     "zonal6": _info("zonal6", "point mass + zonal harmonics J2..J6 (EGM96)",
                     "Bate, Mueller & White 1971 sec. 1.4; EGM96 (Lemoine et al. 1998)",
                     _OUTSIDE),
