@@ -38,6 +38,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import importlib
+import importlib.util
 import json
 import math
 import re
@@ -360,10 +361,14 @@ class Environment:
         else:
             self._mag = (mag_mod, cfg["magnetic"]["model"])
         if cfg["gravity"]["third_bodies"]:
-            raise DataUnavailableError("gravity.third_bodies is not supported by this build "
-                                       "(needs envcore.gravity's third-body model and "
-                                       "envcore.ephemeris); use []",
-                                       field="gravity.third_bodies")
+            info = _model_info("gravity", cfg["gravity"]["model"]) if grav_mod else None
+            names = {p.name for p in getattr(info, "parameters", ())}
+            if "third_bodies" not in names:
+                raise DataUnavailableError("gravity.third_bodies needs envcore.gravity's "
+                                           "third-body model, which this build lacks; use []",
+                                           field="gravity.third_bodies")
+            self._grav[2]["third_bodies"] = tuple(cfg["gravity"]["third_bodies"])
+            self._grav[2]["ephemeris"] = cfg["gravity"]["ephemeris"]
         eph_mod = domain("ephemeris")
         if eph_mod is None:
             self.unavailable["ephemeris"] = "envcore.ephemeris is not part of this build"
@@ -375,8 +380,11 @@ class Environment:
                 raise DataUnavailableError("wind models need envcore.wind, which is not part "
                                            "of this build; use wind.mean = 'none'",
                                            field="wind.mean")
-        if domain("effects") is None:
-            self.unavailable["shadow"] = "envcore.effects is not part of this build"
+        self._shadow = None
+        if domain("effects") is not None and importlib.util.find_spec("envcore.effects.srp"):
+            self.unavailable["shadow"] = "the shadow model is not wired into the environment yet"
+        else:
+            self.unavailable["shadow"] = "envcore.effects.srp is not part of this build"
 
     # ------------------------------------------------------------------ sampling
     def epoch_at(self, t) -> Epoch:
@@ -490,10 +498,12 @@ class Environment:
         mod, source = self._eph
         sun = np.asarray(mod.position("sun", epoch, source=source, frame="eci"))
         moon = np.asarray(mod.position("moon", epoch, source=source, frame="eci"))
+        # ECEF exactly as envcore.ephemeris.position(..., frame="ecef") does it, with the
+        # environment's rotation model, from one rotation matrix for both bodies.
         m = rotation.gcrs_to_itrs_matrix(epoch, self.rotation_model)
         out["sun_eci_m"], out["moon_eci_m"] = sun, moon
-        out["sun_ecef_m"] = (m @ sun[..., None])[..., 0]
-        out["moon_ecef_m"] = (m @ moon[..., None])[..., 0]
+        out["sun_ecef_m"] = np.einsum("...ij,...j->...i", m, sun)
+        out["moon_ecef_m"] = np.einsum("...ij,...j->...i", m, moon)
 
 
 def default_environment() -> Environment:

@@ -155,6 +155,8 @@ class MagneticRequest(Strict):
     epoch: EpochIn = Field(None, description=EPOCH_DOC)
     scale: str = "utc"
     environment: Optional[str] = None
+    options: dict[str, Union[float, int, str, bool]] = Field(
+        default_factory=dict, description="model parameters, e.g. allow_extrapolation")
 
 
 class MagneticResponse(Open):

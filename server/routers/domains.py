@@ -164,14 +164,17 @@ async def gravity_post(request: Request):
 
 
 # ----------------------------------------------------------------------------- magnetic
-def _magnetic(request, model, lat, lon, alt, epoch, scale, env_name):
+_MAG_Q = {"model", "lat_deg", "lon_deg", "alt_m", "epoch", "scale", "environment"}
+
+
+def _magnetic(request, model, lat, lon, alt, epoch, scale, env_name, options=None):
     env = environment(request, env_name)
     mod = require_domain("magnetic")
-    model, _ = _model_and_options("magnetic", model, {}, env)
+    model, opts = _model_and_options("magnetic", model, options or {}, env)
     lat, lon, alt = as_array("lat_deg", lat), as_array("lon_deg", lon), as_array("alt_m", alt)
     ep = parse_epoch(epoch, scale, env)
     match_length(lat_deg=lat, lon_deg=lon, alt_m=alt, epoch=ep)
-    f = mod.field(model, lat, lon, alt, ep)
+    f = mod.field(model, lat, lon, alt, ep, **opts)
     return {"model": model, **(_fields(f) if _wants_bin(request) else f.to_dict())}
 
 
@@ -185,7 +188,7 @@ async def magnetic_get(request: Request, lat_deg: float, lon_deg: float, alt_m: 
                        environment_: Optional[str] = Query(None, alias="environment")):
     """Geomagnetic field (NED components, intensity, inclination, declination) at one point."""
     return answer(request, _magnetic(request, model, lat_deg, lon_deg, alt_m, epoch, scale,
-                                     environment_))
+                                     environment_, _extra_query(request, _MAG_Q)))
 
 
 @router.post("/v1/magnetic", response_model=S.MagneticResponse, responses=S.ERRORS,
@@ -194,7 +197,7 @@ async def magnetic_post(request: Request):
     b = await read_body(request, S.MagneticRequest, ("lat_deg", "lon_deg", "alt_m", "epoch"))
     return answer(request, _magnetic(request, b.get("model"), b["lat_deg"], b["lon_deg"],
                                      b.get("alt_m", 0.0), b.get("epoch"), b.get("scale", "utc"),
-                                     b.get("environment")))
+                                     b.get("environment"), b.get("options", {})))
 
 
 # ---------------------------------------------------------------------------- ephemeris
@@ -212,11 +215,8 @@ def _ephemeris(request, body, epoch, scale, source, frame, env_name):
     if isinstance(models, dict):
         lookup(models, source, "ephemeris")
     ep = parse_epoch(epoch, scale, env)
-    pos = np.asarray(mod.position(body, ep, source=source, frame="eci"))
-    if frame == "ecef":
-        from envcore import rotation
-        m = rotation.gcrs_to_itrs_matrix(ep, env.rotation_model)
-        pos = (m @ pos[..., None])[..., 0]
+    pos = np.asarray(mod.position(body, ep, source=source, frame=frame,
+                                  rotation=env.rotation_model))
     return {"body": body, "source": source, "frame": frame, "epoch": ep.iso(6),
             "position_m": pos}
 

@@ -731,6 +731,13 @@ export interface components {
              */
             model: string | null;
             /**
+             * Options
+             * @description model parameters, e.g. allow_extrapolation
+             */
+            options?: {
+                [key: string]: number | string | boolean;
+            };
+            /**
              * Scale
              * @default utc
              */
