@@ -3,7 +3,8 @@
 Sources (both shipped by the ``astropy-iers-data`` package, read once, lazily):
 - ``Leap_Second.dat``: IERS Bulletin C table of TAI-UTC since 1972 with its expiry date.
 - ``finals2000A.all``: IERS Rapid Service / Prediction Centre (USNO) daily values of UT1-UTC and
-  polar motion (Bulletin A columns) since 1973-01-02, with about one year of predictions.
+  polar motion since 1973-01-02 (Bulletin B final values where given, Bulletin A rapid values
+  after), with about one year of predictions.
 
 Policy outside the tables (explicit, never silently stale):
 - TAI-UTC after the leap-second file's expiry is held at its last value (no leap second has been
@@ -84,9 +85,16 @@ def _load_finals() -> Finals:
                 continue  # rows after the prediction span carry only the MJD
             m = float(line[7:15])
             mjd.append(m)
-            xp.append(float(line[18:27]))
-            yp.append(float(line[37:46]))
-            ut1.append(float(line[58:68]))
+            # Bulletin B (final) values where the file has them (columns 135-165), Bulletin A
+            # (rapid service, then predictions) after; the two differ by up to ~0.1 ms in UT1.
+            if len(line) >= 165 and line[134:165].strip():
+                xp.append(float(line[134:144]))
+                yp.append(float(line[144:154]))
+                ut1.append(float(line[154:165]))
+            else:
+                xp.append(float(line[18:27]))
+                yp.append(float(line[37:46]))
+                ut1.append(float(line[58:68]))
             if line[57] == "I":
                 last_obs = m
     mjd_a = np.array(mjd)

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from envcore import DataUnavailableError, Epoch, InputError
-from envcore.constants import MJD_OFFSET
+from envcore.constants import ARCSEC_RAD, MJD_OFFSET
 
 REFERENCE = (Path(__file__).parent / "reference" / "frames_examples.md").read_text()
 US_DAY = 1e-6 / 86400.0          # one microsecond in days
@@ -140,6 +140,19 @@ def test_overrides():
     t = Epoch(text)
     assert abs(t.ut1_minus_utc_s()) < 0.9
     assert max(abs(v) for v in t.polar_motion_rad()) < 1.0 / 206264.8
+
+
+def test_iers_final_values_at_table_nodes():
+    # finals2000A.all, row for MJD 59685 (2022-04-16), Bulletin B (final) columns:
+    # "... 0.059424  0.456172 -0.0974129 ..." (xp", yp", UT1-UTC s); B values are never revised.
+    t = Epoch("2022-04-16T00:00:00Z")
+    assert t.ut1_minus_utc_s() == pytest.approx(-0.0974129, abs=1e-9)
+    xp, yp = t.polar_motion_rad()
+    assert xp / ARCSEC_RAD == pytest.approx(0.059424, abs=1e-9)
+    assert yp / ARCSEC_RAD == pytest.approx(0.456172, abs=1e-9)
+    # Half-way to the next day: the mean of the two rows (-0.0974129, -0.0979865 in B).
+    assert Epoch("2022-04-16T12:00:00Z").ut1_minus_utc_s() == pytest.approx(
+        0.5 * (-0.0974129 - 0.0979865), abs=2e-9)
 
 
 def test_outside_iers_span_is_a_clear_error():
