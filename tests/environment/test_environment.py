@@ -73,8 +73,9 @@ def test_one_point_equals_the_batch():
                 assert d1[k] == pytest.approx(d2[k], rel=1e-13, abs=1e-9), k
             elif isinstance(d1[k], dict):
                 for kk in d1[k]:
-                    if isinstance(d1[k][kk], float):
-                        assert d1[k][kk] == pytest.approx(d2[k][kk], rel=1e-12, abs=1e-12), (k, kk)
+                    if isinstance(d1[k][kk], (float, list)):
+                        np.testing.assert_allclose(d1[k][kk], d2[k][kk], rtol=1e-12, atol=1e-12,
+                                                   err_msg=f"{k}.{kk}")
                     else:
                         assert d1[k][kk] == d2[k][kk], (k, kk)
             elif isinstance(d1[k], list):
