@@ -1,0 +1,180 @@
+"""Atmosphere models behind one function: ``evaluate(model, alt_m, lat_deg, lon_deg, epoch)``.
+
+    >>> from envcore import atmosphere
+    >>> s = atmosphere.evaluate("us76", 11000.0)
+    >>> s.temperature_K, s.pressure_Pa, s.density_kg_m3, s.speed_of_sound_m_s
+
+Models (``MODELS``, with validity, parameters and references for the catalogue):
+``constant``, ``table`` (user table), ``isa2`` (two-zone ISA), ``isa3`` (NASA Glenn three-zone
+fits), ``us76`` (U.S. Standard Atmosphere 1976 to 1000 km with species), ``nrlmsise00`` and
+``nrlmsis21`` (through pymsis, space weather given explicitly).
+
+``alt_m`` is geometric height (m): above mean sea level for the standard atmospheres, above the
+WGS84 ellipsoid for the NRLMSIS models (which are defined on geodetic coordinates). With
+``geoid=True`` ``alt_m`` is taken as height above the WGS84 ellipsoid and the standard
+atmospheres are evaluated at the height above mean sea level, alt_m - N(lat, lon), N the EGM96
+geoid undulation (envcore.geoid); the NRLMSIS models are already ellipsoidal and ignore it.
+Inputs broadcast together; scalar in, scalar out.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .._validate import as_float_array, broadcast_shape, check_latitude, check_range, scalar_out
+from ..errors import InputError
+from ..registry import ModelInfo, Parameter, lookup
+from . import msis, simple, table, us76
+from .state import AtmosphereState
+
+__all__ = ["evaluate", "MODELS", "AtmosphereState"]
+
+_US76_REF = ("U.S. Standard Atmosphere, 1976, NOAA-S/T 76-1562 / NASA-TM-X-74335 "
+             "(lower layers in closed form; 86-1000 km diffusion equations integrated once "
+             "and tabulated every 100 m)")
+_MSIS00_REF = ("Picone, Hedin, Drob, Aikin, NRLMSISE-00 empirical model of the atmosphere, "
+               "J. Geophys. Res. 107(A12) 1468, 2002; via pymsis (version 0)")
+_MSIS21_REF = ("Emmert et al., NRLMSIS 2.0, Earth and Space Science 8, 2021, and the NRLMSIS "
+               "2.1 release (NO); via pymsis (version 2.1)")
+
+_GEOID = Parameter("geoid", "", False, "alt_m is above the WGS84 ellipsoid; evaluate at the "
+                   "height above mean sea level alt_m - N (EGM96). Ignored by the NRLMSIS models")
+_MM = Parameter("mean_molar_mass_kg_kmol", "kg/kmol", 28.9644,
+                "molar mass for R = R*/M (ideal gas law, speed of sound)", (1.0, 100.0))
+_MSIS_PARAMS = (
+    Parameter("f107", "sfu", msis.DEFAULT_F107, "F10.7 solar flux of the previous day "
+              "(default 150, moderate activity)", msis.F107_RANGE),
+    Parameter("f107a", "sfu", msis.DEFAULT_F107A, "81-day centred average of F10.7 "
+              "(default 150)", msis.F107_RANGE),
+    Parameter("ap", "", msis.DEFAULT_AP, "daily geomagnetic Ap index (default 4, quiet)",
+              msis.AP_RANGE),
+    Parameter("ap7", "", None, "7-element Ap history (daily Ap, 3-h ap now, 3, 6 and 9 h "
+              "before, means of 12-33 h and 36-57 h before): storm-time mode"),
+    Parameter("switches", "", None, "MSIS switches {name: 0 | 1 | 2}, e.g. {\"diurnal\": 0}"),
+    Parameter("exospheric_temperature", "", False, "also return exospheric_temperature_K "
+              "(a second MSIS call)"),
+    _GEOID,
+)
+_OUT_BASIC = ("temperature_K", "pressure_Pa", "density_kg_m3", "speed_of_sound_m_s",
+              "dynamic_viscosity_Pa_s", "kinematic_viscosity_m2_s", "mean_molar_mass_kg_kmol")
+_OUT_MSIS = _OUT_BASIC + ("number_density_m3", "number_density_N2_m3", "number_density_O2_m3",
+                          "number_density_O_m3", "number_density_Ar_m3", "number_density_He_m3",
+                          "number_density_H_m3", "number_density_N_m3",
+                          "number_density_anomalous_O_m3", "effective_density_kg_m3",
+                          "exospheric_temperature_K")
+
+
+def _model(name, description, reference, validity, parameters, outputs):
+    def function(alt_m, lat_deg=0.0, lon_deg=0.0, epoch=None, **options):
+        return evaluate(name, alt_m, lat_deg, lon_deg, epoch, **options)
+    function.__name__ = name
+    function.__doc__ = f"{description}\n\nSame as evaluate({name!r}, ...)."
+    return ModelInfo(name=name, function=function, description=description,
+                     reference=reference, validity=validity, parameters=parameters,
+                     outputs=outputs)
+
+
+MODELS = {
+    "constant": _model(
+        "constant", "Constant temperature, pressure and density (any two fix the third; "
+        "ISA sea level by default)", "ideal gas law; ICAO Doc 7488 sea-level values",
+        {"alt_m": (None, None, "m")},
+        (Parameter("temperature_K", "K", None, "temperature (default 288.15 K)", (0.0, None)),
+         Parameter("pressure_Pa", "Pa", None, "pressure (default 101325 Pa)", (0.0, None)),
+         Parameter("density_kg_m3", "kg/m^3", None, "density (default from p and T)",
+                   (0.0, None)), _MM, _GEOID), _OUT_BASIC),
+    "table": _model(
+        "table", "User table of T, p and/or rho versus altitude (T linear, p and rho "
+        f"log-linear; at most {table.MAX_ROWS} rows; the rest derived)",
+        "ideal gas law and hydrostatic equation with g0", {"alt_m": ("table", "table", "m")},
+        (Parameter("table", "", None, "{alt_m: [...], temperature_K: [...], pressure_Pa: "
+                   "[...], density_kg_m3: [...]} (alt_m and at least temperature_K or "
+                   "pressure_Pa)"),
+         Parameter("base_pressure_Pa", "Pa", None, "pressure at the first altitude when the "
+                   "table has temperature only", (0.0, None)), _MM, _GEOID), _OUT_BASIC),
+    "isa2": _model(
+        "isa2", "Two-zone ISA: troposphere (-6.5 K/km) and isothermal lower stratosphere, "
+        "constant gravity (flight vehicles to 20 km)",
+        "ICAO Doc 7488 (1993) layers 1-2; two-zone form of Schänzer (1969) as used in flight "
+        "mechanics", {"alt_m": (-5000.0, 20000.0, "m")}, (_GEOID,), _OUT_BASIC),
+    "isa3": _model(
+        "isa3", "NASA Glenn three-zone curve fits (troposphere, lower and upper stratosphere)",
+        "NASA Glenn Research Center, Earth Atmosphere Model (metric units), "
+        "www.grc.nasa.gov/www/k-12/airplane/atmosmet.html",
+        {"alt_m": (-5000.0, 47000.0, "m")}, (_GEOID,), _OUT_BASIC),
+    "us76": _model(
+        "us76", "U.S. Standard Atmosphere 1976, -5 to 1000 km, with N2, O2, O, Ar, He, H above "
+        "86 km (sea-level composition below)", _US76_REF,
+        {"alt_m": (us76.ALT_MIN_M, us76.ALT_MAX_M, "m")}, (_GEOID,),
+        us76.OUTPUTS + ("exospheric_temperature_K",)),
+    "nrlmsise00": _model(
+        "nrlmsise00", "NRLMSISE-00 empirical thermosphere/atmosphere (space weather given; "
+        "effective density with anomalous oxygen for drag)", _MSIS00_REF,
+        {"alt_m": (-1000.0, 1000000.0, "m"), "lat_deg": (-90.0, 90.0, "deg")}, _MSIS_PARAMS,
+        _OUT_MSIS),
+    "nrlmsis21": _model(
+        "nrlmsis21", "NRLMSIS 2.1 empirical atmosphere (space weather given; with NO)",
+        _MSIS21_REF, {"alt_m": (0.0, 1000000.0, "m"), "lat_deg": (-90.0, 90.0, "deg")},
+        _MSIS_PARAMS, _OUT_MSIS + ("number_density_NO_m3",)),
+}
+
+
+def evaluate(model: str, alt_m, lat_deg=0.0, lon_deg=0.0, epoch=None, **options
+             ) -> AtmosphereState:
+    """The atmosphere of ``model`` at geometric height ``alt_m`` (m) and geodetic ``lat_deg``,
+    ``lon_deg``; ``epoch`` (anything Epoch accepts) for the time-dependent models.
+
+    Raises UnknownModelError (unknown model), InputError (NaN, latitude outside [-90, 90],
+    unknown option, bad table), OutOfDomainError (altitude outside the model's validity)."""
+    info = lookup(MODELS, model, "atmosphere")
+    allowed = {p.name for p in info.parameters}
+    for key in options:
+        if key not in allowed:
+            raise InputError(f"unknown option {key!r} for atmosphere model {model!r}; valid: "
+                             f"{', '.join(sorted(allowed)) or 'none'}", field=key,
+                             valid_range=sorted(allowed))
+    geoid = bool(options.pop("geoid", False))
+    alt = as_float_array("alt_m", alt_m)
+    lat = as_float_array("lat_deg", lat_deg)
+    lon = as_float_array("lon_deg", lon_deg)
+    check_latitude(lat)
+    shape = broadcast_shape(alt_m=alt, lat_deg=lat, lon_deg=lon)
+    uses_position = model in ("nrlmsise00", "nrlmsis21")
+    h = alt
+    if geoid and not uses_position:
+        from ..geoid import undulation_m
+        h = alt - undulation_m(lat, lon)
+    if h.shape != shape:
+        h = np.broadcast_to(h, shape)
+    flat = np.ascontiguousarray(h).reshape(-1)
+
+    if model == "table":
+        if options.get("table") is None:
+            raise InputError("the table model needs table={alt_m: [...], temperature_K: [...], "
+                             "...}", field="table")
+        nodes = table.parse_table(options["table"],
+                                  mean_molar_mass_kg_kmol=options.get(
+                                      "mean_molar_mass_kg_kmol", 28.9644),
+                                  base_pressure_Pa=options.get("base_pressure_Pa"))
+        check_range("alt_m", flat.reshape(shape), float(nodes[0][0]), float(nodes[0][-1]),
+                    context="this table")
+        res = table.compute_table(flat, nodes)
+    else:
+        lo, hi = info.validity["alt_m"][:2]
+        check_range("alt_m", flat.reshape(shape), lo, hi, context=model)
+        if model == "us76":
+            res = us76.compute(flat)
+        elif model == "isa2":
+            res = simple.compute_isa2(flat)
+        elif model == "isa3":
+            res = simple.compute_isa3(flat)
+        elif model == "constant":
+            res = simple.compute_constant(flat, **options)
+        else:
+            latf = np.broadcast_to(lat, shape).reshape(-1)
+            lonf = np.broadcast_to(lon, shape).reshape(-1)
+            res = msis.compute(0 if model == "nrlmsise00" else 2.1, flat, latf, lonf, epoch,
+                               shape, **options)
+    if geoid and not uses_position:
+        res["alt_msl_m"] = flat
+    out = {k: scalar_out(np.reshape(v, shape)) for k, v in res.items()}
+    return AtmosphereState(model=model, **out)

@@ -1,0 +1,117 @@
+"""Simple atmospheres: constant, the two-zone ISA and the NASA Glenn three-zone fits.
+
+Each ``compute_*`` takes flat, checked float64 altitudes (m) and returns a dict of outputs.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..constants import (G0_M_S2 as G0, M0_KG_KMOL as M0, P0_PA, R_AIR_J_KG_K as R_AIR,
+                         R_STAR_J_KMOL_K as RSTAR, T0_K)
+from ..errors import InputError
+from .state import speed_of_sound, sutherland_viscosity
+
+
+def _finite_positive(name: str, value) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a number; got {value!r}", field=name) from None
+    if not np.isfinite(v) or v <= 0.0:
+        raise InputError(f"{name} must be a finite number > 0; got {value!r}", field=name,
+                         valid_range=(0.0, None))
+    return v
+
+
+def _derived(t, p, rho, mm=M0):
+    mu = sutherland_viscosity(t)
+    return {"temperature_K": t, "pressure_Pa": p, "density_kg_m3": rho,
+            "speed_of_sound_m_s": speed_of_sound(t, mm), "dynamic_viscosity_Pa_s": mu,
+            "kinematic_viscosity_m2_s": mu / rho}
+
+
+# ----------------------------------------------------------------------------- constant
+def compute_constant(alt_m, temperature_K=None, pressure_Pa=None, density_kg_m3=None,
+                     mean_molar_mass_kg_kmol=M0):
+    """Constant T, p, rho at every altitude. Any two of the three fix the third by the ideal
+    gas law (R = R*/M); given none, the ISA sea-level values (288.15 K, 101325 Pa, 1.225 kg/m^3);
+    given one, the others keep their sea-level values and the third is derived."""
+    mm = _finite_positive("mean_molar_mass_kg_kmol", mean_molar_mass_kg_kmol)
+    r = RSTAR / mm
+    given = {k: _finite_positive(k, v) for k, v in
+             (("temperature_K", temperature_K), ("pressure_Pa", pressure_Pa),
+              ("density_kg_m3", density_kg_m3)) if v is not None}
+    t, p, rho = (given.get("temperature_K"), given.get("pressure_Pa"),
+                 given.get("density_kg_m3"))
+    if len(given) == 3:
+        pass
+    elif t is not None and p is not None:
+        rho = p / (r * t)
+    elif t is not None and rho is not None:
+        p = rho * r * t
+    elif p is not None and rho is not None:
+        t = p / (rho * r)
+    elif t is not None:
+        p = P0_PA
+        rho = p / (r * t)
+    elif p is not None:
+        t = T0_K
+        rho = p / (r * t)
+    elif rho is not None:
+        t = T0_K
+        p = rho * r * t
+    else:
+        t, p = T0_K, P0_PA
+        rho = p / (r * t)
+    shape = alt_m.shape
+    out = _derived(np.full(shape, t), np.full(shape, p), np.full(shape, rho), mm)
+    out["mean_molar_mass_kg_kmol"] = np.full(shape, mm)
+    return out
+
+
+# ----------------------------------------------------------------------------- isa2
+ISA2_TROPOPAUSE_M = 11000.0
+ISA2_LAPSE_K_M = -0.0065
+ISA2_T11_K = T0_K + ISA2_LAPSE_K_M * ISA2_TROPOPAUSE_M             # 216.65 K
+ISA2_P11_PA = P0_PA * (ISA2_T11_K / T0_K) ** (-G0 / (R_AIR * ISA2_LAPSE_K_M))   # 22632.06 Pa
+
+
+def compute_isa2(alt_m):
+    """Two-zone ISA: troposphere with -6.5 K/km to 11 km, isothermal 216.65 K above (to 20 km).
+
+    The altitude is used as geopotential height, i.e. gravity is taken constant (g0), as in the
+    two-zone model of flight mechanics (Schänzer; Brockhaus, Flugregelung): then the tropopause
+    is at 11 000 m with exactly 216.65 K and 22 632 Pa (ICAO Doc 7488 values)."""
+    h = alt_m
+    trop = h <= ISA2_TROPOPAUSE_M
+    t = np.where(trop, T0_K + ISA2_LAPSE_K_M * h, ISA2_T11_K)
+    p = np.where(trop, P0_PA * (t / T0_K) ** (-G0 / (R_AIR * ISA2_LAPSE_K_M)),
+                 ISA2_P11_PA * np.exp(-G0 * (h - ISA2_TROPOPAUSE_M) / (R_AIR * ISA2_T11_K)))
+    rho = p / (R_AIR * t)
+    out = _derived(t, p, rho)
+    out["mean_molar_mass_kg_kmol"] = np.full(h.shape, M0)
+    return out
+
+
+# ----------------------------------------------------------------------------- isa3
+def compute_isa3(alt_m):
+    """NASA Glenn Research Center "Earth Atmosphere Model" (metric units), three curve fits:
+
+    - troposphere (h < 11 000 m):     T = 15.04 - 0.00649 h (deg C), p = 101.29 [(T+273.1)/288.08]^5.256
+    - lower stratosphere (< 25 000 m): T = -56.46,                   p = 22.65 exp(1.73 - 0.000157 h)
+    - upper stratosphere:             T = -131.21 + 0.00299 h,      p = 2.488 [(T+273.1)/216.6]^-11.388
+
+    p in kPa, rho = p / (0.2869 (T + 273.1)); h in metres. Returned in SI (K, Pa, kg/m^3) with
+    T(K) = T(deg C) + 273.15; the fits reproduce the standard atmosphere to ~0.1 %."""
+    h = alt_m
+    tc = np.where(h < 11000.0, 15.04 - 0.00649 * h,
+                  np.where(h < 25000.0, -56.46, -131.21 + 0.00299 * h))
+    tk1 = tc + 273.1
+    with np.errstate(over="ignore", invalid="ignore"):
+        p_kpa = np.where(h < 11000.0, 101.29 * (tk1 / 288.08) ** 5.256,
+                         np.where(h < 25000.0, 22.65 * np.exp(1.73 - 0.000157 * h),
+                                  2.488 * (tk1 / 216.6) ** -11.388))
+    rho = p_kpa / (0.2869 * tk1)
+    out = _derived(tc + 273.15, p_kpa * 1000.0, rho)
+    out["mean_molar_mass_kg_kmol"] = np.full(h.shape, M0)
+    return out
