@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import importlib
 
-_SUBMODULES = {"gravity_gradient", "srp", "drag"}
+_SUBMODULES = {"gravity_gradient", "srp", "shadow", "drag"}
 
 
 def __getattr__(name):

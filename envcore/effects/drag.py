@@ -1,0 +1,130 @@
+"""Aerodynamic drag force and torque (the seed's eqs. (6) and (7)).
+
+    F = -1/2 rho Cd A |v_rel| v_rel          (6)
+    T = r_cp x F                             (7)
+
+with the velocity relative to the air v_rel = v - omega_E x r - v_wind (the atmosphere
+co-rotates with the Earth; the wind, when a wind model is in use, is the air's motion relative
+to the rotating Earth), rho from any envcore.atmosphere model (NRLMSISE-00 by default, as in
+orbit) or given directly, and r_cp the centre-of-pressure offset from the centre of mass.
+
+Frames: in ``eci`` (GCRS) with an epoch, v_rel is formed exactly through envcore.rotation
+(v_ecef = R v_eci - omega x r_ecef, then back to GCRS); without an epoch, omega_E = 7.2921e-5
+rad/s about the GCRS z axis is used (the CIP differs from it by precession, < 0.5 deg this
+century: < 4e-4 relative on v_rel in LEO). In ``ecef`` the velocity is already relative to the
+rotating Earth. Forces and torques are in the frame of the inputs.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._validate import as_float_array, as_vectors, check_range, scalar_out
+from ..constants import EARTH_ROTATION_RATE_RAD_S
+from ..errors import InputError
+from ..results import ResultMixin
+
+
+def force_N(v_rel_m_s, density_kg_m3, cd, area_m2):
+    """Drag force (..., 3) N, eq. (6): -1/2 rho Cd A |v_rel| v_rel."""
+    v = as_vectors("v_rel_m_s", v_rel_m_s)
+    rho = as_float_array("density_kg_m3", density_kg_m3)
+    cd = as_float_array("cd", cd)
+    area = as_float_array("area_m2", area_m2)
+    for name, arr in (("density_kg_m3", rho), ("cd", cd), ("area_m2", area)):
+        check_range(name, arr, 0.0, None, error=InputError)
+    speed = np.linalg.norm(v, axis=-1)
+    return (-0.5 * rho * cd * area * speed)[..., None] * v
+
+
+def torque_N_m(force, cop_offset_m):
+    """Torque (..., 3) N m about the centre of mass, eq. (7): r_cp x F."""
+    return np.cross(as_vectors("cop_offset_m", cop_offset_m), as_vectors("force_N", force))
+
+
+def relative_velocity(r_m, v_m_s, epoch=None, frame: str = "eci", wind_ned_m_s=None,
+                      rotation: str = "iau2006"):
+    """Velocity relative to the local air, (..., 3) m/s, in ``frame`` ("eci" or "ecef")."""
+    r = as_vectors("r_m", r_m)
+    v = as_vectors("v_m_s", v_m_s)
+    if frame not in ("eci", "ecef"):
+        raise InputError(f"frame must be 'eci' or 'ecef'; got {frame!r}", field="frame")
+    m = None
+    if frame == "ecef":
+        r_ecef, v_rel = r, v
+    elif epoch is not None:
+        from ..rotation import gcrs_to_itrs_matrix, gcrs_to_itrs
+        r_ecef, v_rel = gcrs_to_itrs(r, epoch, rotation, v_eci_m_s=v)
+        m = gcrs_to_itrs_matrix(epoch, rotation)
+    else:
+        omega = np.array([0.0, 0.0, EARTH_ROTATION_RATE_RAD_S])
+        v_rel = v - np.cross(omega, r)
+        r_ecef = None
+    if wind_ned_m_s is not None:
+        wind = as_vectors("wind_ned_m_s", wind_ned_m_s)
+        if r_ecef is None:
+            raise InputError("a wind in NED needs the epoch (to place the point on the "
+                             "rotating Earth) or frame='ecef'", field="epoch")
+        from ..geodesy import ecef_to_geodetic, ned_basis
+        lat, lon, _ = ecef_to_geodetic(r_ecef)
+        w_ecef = np.einsum("...ji,...j->...i", ned_basis(lat, lon), wind)
+        v_rel = v_rel - w_ecef          # in ECI v_rel is still in ECEF axes here
+    if m is not None:
+        v_rel = np.einsum("...ji,...j->...i", m, v_rel)   # back to GCRS axes
+    return v_rel
+
+
+@dataclass(frozen=True)
+class DragResult(ResultMixin):
+    force_N: np.ndarray
+    torque_N_m: np.ndarray | None
+    acceleration_m_s2: np.ndarray | None
+    density_kg_m3: np.ndarray
+    v_rel_m_s: np.ndarray
+    dynamic_pressure_Pa: np.ndarray
+
+
+def drag(r_m, v_m_s, epoch=None, *, cd=2.2, area_m2=1.0, density_kg_m3=None,
+         atmosphere: str = "nrlmsise00", atmosphere_options=None, wind_ned_m_s=None,
+         cop_offset_m=None, mass_kg=None, frame: str = "eci",
+         rotation: str = "iau2006") -> DragResult:
+    """Drag at positions/velocities ``r_m``, ``v_m_s`` (``frame`` "eci" = GCRS or "ecef").
+
+    Density: ``density_kg_m3`` if given, else ``envcore.atmosphere.evaluate(atmosphere,
+    alt_m, lat_deg, lon_deg, epoch, **atmosphere_options)`` at the geodetic point (which needs
+    ``epoch`` in ECI). ``wind_ned_m_s``: the wind (air velocity over the rotating Earth) in the
+    local NED frame. ``cop_offset_m``: centre of pressure minus centre of mass, in ``frame``.
+    """
+    r = as_vectors("r_m", r_m)
+    v_rel = relative_velocity(r, v_m_s, epoch, frame, wind_ned_m_s, rotation)
+    if density_kg_m3 is None:
+        if frame == "eci":
+            if epoch is None:
+                raise InputError("the density from an atmosphere model needs the epoch in "
+                                 "ECI (or pass density_kg_m3=)", field="epoch")
+            from ..rotation import gcrs_to_itrs
+            r_ecef = gcrs_to_itrs(r, epoch, rotation)
+        else:
+            r_ecef = r
+        from .. import atmosphere as atm
+        from ..geodesy import ecef_to_geodetic
+        lat, lon, alt = ecef_to_geodetic(r_ecef)
+        rho = atm.evaluate(atmosphere, alt, lat, lon, epoch,
+                           **dict(atmosphere_options or {})).density_kg_m3
+    else:
+        rho = as_float_array("density_kg_m3", density_kg_m3)
+    f = force_N(v_rel, rho, cd, area_m2)
+    speed2 = np.einsum("...i,...i->...", v_rel, v_rel)
+    acc = None
+    if mass_kg is not None:
+        m = as_float_array("mass_kg", mass_kg)
+        check_range("mass_kg", m, 1e-12, None, error=InputError)
+        acc = f / m[..., None]
+    tq = None if cop_offset_m is None else torque_N_m(f, cop_offset_m)
+    return DragResult(force_N=f, torque_N_m=tq, acceleration_m_s2=acc,
+                      density_kg_m3=scalar_out(np.asarray(rho, float)), v_rel_m_s=v_rel,
+                      dynamic_pressure_Pa=scalar_out(0.5 * np.asarray(rho) * speed2))
+
+
+__all__ = ["drag", "force_N", "torque_N_m", "relative_velocity", "DragResult"]
