@@ -257,8 +257,7 @@ class EnvironmentSample(ResultMixin):
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)
             if f.name == "epoch":
-                out["epoch"] = v.iso(6) if isinstance(v, Epoch) else v
-                out["epoch"] = to_jsonable(out["epoch"])
+                out["epoch"] = to_jsonable(_iso(v) if isinstance(v, Epoch) else v)
             else:
                 out[f.name] = to_jsonable(v)
         return out
@@ -276,6 +275,14 @@ class EnvironmentSample(ResultMixin):
             else:
                 kwargs[f.name] = v
         return type(self)(**kwargs)
+
+
+def _iso(t: Epoch):
+    """ISO-8601 UTC with microseconds. One epoch: through datetime64 (a few microseconds;
+    inside a leap second it reads as the next second's start); arrays: ``Epoch.iso``."""
+    if t.shape == ():
+        return str(np.datetime_as_string(np.datetime64(t.datetime64(), "us"))) + "Z"
+    return t.iso(6)
 
 
 # ------------------------------------------------------------------------ scalar geodesy
@@ -468,7 +475,8 @@ class Environment:
             out["gravity_ned_m_s2"] = to_ned(g)
         if "magnetic" in want and self._mag is not None:
             mod, model = self._mag
-            out["magnetic"] = mod.field(model, lat, lon, h, epoch)
+            out["magnetic"] = mod.field(model, lat, lon, h, epoch,
+                                        rotation=self.rotation_model)
         if ("ephemeris" in want or "shadow" in want) and self._eph is not None:
             self._bodies(out, epoch)
         return EnvironmentSample(**out)

@@ -1,0 +1,148 @@
+"""Service benchmark: the envcore service against a minimal FastAPI "hello" endpoint on the same
+uvicorn, in the same run.
+
+- single-point GET latency p50/p99 and requests/s (hello, atmosphere us76, gravity j2), one
+  keep-alive client, sequential requests;
+- a batch of 1e5 points as JSON and as msgpack (binary arrays), POST round trip;
+- WebSocket vehicle stream: round trips/s for one client, default environment (one state per
+  message, full sample), sequential and pipelined (32 in flight).
+Targets (issue 6): GET p50 within 2x of hello; binary >= 5x faster than JSON at 1e5 points;
+WebSocket >= 2000 samples/s. The machine has 2 cores shared with others: figures provisional.
+"""
+from __future__ import annotations
+
+import json
+import statistics
+import tempfile
+import time
+
+import numpy as np
+
+from ._table import print_table
+
+N_GET = 2000
+N_WS = 3000
+N_BATCH = 100_000
+
+
+def _latencies(http, url, params, n):
+    for _ in range(50):
+        http.get(url, params=params)
+    lat = []
+    t0 = time.perf_counter()
+    for _ in range(n):
+        t = time.perf_counter()
+        r = http.get(url, params=params)
+        lat.append(time.perf_counter() - t)
+        if r.status_code != 200:
+            raise RuntimeError(f"{url}: {r.status_code} {r.text[:200]}")
+    total = time.perf_counter() - t0
+    lat.sort()
+    return lat[len(lat) // 2], lat[int(len(lat) * 0.99)], n / total
+
+
+def _batch(http, url, body, binary, repeat=3):
+    import msgpack
+    best = float("inf")
+    for _ in range(repeat):
+        t = time.perf_counter()
+        if binary:
+            enc = {k: ({"dtype": "<f8", "shape": list(v.shape), "data": v.tobytes()}
+                       if isinstance(v, np.ndarray) else v) for k, v in body.items()}
+            r = http.post(url, content=msgpack.packb(enc, use_bin_type=True), headers={
+                "content-type": "application/msgpack", "accept": "application/msgpack"})
+            out = msgpack.unpackb(r.content)
+        else:
+            plain = {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in body.items()}
+            r = http.post(url, content=json.dumps(plain), headers={
+                "content-type": "application/json"})
+            out = r.json()
+        if r.status_code != 200:
+            raise RuntimeError(f"{url}: {r.status_code} {r.text[:200]}")
+        best = min(best, time.perf_counter() - t)
+        del out
+    return best
+
+
+def _ws_rate(ws_url, n, pipeline):
+    from websockets.sync.client import connect
+    r = [6378137.0 + 10e3, 0.0, 0.0]
+    v = [0.0, 300.0, 100.0]
+    with connect(ws_url + "/v1/stream/default", compression=None, max_size=None) as ws:
+        for i in range(50):
+            ws.send(json.dumps({"seq": i, "t": i * 0.01, "r_ecef_m": r, "v_ecef_m_s": v}))
+            ws.recv()
+        t0 = time.perf_counter()
+        sent = got = 0
+        while got < n:
+            while sent < n and sent - got < pipeline:
+                ws.send(json.dumps({"seq": sent, "t": sent * 0.01, "r_ecef_m": r,
+                                    "v_ecef_m_s": v}))
+                sent += 1
+            m = json.loads(ws.recv())
+            if m["type"] != "sample":
+                raise RuntimeError(m)
+            got += 1
+        return n / (time.perf_counter() - t0)
+
+
+def main() -> None:
+    import httpx
+
+    from envcore.environment import domain
+    from server.testing import LiveServer
+    with tempfile.TemporaryDirectory() as tmp, LiveServer(
+            tmp, app="bench._service_app:create_app") as srv, httpx.Client(
+            base_url=srv.url, timeout=120) as http:
+        rows = []
+        hello = _latencies(http, "/hello", None, N_GET)
+        rows.append(["hello (FastAPI floor)", hello[0] * 1e6, hello[1] * 1e6, hello[2], 1.0])
+        cases = []
+        if domain("atmosphere") is not None:
+            cases.append(("GET /v1/atmosphere us76", "/v1/atmosphere",
+                          {"model": "us76", "alt_m": 11000}))
+        if domain("gravity") is not None:
+            cases.append(("GET /v1/gravity j2", "/v1/gravity",
+                          {"model": "j2", "r_ecef_m": "7000000,0,0"}))
+        cases.append(("GET /v1/geodesy/ecef-to-geodetic", "/v1/geodesy/ecef-to-geodetic",
+                      {"r_ecef_m": "7000000,0,0"}))
+        for name, url, params in cases:
+            p50, p99, rps = _latencies(http, url, params, N_GET)
+            rows.append([name, p50 * 1e6, p99 * 1e6, rps, p50 / hello[0]])
+        print_table("single-point GET, one keep-alive client", [
+            "endpoint", "p50 us", "p99 us", "req/s", "p50 / hello"], rows,
+            f"{N_GET} sequential requests each; target: p50 within 2x of hello.")
+
+        rows = []
+        rng = np.random.default_rng(0)
+        batches = []
+        if domain("atmosphere") is not None:
+            batches.append(("POST /v1/atmosphere us76", "/v1/atmosphere", {
+                "model": "us76", "alt_m": rng.uniform(0, 80e3, N_BATCH)}))
+        if domain("gravity") is not None:
+            r = rng.normal(size=(N_BATCH, 3))
+            r *= (7e6 / np.linalg.norm(r, axis=1))[:, None]
+            batches.append(("POST /v1/gravity j2", "/v1/gravity", {"model": "j2",
+                                                                   "r_ecef_m": r}))
+        r = rng.normal(size=(N_BATCH, 3)) * 7e6
+        batches.append(("POST /v1/geodesy/ecef-to-geodetic", "/v1/geodesy/ecef-to-geodetic",
+                        {"r_ecef_m": r}))
+        for name, url, body in batches:
+            tj = _batch(http, url, body, False)
+            tb = _batch(http, url, body, True)
+            rows.append([name, tj * 1e3, tb * 1e3, N_BATCH / tb, tj / tb])
+        print_table(f"batch of {N_BATCH:,} points, POST round trip (best of 3)", [
+            "endpoint", "JSON ms", "msgpack ms", "msgpack points/s", "JSON / msgpack"], rows,
+            "target: binary at least 5x faster than JSON.")
+
+        seq = _ws_rate(srv.ws_url, N_WS, 1)
+        pipe = _ws_rate(srv.ws_url, N_WS, 32)
+        print_table("WebSocket vehicle stream, one client, default environment", [
+            "mode", "samples/s", "vs target 2000"],
+            [["sequential round trips", seq, seq / 2000], ["pipelined (32 in flight)", pipe,
+                                                            pipe / 2000]],
+            f"{N_WS} states, full sample (every field the build has) per message.")
+
+
+if __name__ == "__main__":
+    main()
