@@ -162,6 +162,9 @@ class Epoch:
     # ------------------------------------------------------------------ scale conversions
     def _tai_from_utc(self, u1, u2):
         if self.tai_utc_override is not None:
+            # A fixed TAI-UTC has no leap seconds: read ERFA's quasi-JD (which every parser
+            # produces) with 86400-s days before the offset is added.
+            u1, u2 = _rescale_utc_days(u1, u2, to_uniform=True)
             return _normalise(u1, u2 + self.tai_utc_override / SECONDS_PER_DAY)
         import erfa
         eop.leap_seconds()
@@ -171,7 +174,8 @@ class Epoch:
 
     def _utc_from_tai(self, a1, a2):
         if self.tai_utc_override is not None:
-            return _normalise(a1, a2 - self.tai_utc_override / SECONDS_PER_DAY)
+            return _rescale_utc_days(*_normalise(a1, a2 - self.tai_utc_override / SECONDS_PER_DAY),
+                                     to_uniform=False)
         import erfa
         eop.leap_seconds()
         _check_utc_range(a1 + a2)
@@ -540,6 +544,15 @@ def _from_datetime64(arr):
     # length, 86401 s on a day ending in a leap second; datetime64 counts 86400 s every day.
     day_s = _utc_day_length_s(days.astype(float) + (_UNIX_EPOCH_JD - MJD_OFFSET))
     return _UNIX_EPOCH_JD + days.astype(float), rem / (day_s * 1e9)
+
+
+def _rescale_utc_days(u1, u2, to_uniform: bool):
+    """Between ERFA's quasi-JD UTC (the fraction of a leap-second day counts 86401 s) and a
+    uniform 86400-s-day count, the latter for a user-given constant TAI-UTC."""
+    day0 = np.floor((u1 - 0.5) + u2) + 0.5                     # JD of 0h UTC of the day
+    frac = (u1 - day0) + u2
+    ratio = _utc_day_length_s(np.asarray(day0 - MJD_OFFSET, dtype=float)) / SECONDS_PER_DAY
+    return _normalise(day0, frac * ratio if to_uniform else frac / ratio)
 
 
 def _utc_day_length_s(mjd: np.ndarray) -> np.ndarray:

@@ -131,6 +131,10 @@ def test_overrides():
     t = Epoch(text, tai_utc_s=40.0)
     assert t.tai_minus_utc_s() == 40.0
     assert (Epoch(text) - t) == pytest.approx(-3.0, abs=1e-9)   # 3 s more TAI-UTC: 3 s earlier
+    # On a leap-second day a TAI-UTC override equal to the table's changes nothing.
+    day = "2016-12-31T18:00:00Z"
+    assert abs(Epoch(day, tai_utc_s=36.0) - Epoch(day)) < 1e-9
+    assert Epoch(day, tai_utc_s=36.0).iso(3) == "2016-12-31T18:00:00.000Z"
     t = Epoch(text, polar_motion_rad=(1e-6, -2e-6))
     assert t.polar_motion_rad() == (1e-6, -2e-6)
     # Overrides survive arithmetic and indexing.
