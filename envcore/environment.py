@@ -250,7 +250,7 @@ class EnvironmentSample(ResultMixin):
     moon_ecef_m: Any = None
     sun_eci_m: Any = None
     moon_eci_m: Any = None
-    shadow_factor: Any = None       # 1 = full sunlight, 0 = umbra
+    shadow_factor: Any = None       # 1 = full sunlight, 0 = umbra (conical, Earth and Moon)
 
     def to_dict(self) -> dict:
         out = {}
@@ -388,10 +388,13 @@ class Environment:
                                            "of this build; use wind.mean = 'none'",
                                            field="wind.mean")
         self._shadow = None
-        if domain("effects") is not None and importlib.util.find_spec("envcore.effects.srp"):
-            self.unavailable["shadow"] = "the shadow model is not wired into the environment yet"
+        if domain("effects") is not None and importlib.util.find_spec("envcore.effects.shadow"):
+            if self._eph is not None:
+                self._shadow = importlib.import_module("envcore.effects.shadow")
+            else:
+                self.unavailable["shadow"] = "the shadow factor needs envcore.ephemeris"
         else:
-            self.unavailable["shadow"] = "envcore.effects.srp is not part of this build"
+            self.unavailable["shadow"] = "envcore.effects.shadow is not part of this build"
 
     # ------------------------------------------------------------------ sampling
     def epoch_at(self, t) -> Epoch:
@@ -479,6 +482,13 @@ class Environment:
                                         rotation=self.rotation_model)
         if ("ephemeris" in want or "shadow" in want) and self._eph is not None:
             self._bodies(out, epoch)
+            if "shadow" in want and self._shadow is not None:
+                # conical umbra/penumbra, Earth and Moon occulting (all positions in ECEF)
+                out["shadow_factor"] = self._shadow.factor(
+                    r, model="conical", r_sun_m=out["sun_ecef_m"], r_moon_m=out["moon_ecef_m"])
+            if "ephemeris" not in want:
+                for k in ("sun_ecef_m", "moon_ecef_m", "sun_eci_m", "moon_eci_m"):
+                    out.pop(k)
         return EnvironmentSample(**out)
 
     def _atmosphere(self, alt, lat, lon, epoch):

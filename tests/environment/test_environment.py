@@ -114,3 +114,15 @@ def test_include_limits_the_fields():
     s = Environment().at(0.0, [7e6, 0, 0], include=["geodetic"])
     assert s.atmosphere is None and s.gravity_ecef_m_s2 is None and s.sun_eci_m is None
     assert s.alt_m == pytest.approx(7e6 - 6378137.0)
+
+
+def test_shadow_factor_behind_and_before_the_earth():
+    from envcore.environment import domain
+    if domain("ephemeris") is None or domain("effects") is None:
+        pytest.skip("needs envcore.ephemeris and envcore.effects")
+    env = Environment()
+    sun = env.at(0.0, [7e6, 0, 0], include=["ephemeris"]).sun_ecef_m
+    u = sun / np.linalg.norm(sun)
+    s = env.at(np.zeros(2), np.array([-7e6 * u, 7e6 * u]), include=["shadow"])
+    np.testing.assert_array_equal(s.shadow_factor, [0.0, 1.0])   # umbra / full sunlight
+    assert s.sun_ecef_m is None                                    # not asked for
