@@ -12,7 +12,7 @@ Conventions (one set, used by every function here):
   ``q_a_to_b`` is the same coordinate transformation as ``C_a_to_b``:
   ``v_b = q_a_to_b^* (x) v_a (x) q_a_to_b``; read actively, it is the rotation that carries the
   axes of a onto the axes of b (so ``q_ned_to_body`` is the vehicle's attitude relative to NED).
-  In terms of the elements (Diebel 2006, eq. 125):
+  In terms of the elements (Diebel, Representing Attitude, Stanford 2006, the matrix R_q):
 
       C(q) = [[w2+x2-y2-z2, 2(xy+wz),    2(xz-wy)],
               [2(xy-wz),    w2-x2+y2-z2, 2(yz+wx)],
@@ -23,7 +23,7 @@ Conventions (one set, used by every function here):
 - Euler 3-2-1 (yaw psi, pitch theta, roll phi; radians): from a to b, rotate the frame by yaw
   about z, then by pitch about the new y, then by roll about the newest x:
   ``C_a_to_b = R1(roll) R2(pitch) R3(yaw)`` (Stevens, Lewis & Johnson, Aircraft Control and
-  Simulation, 3rd ed., eq. 1.3-20). Returned angles: yaw and roll in [-pi, pi], pitch in
+  Simulation, 3rd ed., sec. 1.3). Returned angles: yaw and roll in [-pi, pi], pitch in
   [-pi/2, pi/2]; at pitch = +-90 deg (gimbal lock) roll is set to 0 and yaw carries the whole
   rotation about the vertical.
 
@@ -220,7 +220,7 @@ def _euler_arrays(yaw_rad, pitch_rad, roll_rad):
 
 
 def euler321_to_dcm(yaw_rad, pitch_rad, roll_rad) -> np.ndarray:
-    """C_a_to_b = R1(roll) R2(pitch) R3(yaw) (..., 3, 3) (Stevens & Lewis eq. 1.3-20)."""
+    """C_a_to_b = R1(roll) R2(pitch) R3(yaw) (..., 3, 3) (Stevens & Lewis sec. 1.3)."""
     y, p, r = _euler_arrays(yaw_rad, pitch_rad, roll_rad)
     cy, sy, cp, sp, cr, sr = np.cos(y), np.sin(y), np.cos(p), np.sin(p), np.cos(r), np.sin(r)
     c = np.empty(y.shape + (3, 3))
@@ -383,7 +383,7 @@ def body_to_ned(v_body, q_ned_to_body) -> np.ndarray:
 # ----------------------------------------------------------------------- air data, flight path
 @dataclass(frozen=True)
 class AeroAngles(ResultMixin):
-    """Air-relative velocity in body axes and the aerodynamic angles (Stevens & Lewis sec. 2.3):
+    """Air-relative velocity in body axes and the aerodynamic angles (Stevens & Lewis ch. 2):
     alpha = atan2(w, u), beta = asin(v / V), V = |(u, v, w)|; zero airspeed gives 0, 0."""
     airspeed_m_s: np.ndarray
     alpha_rad: np.ndarray

@@ -3,7 +3,7 @@ aerodynamic angles and flight-path quantities.
 
 There are no tables to compare with here: the checks are the defining properties (orthonormal
 DCMs, C(p q) = C(q) C(p), inverses), closed-form cases that follow from the definitions
-(Stevens & Lewis eq. 1.3-20), and consistency with geodesy.ned_basis and rotation matrices.
+(Stevens & Lewis sec. 1.3), and consistency with geodesy.ned_basis and rotation matrices.
 Tolerances: double-precision rounding of a few operations, 1e-12 (rad or unit vectors)."""
 import numpy as np
 import pytest

@@ -6,7 +6,7 @@ Elements: semi-major axis ``a_m`` (negative for hyperbolas), eccentricity ``e``,
 frame the elements refer to (ECI/GCRS for Earth orbits), metres and m/s.
 
 Where an angle is undefined, the conventions of Vallado (Fundamentals of Astrodynamics and
-Applications, 4th ed., Algorithm 9 and sec. 2.4.1) are followed, with the extra angle folded into
+Applications, 4th ed., Algorithm 9) are followed, with the extra angle folded into
 the ones that remain, so that ``elements_to_state(state_to_elements(r, v))`` gives (r, v) back:
 
 - circular (e < ``E_CIRCULAR``): argp = 0 and nu is the argument of latitude u (from the node);
