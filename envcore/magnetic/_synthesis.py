@@ -76,6 +76,27 @@ def _legendre_polys():
 _Q, _R, _DQ = _legendre_polys()
 
 
+_CONTROLLER = []
+
+
+def _one_blas_thread():
+    """Run the matrix products on one BLAS thread. The products are small (42 x ~90 x 2048):
+    a second OpenBLAS thread gains little on an idle machine, and when the cores are shared
+    (other processes, server requests) its spin-waiting made the synthesis 5-7x slower
+    (measured here). threadpoolctl's limit costs ~20 us per call; without it, no limit."""
+    if not _CONTROLLER:
+        try:
+            from threadpoolctl import ThreadpoolController
+            _CONTROLLER.append(ThreadpoolController())
+        except ImportError:
+            _CONTROLLER.append(None)
+    ctl = _CONTROLLER[0]
+    if ctl is None:
+        import contextlib
+        return contextlib.nullcontext()
+    return ctl.limit(limits=1, user_api="blas")
+
+
 def _coef(poly: np.ndarray, k: int) -> float:
     return float(poly[k]) if 0 <= k < poly.size else 0.0
 
@@ -151,6 +172,11 @@ class Synthesis:
         n = sphi.shape[0]
         full = np.empty((self.nsets, 3, n)) if post is None else None
         workspaces = {}
+        with _one_blas_thread():
+            self._run(sphi, cphi, slam, clam, h_m, chunk, post, full, workspaces, n)
+        return full
+
+    def _run(self, sphi, cphi, slam, clam, h_m, chunk, post, full, workspaces, n):
         for start in range(0, n, chunk):
             stop = min(start + chunk, n)
             size = stop - start
@@ -162,7 +188,6 @@ class Synthesis:
                         clam[start:stop], h_m[start:stop], out, ws)
             if post is not None:
                 post(start, stop, out)
-        return full
 
     def _workspace(self, n):
         rows = self.nsets * 3 * _NJ

@@ -178,10 +178,17 @@ def propagate(tles, t, frame: str = "gcrs", rotation: str = "iau2006") -> TLESta
     e, r, v = _teme(tset, jd1, jd2)
     if frame != "teme":
         tt = t if t.ndim else t.reshape(1)
+        bad = e != 0
+        if bad.any():                 # failed states are NaN: keep them out of the rotations
+            r[bad] = 0.0
+            v[bad] = 0.0
         r, v = teme_to_itrs(r, v, tt)
         if frame == "gcrs":
             from ..rotation import itrs_to_gcrs
             r, v = itrs_to_gcrs(r, tt, rotation, v_ecef_m_s=v)
+        if bad.any():
+            r[bad] = np.nan
+            v[bad] = np.nan
     return TLEState(r_m=r, v_m_s=v, error_code=e, frame=frame)
 
 
