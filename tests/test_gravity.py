@@ -367,3 +367,17 @@ def test_bad_input_messages():
     except OutOfDomainError as exc:
         err = exc.to_dict()
     assert err["field"] == "r_ecef_m" and err["index"] == 1 and err["valid_range"][0] == -1000.0
+
+
+def test_compiled_and_numpy_kernels_agree():
+    pytest.importorskip("numba")
+    from envcore.gravity._harmonics import evaluate
+    field = gravity.get_field("egm2008")
+    r = np.concatenate([_random_points(700, 6.36e6, 4.3e7),
+                        [[0.0, 0.0, 6.4e6], [0.0, 0.0, -6.4e6], [1e-9, 0.0, 7e6]]])
+    for n, m in ((0, 0), (2, 0), (9, 4), (120, 120)):
+        a_np, u_np = evaluate(field, r, n, m, potential=True, use_compiled=False)
+        a_nb, u_nb = evaluate(field, r, n, m, potential=True, use_compiled=True)
+        # the same sums in another order: agreement to a few ulp of |a| (~1e-15 relative)
+        assert np.max(np.abs(a_nb - a_np)) < 1e-13
+        assert np.max(np.abs(u_nb - u_np)) < 1e-14 * np.max(np.abs(u_np))

@@ -158,12 +158,15 @@ class _Series:
                                    tcoef if tcoef.any() else None))
 
     def __call__(self, args_rad, t_1900):
+        # Sums as einsum loops, not BLAS products: OpenBLAS would thread these (epochs x terms)
+        # products and stall on a loaded machine (see gravity._harmonics._product).
         out = np.full(args_rad.shape[0], self.const)
         for func, mult, coef, tcoef in self.parts:
-            trig = func(args_rad @ mult)
-            out += trig @ coef
+            phase = np.einsum("na,ak->nk", args_rad, mult)
+            trig = func(phase, out=phase)
+            out += np.einsum("nk,k->n", trig, coef)
             if tcoef is not None:
-                out += t_1900 * (trig @ tcoef)
+                out += t_1900 * np.einsum("nk,k->n", trig, tcoef)
         return out
 
 

@@ -80,13 +80,36 @@ def _tables(field: SphericalHarmonicField, n_max: int, m_max: int):
         sect[1] = np.sqrt(3.0)
     ks = np.arange(2, kcols)
     sect[2:] = np.sqrt((2 * ks + 1) / (2 * ks))
-    # Per column: the a, b coefficients of its rows (contiguous), and its summation block.
+    # Per column: the a, b coefficients of its rows (contiguous), and its summation blocks
+    # (all 8 rows, and the 6 acceleration rows: A, B, Cz real then imaginary).
     cols = []
     for kk in range(kcols):
+        block = kmat[kk][:, kk:]
         cols.append((np.ascontiguousarray(a[kk + 2:, kk]), np.ascontiguousarray(b[kk + 2:, kk]),
                      float(a[kk + 1, kk]) if kk + 1 < jrows else 0.0,
-                     np.ascontiguousarray(kmat[kk][:, kk:])))
-    return cols, sect, jrows
+                     np.ascontiguousarray(block), np.ascontiguousarray(block[[0, 1, 2, 4, 5, 6]])))
+    dense = (a, b, sect, np.ascontiguousarray(kmat),
+             np.ascontiguousarray(kmat[:, [0, 1, 2, 4, 5, 6], :]))
+    return cols, sect, jrows, dense
+
+
+# OpenBLAS runs a matrix product on several threads once m*n*k exceeds 65536 * 4; on a loaded
+# machine those threads wait for cores and a 0.3 ms product takes 3 ms (measured here, bench/
+# gravity.py). The (rows x J) @ (J x points) products are therefore cut into column blocks
+# that stay below that size and run on the calling thread.
+_BLAS_SINGLE_THREAD_MNK = 262144
+
+
+def _product(kb: np.ndarray, lmat: np.ndarray) -> np.ndarray:
+    rows, j = kb.shape
+    npts = lmat.shape[1]
+    step = max(32, (_BLAS_SINGLE_THREAD_MNK // max(rows * j, 1)) // 32 * 32)
+    if step >= npts:
+        return kb @ lmat
+    out = np.empty((rows, npts))
+    for s in range(0, npts, step):
+        out[:, s:s + step] = kb @ lmat[:, s:s + step]
+    return out
 
 
 def _kernel(x, y, z, cols, sect, jrows, potential: bool):
@@ -104,7 +127,7 @@ def _kernel(x, y, z, cols, sect, jrows, potential: bool):
     tmp = np.empty(npts)
     nsum = 8 if potential else 6
     acc = np.zeros((4, npts), complex)
-    for kk, (acol, bcol, a1, kblock) in enumerate(cols):
+    for kk, (acol, bcol, a1, kblock8, kblock6) in enumerate(cols):
         if kk:
             zkk = zkk * (sect[kk] * xy)
         rows[kk].fill(1.0)
@@ -119,25 +142,61 @@ def _kernel(x, y, z, cols, sect, jrows, potential: bool):
                 np.multiply(bq[i], rows[j - 2], out=tmp)
                 rows[j] -= tmp
         if nsum == 8:
-            part = kblock @ lmat[kk:]
+            part = _product(kblock8, lmat[kk:])
             acc += (part[:4] + 1j * part[4:]) * zkk
         else:
-            part = kblock[[0, 1, 2, 4, 5, 6]] @ lmat[kk:]
+            part = _product(kblock6, lmat[kk:])
             acc[:3] += (part[:3] + 1j * part[3:]) * zkk
     return acc
 
 
+_COMPILED = []
+
+
+def _compiled():
+    """The numba kernel (``_harmonics_numba``) if numba is installed and not disabled by
+    ``ENVCORE_NO_NUMBA=1``; else None (numpy kernel)."""
+    if not _COMPILED:
+        import os
+        kern = None
+        if os.environ.get("ENVCORE_NO_NUMBA", "") not in ("1", "true", "yes"):
+            try:
+                from ._harmonics_numba import kernel as kern
+            except ImportError:
+                kern = None
+        _COMPILED.append(kern)
+    return _COMPILED[0]
+
+
 def evaluate(field: SphericalHarmonicField, r_ecef_m: np.ndarray, n_max: int, m_max: int,
-             potential: bool = False, chunk: int = CHUNK):
+             potential: bool = False, chunk: int = CHUNK, use_compiled: bool | None = None):
     """Acceleration (..., 3) m/s^2 (ECEF, gravitation only) and, if asked, potential (...)
-    m^2/s^2 of ``field`` truncated to degree ``n_max`` and order ``m_max``."""
+    m^2/s^2 of ``field`` truncated to degree ``n_max`` and order ``m_max``.
+
+    ``use_compiled``: None = the numba kernel when available, True/False to choose (False =
+    numpy; True falls back to numpy when numba is missing)."""
     shape = r_ecef_m.shape[:-1]
     flat = r_ecef_m.reshape(-1, 3) / field.radius_m     # unit radius: R = 1 in the recursion
-    cols, sect, jrows = _tables(field, int(n_max), int(m_max))
+    cols, sect, jrows, dense = _tables(field, int(n_max), int(m_max))
     n = flat.shape[0]
     acc_out = np.empty((n, 3))
     pot_out = np.empty(n) if potential else None
     gm_r2 = field.gm_m3_s2 / field.radius_m ** 2
+    compiled = _compiled() if use_compiled is None else (_compiled() if use_compiled else None)
+    if compiled is not None and n:
+        a, b, sect_, k8, k6 = dense
+        nsum = 8 if potential else 6
+        acc_re = np.zeros((nsum // 2, n))
+        acc_im = np.zeros((nsum // 2, n))
+        x, y, z = (np.ascontiguousarray(flat[:, i]) for i in range(3))
+        compiled(x, y, z, a, b, sect_, k8 if potential else k6, nsum, acc_re, acc_im)
+        acc_out[:, 0] = gm_r2 * (acc_re[0] + acc_re[1])
+        acc_out[:, 1] = gm_r2 * (acc_im[0] - acc_im[1])
+        acc_out[:, 2] = gm_r2 * acc_re[2]
+        acc_out = acc_out.reshape(shape + (3,))
+        if potential:
+            return acc_out, (field.gm_m3_s2 / field.radius_m * acc_re[3]).reshape(shape)
+        return acc_out
     for start in range(0, max(n, 1), chunk):
         stop = min(start + chunk, n)
         if stop <= start:

@@ -1,0 +1,155 @@
+"""Gravity and Sun/Moon ephemeris throughput against peer libraries, measured in the same run.
+
+    python -m bench gravity
+
+Peers (the ``bench`` extra): gravitas (EGM96 ``earth_acceleration``, C++), brahe 1.8
+(``GravityModel.compute_spherical_harmonics``: one point per call, so it is timed on fewer
+points), jplephem called directly on the DE405 kernel (the ``de405`` extra). A missing peer is
+reported and skipped. Figures from a shared 2-core machine are provisional.
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from bench._table import best_time, print_table
+
+N_POINTS = 100_000
+N_EPOCHS = 100_000
+
+
+def _points(n, seed=3):
+    rng = np.random.default_rng(seed)
+    v = rng.normal(size=(n, 3))
+    v /= np.linalg.norm(v, axis=1)[:, None]
+    return v * rng.uniform(6.6e6, 4.3e7, n)[:, None]
+
+
+def _rate(func, n, repeat=3, min_time=0.0):
+    return n / best_time(func, repeat=repeat, min_time=min_time)
+
+
+def _gravity_rows():
+    from envcore import gravity
+    pts = _points(N_POINTS)
+    rows = []
+    gravity.acceleration("spherical_harmonics", pts[:10], degree=120)   # load data, tables
+    gravity.acceleration("egm96", pts[:10], degree=120)
+    for name, opts in (("none", {}), ("uniform", {}), ("point", {}), ("j2", {}),
+                       ("zonal6", {})):
+        rows.append([name, _rate(lambda: gravity.acceleration(name, pts, **opts), N_POINTS),
+                     "", "", "", ""])
+    try:
+        import gravitas
+    except ImportError:
+        gravitas = None
+    try:
+        import brahe
+        bmodel = brahe.GravityModel.from_model_type(brahe.GravityModelType.EGM2008_120)
+    except ImportError:
+        brahe = None
+    pts_km = pts / 1e3
+    notes = []
+    for deg in (8, 70, 120):
+        ours = _rate(lambda: gravity.acceleration("spherical_harmonics", pts, degree=deg),
+                     N_POINTS, repeat=2 if deg > 8 else 3)
+        ours96 = _rate(lambda: gravity.acceleration("egm96", pts, degree=deg), N_POINTS,
+                       repeat=2 if deg > 8 else 3)
+        if gravitas is not None:
+            n_peer = N_POINTS if deg == 8 else 20_000
+            sub = np.ascontiguousarray(pts_km[:n_peer])
+            peer = _rate(lambda: gravitas.earth_acceleration(sub, deg), n_peer, repeat=2)
+            target = ">= 10x" if deg == 70 else ""
+            rows.append([f"spherical_harmonics egm96 n=m={deg}", ours96, "gravitas", peer,
+                         ours96 / peer, target])
+            a_peer = gravitas.earth_acceleration(sub[:2000], deg) * 1e3
+            a_ours = gravity.acceleration("egm96", pts[:2000], degree=deg)
+            diff = np.max(np.linalg.norm(a_ours - a_peer, axis=1)
+                          / np.linalg.norm(a_peer, axis=1))
+            notes.append(f"egm96 n={deg}: max |envcore - gravitas|/|a| = {diff:.1e}")
+        else:
+            rows.append([f"spherical_harmonics egm96 n=m={deg}", ours96, "gravitas missing",
+                         "", "", ""])
+        if brahe is not None:
+            n_b = 2000
+            sub = pts[:n_b]
+
+            def run_brahe():
+                for p in sub:
+                    bmodel.compute_spherical_harmonics(p, deg, deg)
+            peer = _rate(run_brahe, n_b, repeat=2)
+            rows.append([f"spherical_harmonics egm2008 n=m={deg}", ours, "brahe (per point)",
+                         peer, ours / peer, ""])
+            a_b = np.array([bmodel.compute_spherical_harmonics(p, deg, deg) for p in sub[:200]])
+            a_o = gravity.acceleration("spherical_harmonics", sub[:200], degree=deg)
+            diff = np.max(np.linalg.norm(a_o - a_b, axis=1) / np.linalg.norm(a_b, axis=1))
+            notes.append(f"egm2008 n={deg}: max |envcore - brahe|/|a| = {diff:.1e}")
+        else:
+            rows.append([f"spherical_harmonics egm2008 n=m={deg}", ours, "brahe missing", "",
+                         "", ""])
+    return rows, notes
+
+
+def _ephemeris_rows():
+    from envcore import Epoch, ephemeris
+    from envcore.ephemeris import jpl
+    rng = np.random.default_rng(5)
+    dense = Epoch.from_jd(2461000.5 + np.arange(N_EPOCHS) / 86400.0, scale="tt")
+    sparse = Epoch.from_jd(rng.uniform(2415020.5, 2488069.5, N_EPOCHS), scale="tt")
+    rows = []
+    try:
+        eph = jpl.kernel("de405")
+    except Exception as exc:  # noqa: BLE001
+        eph = None
+        rows.append(["DE405", "", f"unavailable: {exc}", "", "", ""])
+    for label, t in (("1e5 epochs at 1 s steps", dense), ("1e5 random epochs 1900-2100", sparse)):
+        def analytic():
+            ephemeris.position("sun", t)
+            ephemeris.position("moon", t)
+        analytic()
+        r_an = _rate(analytic, N_EPOCHS)
+        if eph is None:
+            rows.append([f"analytic Sun+Moon, {label}", r_an, "", "", "", ""])
+            continue
+        tt1, tt2 = t.jd2("tt")
+        b1 = np.asarray(tt1)
+        b2 = np.asarray(tt2) + jpl.tdb_minus_tt_s(tt1, tt2) / 86400.0
+
+        def direct():
+            moon = eph.position("moon", b1, b2)
+            sun = eph.position("sun", b1, b2) - eph.position("earthmoon", b1, b2) \
+                + moon * eph.earth_share
+            return sun, moon
+
+        def ours_de405():
+            ephemeris.position("sun", t, source="de405")
+            ephemeris.position("moon", t, source="de405")
+        direct()
+        ours_de405()
+        r_direct = _rate(direct, N_EPOCHS)
+        r_de = _rate(ours_de405, N_EPOCHS)
+        rows.append([f"analytic Sun+Moon, {label}", r_an, "jplephem DE405 direct", r_direct,
+                     r_an / r_direct, ">= 10x"])
+        rows.append([f"envcore de405 Sun+Moon, {label}", r_de, "jplephem DE405 direct",
+                     r_direct, r_de / r_direct, ">= 0.8x"])
+    return rows
+
+
+def main():
+    t0 = time.perf_counter()
+    rows, notes = _gravity_rows()
+    print_table("Gravity acceleration, 1e5 ECEF points (LEO to GEO), points/s",
+                ["case", "envcore /s", "peer", "peer /s", "ratio", "target"], rows,
+                "Peers: gravitas on 2e4 points (1e5 at n=8), brahe on 2000 points (one point "
+                "per call). " + "; ".join(notes) + ".\nProvisional: shared 2-core machine.")
+    erows = _ephemeris_rows()
+    print_table("Sun + Moon geocentric positions (GCRS), epochs/s", ["case", "envcore /s", "peer",
+                "peer /s", "ratio", "target"], erows,
+                "jplephem direct: the same three kernel series (sun, earthmoon, moon) on TDB "
+                "arrays prepared outside the timing; envcore converts Epoch -> TDB inside.\n"
+                f"Provisional: shared 2-core machine. ({time.perf_counter() - t0:.0f} s)")
+
+
+if __name__ == "__main__":
+    main()
