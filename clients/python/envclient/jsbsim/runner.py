@@ -122,10 +122,13 @@ class FlightResult:
     error: str | None = None
     epa0_rad: float = 0.0
     notes: list = field(default_factory=list)
+    loop_time_s: float = 0.0          # the stepping loop alone (no loading, no set-up)
 
     @property
     def steps_per_s(self) -> float:
-        return self.steps / self.wall_time_s if self.wall_time_s > 0 else float("inf")
+        """Steps per second of the stepping loop (set-up excluded)."""
+        wall = self.loop_time_s or self.wall_time_s
+        return self.steps / wall if wall > 0 else float("inf")
 
 
 class Flight:
@@ -411,7 +414,9 @@ class Flight:
                     self._write(env_row)          # run_ic() resets the wind
                     for b in range(self.lead):    # prime the pipeline
                         self._request(range(b * self.batch + 1, (b + 1) * self.batch + 1))
+                self._loop_t = [time.perf_counter(), None]
                 completed = self._loop(log, env_row, wall0)
+                self._loop_t[1] = time.perf_counter()
                 k = self._k
         except SourceError as exc:
             error = f"{type(exc).__name__}: {exc}"
@@ -428,10 +433,12 @@ class Flight:
 
     def _result(self, log, k, wall0, completed, error):
         t = self.fdm.get_sim_time() if self.fdm is not None else 0.0
+        loop = getattr(self, "_loop_t", None)
+        loop_s = (loop[1] or time.perf_counter()) - loop[0] if loop else 0.0
         return FlightResult(log=log, steps=k, sim_time_s=t,
                             wall_time_s=time.perf_counter() - wall0, completed=completed,
                             info=self.info, error=error, epa0_rad=getattr(self, "epa0", 0.0),
-                            notes=self.notes)
+                            notes=self.notes, loop_time_s=loop_s)
 
     def _loop(self, log, env_row, wall0) -> bool:
         fdm = self.fdm

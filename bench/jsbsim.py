@@ -1,0 +1,85 @@
+"""JSBSim J2461 ascent: steps/s of vanilla JSBSim, the local source and the remote source.
+
+Every adapter row overrides every step (atmosphere, wind, gravity correction) with the default
+environment's values (US76, J2); the remote rows go through a live service (uvicorn, the
+vehicle stream) started here. ``batch`` = steps per environment request, ``lead`` = requests in
+flight ahead of JSBSim (see envclient.jsbsim.runner). Rates are of the stepping loop (set-up
+excluded); vanilla is JSBSim's own ``while fdm.run()`` loop. Targets (issue 7): local at least
+1/4 of vanilla, remote at least 1/30.
+"""
+from __future__ import annotations
+
+import tempfile
+import time
+
+from bench._table import print_table
+
+END_S = None     # the whole ascent (420 s, 50,400 steps); set a number to shorten
+
+
+def _vanilla_rate(repeat: int = 3) -> float:
+    import jsbsim
+
+    from envclient.jsbsim.runner import _quiet_stdout
+    best = 0.0
+    for _ in range(repeat):
+        with _quiet_stdout(True):
+            fdm = jsbsim.FGFDMExec(jsbsim.get_default_root_dir())
+            fdm.set_debug_level(0)
+            fdm.load_script("scripts/J2461.xml")
+            fdm.run_ic()
+            n = 0
+            t0 = time.perf_counter()
+            while fdm.run():
+                n += 1
+                if END_S is not None and fdm.get_sim_time() >= END_S:
+                    break
+            best = max(best, n / (time.perf_counter() - t0))
+    return best
+
+
+def _flight_rate(make_source, repeat: int = 2, **kw) -> float:
+    from envclient.jsbsim import fly
+    best = 0.0
+    for _ in range(repeat):
+        res = fly(make_source(), log_every=0, end_time_s=END_S, **kw)
+        if not res.completed:
+            raise RuntimeError(f"flight did not complete: {res.error}")
+        best = max(best, res.steps_per_s)
+    return best
+
+
+def main() -> None:
+    try:
+        import jsbsim  # noqa: F401
+    except ImportError:
+        print("jsbsim is not installed: skipped")
+        return
+    from envclient.jsbsim import LocalSource, RemoteSource
+    from envcore import Environment
+
+    rows = []
+    vanilla = _vanilla_rate()
+    rows.append(["vanilla JSBSim (no overrides)", "-", "-", vanilla, 1.0, ""])
+    env = Environment()
+    for batch in (1, 8):
+        rate = _flight_rate(lambda: LocalSource(env), batch=batch)
+        rows.append([f"local source (in-process Environment)", batch, 0, rate, rate / vanilla,
+                     "1/4: " + ("met" if rate >= vanilla / 4 else "NOT met")])
+    from server.testing import LiveServer
+    with tempfile.TemporaryDirectory() as tmp, LiveServer(tmp) as srv:
+        for batch, lead in ((1, 0), (1, 4), (8, 1), (16, 2)):
+            rate = _flight_rate(lambda: RemoteSource(srv.url, "default"), batch=batch, lead=lead)
+            rows.append(["remote source (vehicle stream, msgpack)", batch, lead, rate,
+                         rate / vanilla, "1/30: " + ("met" if rate >= vanilla / 30 else
+                                                     "NOT met")])
+    for r in rows:
+        r[4] = f"1/{1 / r[4]:.1f}" if r[4] < 1 else "1"
+    print_table("JSBSim J2461 ascent, steps/s (every step overridden)",
+                ["run", "batch", "lead", "steps/s", "vs vanilla", "target"], rows,
+                note="Default environment (US76, J2). Loop rate, best of 2-3 runs; 2 shared "
+                     "cores: figures taken while others run are provisional.")
+
+
+if __name__ == "__main__":
+    main()
