@@ -8,7 +8,7 @@ key has a default, so ``Environment()`` works out of the box::
      "gravity": {"model": "j2", "degree": null, "third_bodies": [], "ephemeris": "analytic"},
      "atmosphere": {"model": "us76", "geoid": false, "above_top": "vacuum"},
      "wind": {"mean": "none", "turbulence": "none", "seed": 0},
-     "magnetic": {"model": "wmm2025"},
+     "magnetic": {"model": "wmm2025", "above_top": "extrapolate"},
      "ephemeris": {"source": "analytic"}}
 
 Shorthands: ``"magnetic": "wmm2020"``, ``"atmosphere": "isa3"``, ``"gravity": "zonal6"``. The
@@ -19,7 +19,9 @@ spherical harmonics) are the model's registry ``parameters`` and are checked aga
 vehicle needs: geodetic position, atmosphere, mean wind and turbulence in NED, gravity in ECEF and
 NED, magnetic field, Sun and Moon positions, shadow factor. ``t`` is anything ``Epoch`` accepts,
 or a number: seconds since the environment's epoch. Vectorised over points; a single point
-(``r_ecef_m`` of shape (3,) and a scalar ``t``) takes a fast path with plain floats.
+(``r_ecef_m`` of shape (3,) and a scalar ``t``) takes a fast path with plain floats, where Earth
+rotation and the Sun and Moon come from cached, interpolated grid nodes (``envcore._fastframe``:
+< 1e-10 rad, < 1 m from the direct functions that the vectorised path calls).
 ``include=`` limits the sample to some fields (the others are None), e.g. a flight loop asks for
 ``("atmosphere", "wind", "gravity")`` only.
 
@@ -30,6 +32,9 @@ Policies (explicit, never silent):
 - ``atmosphere.above_top = "vacuum"`` (default): points above the atmosphere model's validity
   ceiling get density and pressure 0 and the temperature and speed of sound of the ceiling (an
   orbit still samples cleanly); ``"error"`` raises OutOfDomainError instead.
+- ``magnetic.above_top = "extrapolate"`` (default): above the WMM's 850 km ceiling the model's
+  internal-field potential is evaluated upward (what orbit tools do; accuracy degrades with
+  external fields), never outside its 5-year span; ``"error"`` raises OutOfDomainError.
 - Turbulence is stateful per vehicle: ``at(..., vehicle="id")`` advances that vehicle's filter
   from its previous call; different vehicles never share turbulence state.
 """
@@ -70,7 +75,7 @@ DEFAULTS: dict = {
     "gravity": {"model": "j2", "third_bodies": [], "ephemeris": "analytic"},
     "atmosphere": {"model": "us76", "geoid": False, "above_top": "vacuum"},
     "wind": {"mean": "none", "turbulence": "none", "seed": 0},
-    "magnetic": {"model": "wmm2025"},
+    "magnetic": {"model": "wmm2025", "above_top": "extrapolate"},
     "ephemeris": {"source": "analytic"},
 }
 
@@ -78,7 +83,7 @@ _SECTION_KEYS = {
     "gravity": {"model", "third_bodies", "ephemeris"},
     "atmosphere": {"model", "geoid", "above_top"},
     "wind": {"mean", "turbulence", "seed"},
-    "magnetic": {"model"},
+    "magnetic": {"model", "above_top"},
     "ephemeris": {"source"},
 }
 _SHORTHAND = {"gravity": "model", "atmosphere": "model", "magnetic": "model",
@@ -172,6 +177,9 @@ def _check_sections(out: dict) -> None:
                 raise _err(f"unknown {section} option {key!r} for model {sec.get(modname)!r}; "
                            f"valid: {', '.join(valid)}", f"{section}.{key}", valid)
             _check_parameter(section, info, key, value)
+    if out["magnetic"]["above_top"] not in ("extrapolate", "error"):
+        raise _err("magnetic.above_top must be 'extrapolate' or 'error'", "magnetic.above_top",
+                   ["extrapolate", "error"])
     atm = out["atmosphere"]
     if atm["above_top"] not in ("vacuum", "error"):
         raise _err("atmosphere.above_top must be 'vacuum' or 'error'", "atmosphere.above_top",
@@ -338,6 +346,8 @@ class Environment:
         self._turbulence: dict = {}
         self._lock = threading.Lock()
         self._setup_domains()
+        from ._fastframe import FrameCache
+        self._frames = FrameCache(self.rotation_model, self.config["ephemeris"]["source"])
 
     def __repr__(self) -> str:
         return f"Environment({self.name!r})"
@@ -366,7 +376,9 @@ class Environment:
         if mag_mod is None:
             self.unavailable["magnetic"] = "envcore.magnetic is not part of this build"
         else:
-            self._mag = (mag_mod, cfg["magnetic"]["model"])
+            sec = cfg["magnetic"]
+            self._mag = (mag_mod, sec["model"], _options(sec, _SECTION_KEYS["magnetic"]),
+                         _model_info("magnetic", sec["model"]))
         if cfg["gravity"]["third_bodies"]:
             info = _model_info("gravity", cfg["gravity"]["model"]) if grav_mod else None
             names = {p.name for p in getattr(info, "parameters", ())}
@@ -445,7 +457,7 @@ class Environment:
             phi, lam = math.radians(lat), math.radians(lon)
         ned = _ned_rows_scalar(phi, lam)
         return self._fill(epoch, r, v, lat, lon, h, lambda vec: _rot3(ned, vec), vehicle,
-                          want)
+                          want, fast=True)
 
     def _at_array(self, epoch, r, v, vehicle, want):
         r = as_vectors("r_ecef_m", r)
@@ -464,7 +476,7 @@ class Environment:
                           lambda vec: (basis @ np.asarray(vec)[..., None])[..., 0], vehicle,
                           want)
 
-    def _fill(self, epoch, r, v, lat, lon, h, to_ned, vehicle, want):
+    def _fill(self, epoch, r, v, lat, lon, h, to_ned, vehicle, want, fast=False):
         out: dict = {"epoch": epoch, "r_ecef_m": r, "v_ecef_m_s": v,
                      "lat_deg": lat, "lon_deg": lon, "alt_m": h, "alt_msl_m": h}
         if self.config["atmosphere"]["geoid"] and ("atmosphere" in want or "wind" in want):
@@ -477,11 +489,9 @@ class Environment:
             out["gravity_ecef_m_s2"] = g
             out["gravity_ned_m_s2"] = to_ned(g)
         if "magnetic" in want and self._mag is not None:
-            mod, model = self._mag
-            out["magnetic"] = mod.field(model, lat, lon, h, epoch,
-                                        rotation=self.rotation_model)
+            out["magnetic"] = self._magnetic(lat, lon, h, epoch, fast)
         if ("ephemeris" in want or "shadow" in want) and self._eph is not None:
-            self._bodies(out, epoch)
+            self._bodies(out, epoch, fast)
             if "shadow" in want and self._shadow is not None:
                 # conical umbra/penumbra, Earth and Moon occulting (all positions in ECEF)
                 out["shadow_factor"] = self._shadow.factor(
@@ -490,6 +500,29 @@ class Environment:
                 for k in ("sun_ecef_m", "moon_ecef_m", "sun_eci_m", "moon_eci_m"):
                     out.pop(k)
         return EnvironmentSample(**out)
+
+    def _magnetic(self, lat, lon, h, epoch, fast):
+        mod, model, opts, info = self._mag
+        opts = dict(opts)
+        top = (info.validity.get("alt_m", (None, None))[1]
+               if info is not None else None)
+        dy = self._frames.decimal_year(epoch) if fast else None
+        if (self.config["magnetic"]["above_top"] == "extrapolate" and top is not None
+                and np.max(h) > top and not opts.get("allow_extrapolation")):
+            # Upward continuation of the internal field above the WMM's ceiling, never outside
+            # its time span: check the span here, then let the model extrapolate in height.
+            span = info.validity.get("decimal_year")
+            years = np.asarray(dy if dy is not None else epoch.decimal_year())
+            if span is not None and (years.min() < span[0] or years.max() >= span[1]):
+                from ._validate import check_range
+                check_range("epoch", years, span[0], span[1] - 1e-12, context=model,
+                            unit=" (decimal year)")
+            opts["allow_extrapolation"] = True
+        if fast:   # decimal year and b_eci from the caches (see envcore._fastframe)
+            f = mod.field(model, lat, lon, h, decimal_year=dy, rotation=None, **opts)
+            m = self._frames.gcrs_to_itrs(epoch)
+            return dataclasses.replace(f, b_eci_nT=m.T @ np.asarray(f.b_ecef_nT))
+        return mod.field(model, lat, lon, h, epoch, rotation=self.rotation_model, **opts)
 
     def _atmosphere(self, alt, lat, lon, epoch):
         mod, model, opts = self._atm
@@ -512,8 +545,14 @@ class Environment:
             kwargs[f.name] = val if np.ndim(val) else np.asarray(val)[()]
         return type(state)(**kwargs)
 
-    def _bodies(self, out, epoch):
+    def _bodies(self, out, epoch, fast=False):
         mod, source = self._eph
+        if fast:
+            sun, moon = self._frames.sun_moon_gcrs(epoch)
+            m = self._frames.gcrs_to_itrs(epoch)
+            out["sun_eci_m"], out["moon_eci_m"] = sun, moon
+            out["sun_ecef_m"], out["moon_ecef_m"] = m @ sun, m @ moon
+            return
         sun = np.asarray(mod.position("sun", epoch, source=source, frame="eci"))
         moon = np.asarray(mod.position("moon", epoch, source=source, frame="eci"))
         # ECEF exactly as envcore.ephemeris.position(..., frame="ecef") does it, with the

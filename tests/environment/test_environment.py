@@ -74,12 +74,19 @@ def test_one_point_equals_the_batch():
             elif isinstance(d1[k], dict):
                 for kk in d1[k]:
                     if isinstance(d1[k][kk], (float, list)):
-                        np.testing.assert_allclose(d1[k][kk], d2[k][kk], rtol=1e-12, atol=1e-12,
+                        # b_eci uses the fast path's interpolated rotation (< 1e-10 rad)
+                        atol = 1e-6 if kk == "b_eci_nT" else 1e-12
+                        np.testing.assert_allclose(d1[k][kk], d2[k][kk], rtol=1e-12, atol=atol,
                                                    err_msg=f"{k}.{kk}")
                     else:
                         assert d1[k][kk] == d2[k][kk], (k, kk)
             elif isinstance(d1[k], list):
-                np.testing.assert_allclose(d1[k], d2[k], rtol=1e-12, atol=1e-12, err_msg=k)
+                # Sun and Moon: the fast path interpolates cached nodes (envcore._fastframe)
+                if k.startswith(("sun_", "moon_")):
+                    diff = np.linalg.norm(np.subtract(d1[k], d2[k]))
+                    assert diff < 1e-8 * np.linalg.norm(d2[k]), k
+                else:
+                    np.testing.assert_allclose(d1[k], d2[k], rtol=1e-12, atol=1e-12, err_msg=k)
             else:
                 assert d1[k] == d2[k], k
 

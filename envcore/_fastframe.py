@@ -1,0 +1,153 @@
+"""Cached Earth rotation and Sun/Moon positions for one epoch at a time (the Environment's fast
+path: a flight loop asks for one state per step, microseconds apart in time).
+
+The slowly varying parts are evaluated with the envcore functions on a time grid, cached, and
+interpolated; only the fast part is computed per call:
+
+- GCRS -> ITRS, ``M = W(xp, yp, s') R3(ERA) Q(X, Y, s)`` (IERS Conventions 2010 eq. 5.1):
+  Q (precession-nutation) and W (polar motion) come from ``envcore.rotation`` at nodes every
+  ``ROT_GRID_S`` seconds (TT) and are interpolated linearly; UT1-TT likewise; ERA is then exact
+  for the interpolated UT1 (IERS 2010 eq. 5.15, ERFA ``era00``'s two-part arithmetic). Over
+  30 min the largest second derivatives (13.7-d nutation, ~0.5") give < 3e-11 rad of
+  interpolation error; tests/environment/test_fastframe.py checks < 1e-10 rad against
+  ``rotation.gcrs_to_itrs_matrix`` over a year of random epochs.
+- Sun and Moon (GCRS) from ``envcore.ephemeris.position`` at nodes every ``BODY_GRID_S``
+  seconds, 4-point Lagrange interpolation (error < 1 mm for the Moon at 10-min spacing, far below
+  the ephemerides' own accuracy); the test checks < 1 m.
+"""
+from __future__ import annotations
+
+import math
+import threading
+
+import numpy as np
+
+from .timescales import Epoch
+
+ROT_GRID_S = 1800.0
+BODY_GRID_S = 600.0
+_J2000 = 2451545.0
+_DAY = 86400.0
+_MAX_NODES = 256
+
+
+def _era(u1: float, u2: float) -> float:
+    """Earth Rotation Angle (rad) from a two-part UT1 Julian date (ERFA era00)."""
+    t = u1 + (u2 - _J2000) if u1 > u2 else u2 + (u1 - _J2000)
+    f = math.fmod(u1, 1.0) + math.fmod(u2, 1.0)
+    theta = 2.0 * math.pi * (f + 0.7790572732640 + 0.00273781191135448 * t)
+    return theta % (2.0 * math.pi)
+
+
+class FrameCache:
+    """Rotation matrices and Sun/Moon positions at scalar epochs, from cached grid nodes."""
+
+    def __init__(self, model: str, ephemeris_source: str | None = None):
+        self.model = model
+        self.source = ephemeris_source
+        self._rot: dict[int, tuple] = {}
+        self._bodies: dict[int, np.ndarray] = {}
+        self._lock = threading.Lock()
+
+    # ------------------------------------------------------------------ rotation
+    def _rot_node(self, k: int):
+        node = self._rot.get(k)
+        if node is not None:
+            return node
+        from . import rotation
+        days = k * ROT_GRID_S / _DAY
+        whole = math.floor(days)
+        t = Epoch._from_tt(np.array(_J2000 + whole), np.array(days - whole))
+        u1, u2 = t.jd2("ut1")
+        tt1, tt2 = t.jd2("tt")
+        ut1_minus_tt_s = float(((u1 - tt1) + (u2 - tt2)) * _DAY)
+        if self.model == "era":
+            q = w = np.eye(3)
+        else:
+            m = np.asarray(rotation.gcrs_to_itrs_matrix(t, self.model))
+            x, y, s = rotation.cip_xys(t)
+            import erfa
+            q = np.asarray(erfa.c2ixys(x, y, s))
+            r3 = _r3(_era(float(u1), float(u2)))
+            w = m @ q.T @ r3.T                   # M = W R3 Q  =>  W = M Q^T R3^T
+        node = (q, w, ut1_minus_tt_s)
+        with self._lock:
+            if len(self._rot) >= _MAX_NODES:
+                self._rot.clear()
+            self._rot[k] = node
+        return node
+
+    def gcrs_to_itrs(self, t: Epoch) -> np.ndarray:
+        """M (3, 3) with r_itrs = M r_gcrs at the scalar epoch ``t``."""
+        tt1, tt2 = (float(a) for a in t.jd2("tt"))
+        sec = ((tt1 - _J2000) + tt2) * _DAY
+        k = math.floor(sec / ROT_GRID_S)
+        u = sec / ROT_GRID_S - k
+        q0, w0, d0 = self._rot_node(k)
+        q1, w1, d1 = self._rot_node(k + 1)
+        dut = d0 + u * (d1 - d0)
+        era = _era(tt1, tt2 + dut / _DAY)
+        r3 = _r3(era)
+        if self.model == "era":
+            return r3
+        q = q0 + u * (q1 - q0)
+        w = w0 + u * (w1 - w0)
+        return w @ r3 @ q
+
+    # ------------------------------------------------------------------ decimal year
+    def decimal_year(self, t: Epoch) -> float:
+        """UTC decimal year as ``Epoch.decimal_year`` (year + elapsed / length of the year),
+        from the TT seconds since the cached start of the year: equal to it except inside a
+        year with a leap second, where it differs by at most 1 s / 1 yr = 3e-8 yr."""
+        tt1, tt2 = t.jd2("tt")
+        sec = ((float(tt1) - _J2000) + float(tt2)) * _DAY
+        year = getattr(self, "_year", None)
+        if year is None or not (year[1] <= sec < year[1] + year[2]):
+            y = int(math.floor(float(t.decimal_year())))
+            start, end = Epoch.from_calendar(y, 1, 1), Epoch.from_calendar(y + 1, 1, 1)
+            s1, s2 = start.jd2("tt")
+            s0 = ((float(s1) - _J2000) + float(s2)) * _DAY
+            self._year = year = (y, s0, float(end - start))
+        return year[0] + (sec - year[1]) / year[2]
+
+    # ------------------------------------------------------------------ Sun and Moon
+    def _body_nodes(self, k0: int) -> np.ndarray:
+        """(2, 4, 3): Sun and Moon GCRS positions at nodes k0-1 .. k0+2."""
+        out = np.empty((2, 4, 3))
+        missing = [j for j in range(4) if (k0 - 1 + j) not in self._bodies]
+        if missing:
+            from . import ephemeris
+            ks = np.array([k0 - 1 + j for j in missing], dtype=float)
+            days = ks * BODY_GRID_S / _DAY
+            whole = np.floor(days)
+            t = Epoch._from_tt(_J2000 + whole, days - whole)
+            sun = np.asarray(ephemeris.position("sun", t, source=self.source, frame="eci"))
+            moon = np.asarray(ephemeris.position("moon", t, source=self.source, frame="eci"))
+            with self._lock:
+                if len(self._bodies) >= _MAX_NODES:
+                    self._bodies.clear()
+                for i, j in enumerate(missing):
+                    self._bodies[k0 - 1 + j] = np.stack([sun[i], moon[i]])
+        for j in range(4):
+            out[:, j] = self._bodies[k0 - 1 + j]
+        return out
+
+    def sun_moon_gcrs(self, t: Epoch):
+        """(sun (3,), moon (3,)) geocentric GCRS positions (m) at the scalar epoch ``t``."""
+        tt1, tt2 = (float(a) for a in t.jd2("tt"))
+        sec = ((tt1 - _J2000) + tt2) * _DAY
+        k = math.floor(sec / BODY_GRID_S)
+        u = sec / BODY_GRID_S - k
+        nodes = self._body_nodes(k)
+        # Lagrange weights on the nodes -1, 0, 1, 2 at u in [0, 1)
+        wm = -u * (u - 1.0) * (u - 2.0) / 6.0
+        w0 = (u + 1.0) * (u - 1.0) * (u - 2.0) / 2.0
+        w1 = -(u + 1.0) * u * (u - 2.0) / 2.0
+        w2 = (u + 1.0) * u * (u - 1.0) / 6.0
+        pos = wm * nodes[:, 0] + w0 * nodes[:, 1] + w1 * nodes[:, 2] + w2 * nodes[:, 3]
+        return pos[0], pos[1]
+
+
+def _r3(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])

@@ -1,0 +1,54 @@
+"""The fast path's cached rotation and Sun/Moon equal the direct envcore functions within the
+stated interpolation tolerances (envcore/_fastframe.py)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from envcore import Environment, Epoch, rotation
+from envcore._fastframe import FrameCache
+from envcore.environment import domain
+
+T0 = Epoch("2026-01-01T00:00:00Z")
+SECONDS = np.random.default_rng(7).uniform(0, 365 * 86400, 60)
+
+
+@pytest.mark.parametrize("model", ["iau2006", "era"])
+def test_rotation_within_1e_10_rad(model):
+    fc = FrameCache(model)
+    for s in SECONDS:
+        t = T0 + float(s)
+        # interpolation of Q, W and UT1-TT over 30 min: < 3e-11 rad expected, 1e-10 allowed
+        assert np.abs(fc.gcrs_to_itrs(t) - rotation.gcrs_to_itrs_matrix(t, model)).max() < 1e-10
+
+
+def test_sun_and_moon_within_1_m():
+    eph = domain("ephemeris")
+    if eph is None:
+        pytest.skip("needs envcore.ephemeris")
+    fc = FrameCache("iau2006", "analytic")
+    for s in SECONDS[:30]:
+        t = T0 + float(s)
+        sun, moon = fc.sun_moon_gcrs(t)
+        # 4-point Lagrange on 10-min nodes: ~1e-2 m for the Sun at 1.5e11 m, < 1e-3 m Moon
+        assert np.linalg.norm(sun - eph.position("sun", t)) < 1.0
+        assert np.linalg.norm(moon - eph.position("moon", t)) < 1.0
+
+
+@pytest.mark.parametrize("iso", ["2026-01-01T00:00:00Z", "2026-07-01T12:00:00Z",
+                                 "2026-12-31T23:59:59Z", "2027-01-01T00:00:01Z"])
+def test_decimal_year_equals_epoch(iso):
+    t = Epoch(iso)
+    assert FrameCache("era").decimal_year(t) == pytest.approx(float(t.decimal_year()), abs=1e-12)
+
+
+def test_fast_path_sample_equals_vectorised_within_tolerance():
+    env = Environment()
+    r = np.array([7e6, 1e6, -2e6])
+    one = env.at(100.0, r)
+    batch = env.at(np.array([100.0]), r[None])[0]
+    if one.sun_ecef_m is not None:
+        for a, b in ((one.sun_ecef_m, batch.sun_ecef_m), (one.moon_ecef_m, batch.moon_ecef_m)):
+            assert np.linalg.norm(a - b) < 1e-8 * np.linalg.norm(b)
+    if one.magnetic is not None:
+        np.testing.assert_allclose(one.magnetic.b_eci_nT, batch.magnetic.b_eci_nT, atol=1e-6)
