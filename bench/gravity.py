@@ -123,6 +123,7 @@ def _ephemeris_rows():
             return sun, moon
 
         def ours_de405():
+            t._cache.clear()      # no results kept from an earlier round: TDB, series again
             ephemeris.position("sun", t, source="de405")
             ephemeris.position("moon", t, source="de405")
         direct()

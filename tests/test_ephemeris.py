@@ -164,3 +164,17 @@ def test_missing_extra_names_it():
         pass
     with pytest.raises(DataUnavailableError, match=r'pip install "envcore\[de421\]"'):
         ephemeris.position("sun", Epoch("2026-01-01T00:00:00Z"), source="de421")
+
+
+def test_fast_tdb_against_erfa_and_cached_tdb_used():
+    from envcore.ephemeris import jpl
+    jd = 2451545.0 + np.linspace(-146000.0, 73000.0, 4001)       # 1600-2200
+    # Explanatory Supplement two-term series: documented ~30 us near 2000; bound 60 us over
+    # the DE405 span (Sun: 60 us x 30 km/s = 1.8 m)
+    assert np.abs(jpl.tdb_minus_tt_s(jd, 0.0) - erfa.dtdb(jd, 0.0, 0.0, 0.0, 0.0, 0.0)).max() < 6e-5
+    t = Epoch("2026-12-12T12:00:00Z")
+    r_fast = ephemeris.position("sun", t, "de405")
+    t2 = Epoch("2026-12-12T12:00:00Z")
+    t2.jd2("tdb")                                      # ERFA's TDB is then used
+    r_erfa = ephemeris.position("sun", t2, "de405")
+    assert np.linalg.norm(r_fast - r_erfa) < 2.0       # metres

@@ -80,12 +80,18 @@ def _eci(body, t: Epoch, source, velocity):
         v = (analytic.position_days(body, days + h) - analytic.position_days(body, days - h)) \
             / (2.0 * _FD_STEP_S)
         return r.reshape(shape + (3,)), v.reshape(shape + (3,))
-    cached = t._cache.get("tdb") if hasattr(t, "_cache") else None
+    memo = getattr(t, "_cache", None)
+    memo = memo if isinstance(memo, dict) else None
+    cached = memo.get("tdb") if memo is not None else None
+    if cached is None and memo is not None:
+        cached = memo.get(("ephemeris", "tdb_fast"))
     if cached is not None:
         b1, b2 = cached
     else:
         b1, b2 = np.asarray(tt1), np.asarray(tt2) + jpl.tdb_minus_tt_s(tt1, tt2) / 86400.0
-    out = jpl.geocentric(body, source, b1, b2, velocity)
+        if memo is not None:
+            memo[("ephemeris", "tdb_fast")] = (b1, b2)
+    out = jpl.geocentric(body, source, b1, b2, velocity, memo)
     if not velocity:
         return out.reshape(shape + (3,)), None
     return out[0].reshape(shape + (3,)), out[1].reshape(shape + (3,))

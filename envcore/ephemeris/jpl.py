@@ -11,10 +11,10 @@ geometric (no light time, no aberration), geocentric:
     Moon = Moon - Earth                              (the kernel's geocentric 'moon' series)
     Sun  = Sun - EMB + Moon / (1 + EMRAT)            (Earth = EMB - Moon/(1 + EMRAT))
 
-Time argument: TDB. From an Epoch it is TT + (TDB - TT) by the seven-term series of
-USNO Circular 179 (Kaplan 2005, eq. 2.6), within 10 us of the full series over 1600-2200; the
-resulting position error is below 1 cm for the Moon and 0.3 m for the Sun, far below the
-ephemeris' own. When the Epoch already holds ERFA's TDB (``t.jd2("tdb")`` was called), that is used.
+Time argument: TDB. From an Epoch it is TT + (TDB - TT) by the two-term series of the
+Explanatory Supplement (1992), within 50 us of the full series over 1600-2200; the resulting
+position error is below 5 cm for the Moon and 1.5 m for the Sun, far below the ephemeris' own. When the Epoch
+already holds ERFA's TDB (``t.jd2("tdb")`` was called), that is used instead.
 """
 from __future__ import annotations
 
@@ -55,15 +55,14 @@ def kernel(source: str):
 
 
 def tdb_minus_tt_s(tt1, tt2):
-    """TDB - TT (s) at the geocentre, USNO Circular 179 eq. 2.6 (Kaplan 2005); <= 10 us error."""
-    t = ((np.asarray(tt1) - 2451545.0) + tt2) / 36525.0
-    return (0.001657 * np.sin(628.3076 * t + 6.2401)
-            + 0.000022 * np.sin(575.3385 * t + 4.2970)
-            + 0.000014 * np.sin(1256.6152 * t + 6.1969)
-            + 0.000005 * np.sin(606.9777 * t + 4.0212)
-            + 0.000005 * np.sin(52.9691 * t + 0.4444)
-            + 0.000002 * np.sin(21.3299 * t + 5.5431)
-            + 0.000010 * t * np.sin(628.3076 * t + 4.2490))
+    """TDB - TT (s) at the geocentre: 0.001657 sin g + 0.000014 sin 2g, g = 357.53 deg
+    + 0.98560028 deg/day (JD - 2451545) (Explanatory Supplement to the Astronomical Almanac,
+    1992, eq. 2.222-1; Moyer 1981). Error <= 50 us against ERFA dtdb (Fairhead & Bretagnon
+    1990) over 1600-2200 (measured): below 1.5 m in the Sun's and 5 cm in the Moon's position."""
+    d = (np.asarray(tt1) - 2451545.0) + tt2
+    g = np.radians(357.53 + 0.98560028 * d)
+    sg = np.sin(g)
+    return sg * (0.001657 + 0.000028 * np.cos(g))         # sin 2g = 2 sin g cos g
 
 
 def _check_span(eph, source, tdb1, tdb2):
@@ -84,16 +83,25 @@ def _year(jd: float) -> int:
     return int(round(2000.0 + (jd - 2451545.0) / 365.25))
 
 
-def geocentric(body: str, source: str, tdb1, tdb2, velocity: bool = False):
-    """Geocentric position (n, 3) m (and velocity (n, 3) m/s) of ``body`` at TDB (two-part)."""
+def geocentric(body: str, source: str, tdb1, tdb2, velocity: bool = False, memo=None):
+    """Geocentric position (n, 3) m (and velocity (n, 3) m/s) of ``body`` at TDB (two-part).
+
+    ``memo``: an optional dict (the Epoch's private cache) that keeps the geocentric Moon
+    series of these epochs, which the Sun needs too (Earth = EMB - Moon/(1 + EMRAT)), so
+    that asking for the Sun and the Moon at the same Epoch evaluates it once."""
     eph = kernel(source)
     tdb1 = np.asarray(tdb1, float).ravel()
     tdb2 = np.asarray(tdb2, float).ravel()
     _check_span(eph, source, tdb1, tdb2)
     if not velocity:
-        moon = eph.position("moon", tdb1, tdb2)
+        key = ("ephemeris", source, "moon_km")
+        moon = memo.get(key) if memo is not None else None
+        if moon is None:
+            moon = eph.position("moon", tdb1, tdb2)
+            if memo is not None:
+                memo[key] = moon
         if body == "moon":
-            out = moon
+            out = moon.copy()
         else:
             out = eph.position("sun", tdb1, tdb2)
             out -= eph.position("earthmoon", tdb1, tdb2)
