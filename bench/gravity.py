@@ -26,7 +26,9 @@ def _points(n, seed=3):
     return v * rng.uniform(6.6e6, 4.3e7, n)[:, None]
 
 
-def _rate(func, n, repeat=3, min_time=0.0):
+def _rate(func, n, repeat=3, min_time=0.5):
+    """n / best wall time: at least ``repeat`` rounds and 0.5 s of rounds (best-of filters
+    out the other users of the shared machine)."""
     return n / best_time(func, repeat=repeat, min_time=min_time)
 
 

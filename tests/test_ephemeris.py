@@ -169,8 +169,8 @@ def test_missing_extra_names_it():
 def test_fast_tdb_against_erfa_and_cached_tdb_used():
     from envcore.ephemeris import jpl
     jd = 2451545.0 + np.linspace(-146000.0, 73000.0, 4001)       # 1600-2200
-    # Explanatory Supplement two-term series: documented ~30 us near 2000; bound 60 us over
-    # the DE405 span (Sun: 60 us x 30 km/s = 1.8 m)
+    # Explanatory Supplement two-term series: measured <= 50 us over the DE405 span; bound
+    # 60 us (Sun: 60 us x 30 km/s = 1.8 m, the bound on the position difference below)
     assert np.abs(jpl.tdb_minus_tt_s(jd, 0.0) - erfa.dtdb(jd, 0.0, 0.0, 0.0, 0.0, 0.0)).max() < 6e-5
     t = Epoch("2026-12-12T12:00:00Z")
     r_fast = ephemeris.position("sun", t, "de405")

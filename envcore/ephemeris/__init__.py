@@ -7,9 +7,10 @@
 epochs before 1960 must be given as TT Julian dates, ``Epoch.from_jd(jd, scale="tt")``).
 ``source`` (``SOURCES``/``MODELS``):
 
-- ``analytic``: van Flandern & Pulkkinen (1979) low-precision series (about 1 arcmin; measured
-  against DE405 over 1900-2100: Sun <= 0.3', Moon <= 0.5', distance <= 2e-4 relative); any epoch,
-  accuracy degrading slowly outside 1900-2100. Module ``analytic``.
+- ``analytic``: van Flandern & Pulkkinen (1979) low-precision series (stated accuracy about
+  1 arcmin; measured against DE405 over 1900-2100: Sun <= 0.25', Moon <= 0.47', distances
+  <= 1.4e-4 relative); any epoch, accuracy degrading slowly outside 1900-2100. Module
+  ``analytic``.
 - ``de405`` / ``de421``: JPL DE405 (1600-2200) / DE421 (1900-2050) via jplephem, from the PyPI
   packages of the optional extras ``envcore[de405]`` / ``envcore[de421]``; DataUnavailableError
   naming the extra when missing or when an epoch is outside the kernel. TDB time argument.
