@@ -54,13 +54,18 @@ def kernel(source: str):
         return eph
 
 
+_G0_RAD = np.radians(357.53)
+_DEG_PER_DAY_RAD = np.radians(0.98560028)
+
+
 def tdb_minus_tt_s(tt1, tt2):
     """TDB - TT (s) at the geocentre: 0.001657 sin g + 0.000014 sin 2g, g = 357.53 deg
     + 0.98560028 deg/day (JD - 2451545) (Explanatory Supplement to the Astronomical Almanac,
     1992, eq. 2.222-1; Moyer 1981). Error <= 50 us against ERFA dtdb (Fairhead & Bretagnon
     1990) over 1600-2200 (measured): below 1.5 m in the Sun's and 5 cm in the Moon's position."""
-    d = (np.asarray(tt1) - 2451545.0) + tt2
-    g = np.radians(357.53 + 0.98560028 * d)
+    g = (np.asarray(tt1) - 2451545.0) + tt2
+    g *= _DEG_PER_DAY_RAD
+    g += _G0_RAD
     sg = np.sin(g)
     return sg * (0.001657 + 0.000028 * np.cos(g))         # sin 2g = 2 sin g cos g
 
@@ -92,7 +97,10 @@ def geocentric(body: str, source: str, tdb1, tdb2, velocity: bool = False, memo=
     eph = kernel(source)
     tdb1 = np.asarray(tdb1, float).ravel()
     tdb2 = np.asarray(tdb2, float).ravel()
-    _check_span(eph, source, tdb1, tdb2)
+    if memo is None or not memo.get(("ephemeris", source, "span_ok")):
+        _check_span(eph, source, tdb1, tdb2)
+        if memo is not None:
+            memo[("ephemeris", source, "span_ok")] = True
     if not velocity:
         key = ("ephemeris", source, "moon_km")
         moon = memo.get(key) if memo is not None else None
@@ -101,7 +109,7 @@ def geocentric(body: str, source: str, tdb1, tdb2, velocity: bool = False, memo=
             if memo is not None:
                 memo[key] = moon
         if body == "moon":
-            out = moon.copy()
+            out = moon                  # not modified: the conversion below makes a new array
         else:
             out = eph.position("sun", tdb1, tdb2)
             out -= eph.position("earthmoon", tdb1, tdb2)
