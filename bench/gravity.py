@@ -142,7 +142,10 @@ def _ephemeris_rows():
 def main():
     t0 = time.perf_counter()
     rows, notes = _gravity_rows()
-    print_table("Gravity acceleration, 1e5 ECEF points (LEO to GEO), points/s",
+    from envcore.gravity import _harmonics
+    kernel = "numba" if _harmonics._compiled() is not None else "numpy"
+    print_table(f"Gravity acceleration, 1e5 ECEF points (LEO to GEO), points/s "
+                f"(spherical-harmonic kernel: {kernel})",
                 ["case", "envcore /s", "peer", "peer /s", "ratio", "target"], rows,
                 "Peers: gravitas on 2e4 points (1e5 at n=8), brahe on 2000 points (one point "
                 "per call). " + "; ".join(notes) + ".\nProvisional: shared 2-core machine.")
@@ -151,6 +154,8 @@ def main():
                 "peer /s", "ratio", "target"], erows,
                 "jplephem direct: the same three kernel series (sun, earthmoon, moon) on TDB "
                 "arrays prepared outside the timing; envcore converts Epoch -> TDB inside.\n"
+                "Analytic: dense epochs are interpolated between series nodes every 1/16 day "
+                "(error < 2 m); random epochs evaluate the ~130 terms of the series directly.\n"
                 f"Provisional: shared 2-core machine. ({time.perf_counter() - t0:.0f} s)")
 
 
