@@ -14,6 +14,7 @@ import json
 import math
 
 import msgpack
+import msgspec
 import numpy as np
 
 from envcore.errors import InputError
@@ -122,11 +123,11 @@ def _json_safe(value):
 
 
 def dumps_json(value) -> bytes:
-    plain = to_jsonable(value)
-    try:
-        return json.dumps(plain, allow_nan=False, separators=(",", ":")).encode()
-    except ValueError:
-        return json.dumps(_json_safe(plain), separators=(",", ":")).encode()
+    """Compact JSON (msgspec: shortest round-trip floats, as Python's repr; NaN/inf -> null)."""
+    return _encoder.encode(to_jsonable(value))
+
+
+_encoder = msgspec.json.Encoder()
 
 
 def check_points(n: int, limit: int, field: str) -> None:

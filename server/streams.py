@@ -158,10 +158,7 @@ async def _send(ws: WebSocket, msg: dict, binary: bool) -> None:
 
 
 def _dumps(msg) -> str:
-    try:
-        return json.dumps(msg, allow_nan=False, separators=(",", ":"))
-    except (TypeError, ValueError):
-        return codec.dumps_json(msg).decode()
+    return codec.dumps_json(msg).decode()
 
 
 async def _send_error(ws, seq, exc, binary) -> None:
@@ -269,6 +266,110 @@ def _check_id(vid):
 
 
 # ------------------------------------------------------------------------ vehicle stream
+MAX_BATCH = 256          # queued messages evaluated together in one vectorised call
+QUEUE = 1024             # messages read ahead; beyond that the socket is not read (backpressure)
+
+
+class _Job:
+    __slots__ = ("seq", "vid", "msg", "r", "v", "when", "t", "include", "publish", "binary",
+                 "error")
+
+    def __init__(self, **kw):
+        for k in self.__slots__:
+            setattr(self, k, kw.get(k))
+
+
+def _prepare(ws, env, payload, binary, key_ok) -> _Job:
+    """Decode and check one message (no evaluation); errors become error jobs."""
+    seq = None
+    try:
+        msg = _decode(ws, payload, binary)
+        seq = _seq(msg)
+        vid = msg.get("id")
+        _check_id(vid)
+        r = _vec("r_ecef_m", msg.get("r_ecef_m"), True)
+        v = _vec("v_ecef_m_s", msg.get("v_ecef_m_s"), False)
+        if v is not None and np.ndim(r) != np.ndim(v):
+            raise InputError(f"v_ecef_m_s must have the shape of r_ecef_m", field="v_ecef_m_s")
+        when = _when(env, msg)
+        include = msg.get("include")
+        if include is not None and not (isinstance(include, list)
+                                        and all(isinstance(i, str) for i in include)):
+            raise InputError("include must be a list of field names", field="include")
+        env._include(include)   # unknown names raise here, before any evaluation
+        publish = msg.get("publish", vid is not None)
+        if publish:
+            if vid is None:
+                raise InputError("publishing needs an id", field="id")
+            if not key_ok:
+                raise ServiceError(401, "Unauthorized", "publishing to the scene needs the API "
+                                   "key (X-API-Key header or api_key query parameter)",
+                                   field="api_key")
+        t = msg.get("t")
+        return _Job(seq=seq, vid=vid, msg=msg, r=r, v=v, when=when, include=include,
+                    publish=bool(publish) and np.ndim(r) == 1, binary=binary,
+                    t=float(t) if isinstance(t, (int, float)) and np.ndim(r) == 1 else None)
+    except (EnvcoreError, ServiceError) as exc:
+        return _Job(seq=seq, binary=binary, error=exc)
+
+
+def _batchable(env, job) -> bool:
+    return (job.error is None and job.t is not None
+            and env.config["wind"]["turbulence"] == "none")
+
+
+def _index(value, i, n):
+    """Element i of a to_dict() value of a batch of n points."""
+    if isinstance(value, dict):
+        return {k: _index(v, i, n) for k, v in value.items()}
+    if isinstance(value, list) and len(value) == n:
+        return value[i]
+    return value
+
+
+def _evaluate(env, jobs: list) -> list:
+    """Sample bodies for consecutive batchable jobs (one vectorised call), or None entries where
+    the batch failed (then each is evaluated alone to attribute its own error)."""
+    n = len(jobs)
+    ts = np.array([j.t for j in jobs])
+    r = np.array([j.r for j in jobs], dtype=float)
+    v = np.array([j.v if j.v is not None else (0.0, 0.0, 0.0) for j in jobs], dtype=float)
+    try:
+        d = env.at(ts, r, v, include=jobs[0].include).to_dict()
+    except EnvcoreError:
+        return [None] * n
+    return [_index(d, i, n) for i in range(n)]
+
+
+def _body(env, job):
+    sample = env.at(job.when, job.r, job.v, vehicle=job.vid, include=job.include)
+    if job.binary and np.ndim(job.r) == 2:
+        import dataclasses
+        body = {f.name: getattr(sample, f.name) for f in dataclasses.fields(sample)}
+        body["epoch"] = sample.to_dict()["epoch"]
+        for k in ("atmosphere", "magnetic"):
+            val = body[k]
+            if val is not None:
+                body[k] = {f.name: getattr(val, f.name) for f in dataclasses.fields(val)}
+        return body
+    return sample.to_dict()
+
+
+async def _reply(ws, job, body) -> None:
+    msg = {"type": "sample", "seq": job.seq, "id": job.vid, "sample": body}
+    await (ws.send_bytes(codec.pack(msg)) if job.binary else ws.send_text(_dumps(msg)))
+
+
+async def _reader(ws, queue: asyncio.Queue) -> None:
+    try:
+        while True:
+            await queue.put(await _receive(ws))
+    except (WebSocketDisconnect, RuntimeError):
+        pass
+    finally:
+        await queue.put(None)
+
+
 @router.websocket("/v1/stream/{environment}")
 async def vehicle_stream(ws: WebSocket, environment: str):
     env = await _open(ws, environment)
@@ -277,59 +378,64 @@ async def vehicle_stream(ws: WebSocket, environment: str):
     hub: SceneHub = ws.app.state.scene
     published: set[str] = set()
     key_ok = _key_ok(ws)
+    queue: asyncio.Queue = asyncio.Queue(QUEUE)
+    reader = asyncio.create_task(_reader(ws, queue))
     with _Conn(ws.app):
         try:
-            while True:
-                payload, binary = await _receive(ws)
-                seq = None
-                try:
-                    msg = _decode(ws, payload, binary)
-                    seq = _seq(msg)
-                    reply = _step(ws, env, msg, seq, hub, published, key_ok, binary)
-                except (EnvcoreError, ServiceError) as exc:
-                    await _send_error(ws, seq, exc, binary)
-                    continue
-                await (ws.send_bytes(codec.pack(reply)) if binary
-                       else ws.send_text(_dumps(reply)))
-        except WebSocketDisconnect:
+            closed = False
+            while not closed:
+                item = await queue.get()
+                if item is None:
+                    break
+                items = [item]
+                while len(items) < MAX_BATCH and not queue.empty():
+                    nxt = queue.get_nowait()
+                    if nxt is None:
+                        closed = True
+                        break
+                    items.append(nxt)
+                jobs = [_prepare(ws, env, p, b, key_ok) for p, b in items]
+                await _run(ws, env, jobs, hub, published)
+        except (WebSocketDisconnect, RuntimeError):
             pass
         finally:
+            reader.cancel()
             for vid in published:
                 hub.remove(env.name, vid)
 
 
-def _step(ws, env, msg, seq, hub, published, key_ok, binary):
-    vid = msg.get("id")
-    _check_id(vid)
-    r = _vec("r_ecef_m", msg.get("r_ecef_m"), True)
-    v = _vec("v_ecef_m_s", msg.get("v_ecef_m_s"), False)
-    when = _when(env, msg)
-    include = msg.get("include")
-    if include is not None and not (isinstance(include, list)
-                                    and all(isinstance(i, str) for i in include)):
-        raise InputError("include must be a list of field names", field="include")
-    sample = env.at(when, r, v, vehicle=vid, include=include)
-    publish = msg.get("publish", vid is not None)
-    if publish:
-        if vid is None:
-            raise InputError("publishing needs an id", field="id")
-        if not key_ok:
-            raise ServiceError(401, "Unauthorized", "publishing to the scene needs the API key "
-                               "(X-API-Key header or api_key query parameter)", field="api_key")
-        if np.ndim(r) == 1:
-            hub.publish(env.name, _state(env, msg, seq, r, v))
-            published.add(vid)
-    if binary and np.ndim(r) == 2:
-        import dataclasses
-        body = {f.name: getattr(sample, f.name) for f in dataclasses.fields(sample)}
-        body["epoch"] = sample.to_dict()["epoch"]
-        for k in ("atmosphere", "magnetic"):
-            val = body[k]
-            if val is not None:
-                body[k] = {f.name: getattr(val, f.name) for f in dataclasses.fields(val)}
-    else:
-        body = sample.to_dict()
-    return {"type": "sample", "seq": seq, "id": vid, "sample": body}
+async def _run(ws, env, jobs, hub, published) -> None:
+    """Evaluate and answer ``jobs`` in order; runs of batchable jobs with the same ``include``
+    go through one vectorised Environment.at."""
+    i = 0
+    while i < len(jobs):
+        job = jobs[i]
+        if job.error is not None:
+            await _send_error(ws, job.seq, job.error, job.binary)
+            i += 1
+            continue
+        group = [job]
+        if _batchable(env, job):
+            while (i + len(group) < len(jobs) and _batchable(env, jobs[i + len(group)])
+                   and jobs[i + len(group)].include == job.include):
+                group.append(jobs[i + len(group)])
+        bodies = _evaluate(env, group) if len(group) > 1 else [None]
+        for j, body in zip(group, bodies):
+            if body is None:
+                try:
+                    body = _body(env, j)
+                except (EnvcoreError, ServiceError) as exc:
+                    await _send_error(ws, j.seq, exc, j.binary)
+                    continue
+            if j.publish:
+                try:
+                    hub.publish(env.name, _state(env, j.msg, j.seq, j.r, j.v))
+                    published.add(j.vid)
+                except (EnvcoreError, ServiceError) as exc:
+                    await _send_error(ws, j.seq, exc, j.binary)
+                    continue
+            await _reply(ws, j, body)
+        i += len(group)
 
 
 # -------------------------------------------------------------------------- scene stream

@@ -14,6 +14,24 @@ R = [6378137.0 + 5000.0, 0.0, 1000.0]
 V = [0.0, 300.0, 50.0]
 
 
+def assert_sample_close(a, b, path=""):
+    """Stream samples may come from the vectorised or the one-point path of Environment.at:
+    equal to rounding (1e-12), Sun/Moon and b_eci within the fast path's interpolation
+    tolerance (envcore/_fastframe.py)."""
+    if isinstance(b, dict):
+        assert a.keys() == b.keys(), path
+        for k in b:
+            assert_sample_close(a[k], b[k], f"{path}.{k}")
+    elif isinstance(b, list) and b and isinstance(b[0], (int, float)):
+        a, b = np.asarray(a, float), np.asarray(b, float)
+        tol = 1e-8 if ("sun_" in path or "moon_" in path or "b_eci" in path) else 1e-12
+        assert np.linalg.norm(a - b) <= tol * np.linalg.norm(b) + 1e-9, path
+    elif isinstance(b, float):
+        assert a == pytest.approx(b, rel=1e-12, abs=1e-9), path
+    else:
+        assert a == b, path
+
+
 def _ws(live, path, **kw):
     from websockets.sync.client import connect
     return connect(live.ws_url + path, max_size=None, compression=None, **kw)
@@ -27,7 +45,8 @@ def test_replies_in_order_with_seq_and_values(live):
         replies = [json.loads(ws.recv()) for _ in range(50)]
     assert [m["seq"] for m in replies] == list(range(50))
     assert all(m["type"] == "sample" for m in replies)
-    assert replies[7]["sample"] == env.at(0.7000000000000001, R, V).to_dict()
+    for seq in (0, 7, 49):
+        assert_sample_close(replies[seq]["sample"], env.at(seq * 0.1, R, V).to_dict())
 
 
 def test_malformed_messages_get_errors_and_the_stream_goes_on(live):
@@ -171,3 +190,25 @@ def test_scene_publish_needs_key_when_set(tmp_path):
         with _ws(srv, "/v1/stream/default?api_key=k") as ws:
             ws.send(json.dumps({"seq": 3, "t": 0, "r_ecef_m": R, "id": "v"}))
             assert json.loads(ws.recv())["type"] == "sample"
+
+
+def test_pipelined_batch_with_a_bad_point_keeps_order(live):
+    """Queued messages are evaluated together; one bad point (inside the Earth for gravity,
+    or malformed) gets its own error and the others their samples, in order."""
+    from envcore.environment import domain
+    with _ws(live, "/v1/stream/default") as ws:
+        for seq in range(12):
+            r = R
+            if seq == 5:
+                r = [1000.0, 0.0, 0.0] if domain("gravity") is not None else [1.0, 2.0]
+            if seq == 8:
+                ws.send("{broken")
+                continue
+            ws.send(json.dumps({"seq": seq, "t": seq * 1.0, "r_ecef_m": r}))
+        replies = [json.loads(ws.recv()) for _ in range(12)]
+    kinds = [(m["seq"], m["type"]) for m in replies]
+    assert kinds[5] == (5, "error") and kinds[8] == (None, "error")
+    assert [k for k in kinds if k[1] == "sample"] == [(i, "sample") for i in range(12)
+                                                      if i not in (5, 8)]
+    env = Environment()
+    assert_sample_close(replies[6]["sample"], env.at(6.0, R).to_dict())
