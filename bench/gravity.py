@@ -61,7 +61,8 @@ def _gravity_rows():
         if gravitas is not None:
             n_peer = N_POINTS if deg == 8 else 20_000
             sub = np.ascontiguousarray(pts_km[:n_peer])
-            peer = _rate(lambda: gravitas.earth_acceleration(sub, deg), n_peer, repeat=2)
+            peer = peer_grav = _rate(lambda: gravitas.earth_acceleration(sub, deg), n_peer,
+                                     repeat=2)
             target = ">= 10x" if deg == 70 else ""
             rows.append([f"spherical_harmonics egm96 n=m={deg}", ours96, "gravitas", peer,
                          ours96 / peer, target])
@@ -90,6 +91,15 @@ def _gravity_rows():
         else:
             rows.append([f"spherical_harmonics egm2008 n=m={deg}", ours, "brahe missing", "",
                          "", ""])
+        from envcore.gravity import _harmonics
+        if _harmonics._compiled() is not None:
+            f96 = gravity.get_field("egm96")
+            ours_np = _rate(lambda: _harmonics.evaluate(f96, pts, deg, deg, use_compiled=False),
+                            N_POINTS, repeat=2)
+            peer_txt = "gravitas" if gravitas is not None else ""
+            rows.append([f"spherical_harmonics egm96 n=m={deg}, numpy kernel", ours_np,
+                         peer_txt, peer_grav if gravitas is not None else "",
+                         ours_np / peer_grav if gravitas is not None else "", ""])
     return rows, notes
 
 
