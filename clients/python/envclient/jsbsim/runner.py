@@ -69,6 +69,12 @@ _OMEGA = earth.OMEGA_RAD_S
 _NAN = float("nan")
 
 
+class _ZeroNode:
+    @staticmethod
+    def get_double_value() -> float:
+        return 0.0
+
+
 class FlightError(RuntimeError):
     """The flight could not be set up or had to stop."""
 
@@ -93,9 +99,20 @@ def _quiet_stdout(enabled: bool):
     finally:
         try:
             sys.stdout.flush()
+            _flush_c_stdio()
         finally:
             os.dup2(saved, 1)
             os.close(saved)
+
+
+def _flush_c_stdio() -> None:
+    """fflush(NULL): C++ iostreams are synchronised with C stdio, so this empties JSBSim's
+    pending console output into the silenced descriptor."""
+    try:
+        import ctypes
+        ctypes.CDLL(None).fflush(None)
+    except (OSError, AttributeError):
+        pass
 
 
 def resolve_script(script: str, root: Path) -> Path:
@@ -207,8 +224,10 @@ class Flight:
         self._log_nodes = [n(p) for p in (
             "position/lat-geod-deg", "position/long-gc-deg", "position/geod-alt-ft",
             "inertia/mass-slugs", "velocities/mach", "aero/qbar-psf",
-            "atmosphere/T-R", "atmosphere/P-psf", "atmosphere/rho-slugs_ft3", "atmosphere/a-fps",
-            "forces/fbx-prop-lbs", "forces/fby-prop-lbs", "forces/fbz-prop-lbs")]
+            "atmosphere/T-R", "atmosphere/P-psf", "atmosphere/rho-slugs_ft3", "atmosphere/a-fps")]
+        # a model without propulsion (the ball) has no propulsive force: logged as 0
+        self._log_nodes += [self._pm.get_node(f"forces/fb{c}-prop-lbs", False) or _ZeroNode()
+                            for c in "xyz"]
         self._gravity_model = int(self.fdm["simulation/gravity-model"])
 
     def _override_nodes(self) -> None:
@@ -320,12 +339,28 @@ class Flight:
 
     def _request(self, horizons) -> None:
         ts, rs, vs, rft, epas = self._predict(horizons)
-        self._pending.append((rft, epas))
-        self.source.submit(ts, rs, vs)
+        self._pending.append((rft, epas, ts[0], rs[0]))
+        try:
+            self.source.submit(ts, rs, vs)
+        except SourceError:
+            raise
+        except Exception as exc:  # noqa: BLE001 - e.g. a model outside its domain
+            raise self._source_failed(exc, ts[0], rs[0]) from exc
+
+    def _source_failed(self, exc, t, r) -> SourceError:
+        h = math.sqrt(r[0] ** 2 + r[1] ** 2 + r[2] ** 2) - 6371e3
+        return SourceError(f"the environment could not be evaluated for the state predicted at "
+                           f"t = {t:.3f} s (about {h / 1000:.1f} km up): "
+                           f"{type(exc).__name__}: {exc}")
 
     def _take(self):
-        rft, epas = self._pending.popleft()
-        batch = self.source.receive()
+        rft, epas, t0, r0 = self._pending.popleft()
+        try:
+            batch = self.source.receive()
+        except SourceError:
+            raise
+        except Exception as exc:  # noqa: BLE001
+            raise self._source_failed(exc, t0, r0) from exc
         if len(batch) != len(rft):
             raise SourceError(f"the source answered {len(batch)} points for {len(rft)}")
         return self._convert(batch, rft, epas)
