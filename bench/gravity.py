@@ -32,6 +32,18 @@ def _rate(func, n, repeat=3, min_time=0.5):
     return n / best_time(func, repeat=repeat, min_time=min_time)
 
 
+def _paired_rates(funcs, n, rounds=9):
+    """n / best time of each function, timed in alternation (round robin), so that a burst of
+    load from the machine's other users hits them alike."""
+    best = [float("inf")] * len(funcs)
+    for _ in range(rounds):
+        for i, f in enumerate(funcs):
+            t0 = time.perf_counter()
+            f()
+            best[i] = min(best[i], time.perf_counter() - t0)
+    return [n / b for b in best]
+
+
 def _gravity_rows():
     from envcore import gravity
     pts = _points(N_POINTS)
@@ -140,8 +152,7 @@ def _ephemeris_rows():
             ephemeris.position("moon", t, source="de405")
         direct()
         ours_de405()
-        r_direct = _rate(direct, N_EPOCHS)
-        r_de = _rate(ours_de405, N_EPOCHS)
+        r_direct, r_de, r_an = _paired_rates([direct, ours_de405, analytic], N_EPOCHS)
         rows.append([f"analytic Sun+Moon, {label}", r_an, "jplephem DE405 direct", r_direct,
                      r_an / r_direct, ">= 10x"])
         rows.append([f"envcore de405 Sun+Moon, {label}", r_de, "jplephem DE405 direct",
