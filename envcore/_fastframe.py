@@ -94,6 +94,62 @@ class FrameCache:
         w = w0 + u * (w1 - w0)
         return w @ r3 @ q
 
+    def gcrs_to_itrs_many(self, t: Epoch):
+        """(..., 3, 3) matrices at the epochs ``t`` from the cached nodes, or None when the
+        epochs span too many nodes (the caller then uses envcore.rotation directly)."""
+        tt1, tt2 = t.jd2("tt")
+        sec = ((np.asarray(tt1, float) - _J2000) + tt2) * _DAY
+        k = np.floor(sec / ROT_GRID_S)
+        u = sec / ROT_GRID_S - k
+        nodes = np.unique(k)
+        if nodes.size > _MAX_NODES // 4:
+            return None
+        lut = {int(n): self._rot_node(int(n)) for n in np.concatenate([nodes, nodes + 1])}
+        ki = k.astype(np.int64).ravel()
+        d0 = np.array([lut[i][2] for i in ki]).reshape(k.shape)
+        d1 = np.array([lut[i + 1][2] for i in ki]).reshape(k.shape)
+        dut = d0 + u * (d1 - d0)
+        u1, u2 = np.asarray(tt1, float), np.asarray(tt2, float) + dut / _DAY
+        era = (2.0 * np.pi * (np.fmod(u1, 1.0) + np.fmod(u2, 1.0) + 0.7790572732640
+                              + 0.00273781191135448 * ((u1 - _J2000) + u2))) % (2.0 * np.pi)
+        c, sn = np.cos(era), np.sin(era)
+        r3 = np.zeros(k.shape + (3, 3))
+        r3[..., 0, 0] = c
+        r3[..., 0, 1] = sn
+        r3[..., 1, 0] = -sn
+        r3[..., 1, 1] = c
+        r3[..., 2, 2] = 1.0
+        if self.model == "era":
+            return r3
+        uu = u[..., None, None]
+        q = np.array([lut[i][0] for i in ki]).reshape(k.shape + (3, 3))
+        q = q + uu * (np.array([lut[i + 1][0] for i in ki]).reshape(q.shape) - q)
+        w = np.array([lut[i][1] for i in ki]).reshape(k.shape + (3, 3))
+        w = w + uu * (np.array([lut[i + 1][1] for i in ki]).reshape(w.shape) - w)
+        return w @ r3 @ q
+
+    def sun_moon_gcrs_many(self, t: Epoch):
+        """(sun (..., 3), moon (..., 3)) from the cached nodes, or None (too many nodes)."""
+        tt1, tt2 = t.jd2("tt")
+        sec = ((np.asarray(tt1, float) - _J2000) + tt2) * _DAY
+        k = np.floor(sec / BODY_GRID_S)
+        u = (sec / BODY_GRID_S - k)[..., None]
+        nodes = np.unique(k)
+        if nodes.size > _MAX_NODES // 8:
+            return None
+        lut = {int(n): self._body_nodes(int(n)) for n in nodes}
+        ki = k.astype(np.int64).ravel()
+        nd = np.array([lut[i] for i in ki]).reshape(k.shape + (2, 4, 3))
+        wm = -u * (u - 1.0) * (u - 2.0) / 6.0
+        w0 = (u + 1.0) * (u - 1.0) * (u - 2.0) / 2.0
+        w1 = -(u + 1.0) * u * (u - 2.0) / 2.0
+        w2 = (u + 1.0) * u * (u - 1.0) / 6.0
+        sun = wm * nd[..., 0, 0, :] + w0 * nd[..., 0, 1, :] + w1 * nd[..., 0, 2, :] \
+            + w2 * nd[..., 0, 3, :]
+        moon = wm * nd[..., 1, 0, :] + w0 * nd[..., 1, 1, :] + w1 * nd[..., 1, 2, :] \
+            + w2 * nd[..., 1, 3, :]
+        return sun, moon
+
     # ------------------------------------------------------------------ decimal year
     def decimal_year(self, t: Epoch) -> float:
         """UTC decimal year as ``Epoch.decimal_year`` (year + elapsed / length of the year),

@@ -21,7 +21,8 @@ NED, magnetic field, Sun and Moon positions, shadow factor. ``t`` is anything ``
 or a number: seconds since the environment's epoch. Vectorised over points; a single point
 (``r_ecef_m`` of shape (3,) and a scalar ``t``) takes a fast path with plain floats, where Earth
 rotation and the Sun and Moon come from cached, interpolated grid nodes (``envcore._fastframe``:
-< 1e-10 rad, < 1 m from the direct functions that the vectorised path calls).
+< 1e-10 rad, < 1 m from the direct functions); batches whose epochs span a few hours use the
+same caches, longer spans call envcore.rotation and envcore.ephemeris directly.
 ``include=`` limits the sample to some fields (the others are None), e.g. a flight loop asks for
 ``("atmosphere", "wind", "gravity")`` only.
 
@@ -522,7 +523,11 @@ class Environment:
             f = mod.field(model, lat, lon, h, decimal_year=dy, rotation=None, **opts)
             m = self._frames.gcrs_to_itrs(epoch)
             return dataclasses.replace(f, b_eci_nT=m.T @ np.asarray(f.b_ecef_nT))
-        return mod.field(model, lat, lon, h, epoch, rotation=self.rotation_model, **opts)
+        m = self._frames.gcrs_to_itrs_many(epoch)
+        if m is None:
+            return mod.field(model, lat, lon, h, epoch, rotation=self.rotation_model, **opts)
+        f = mod.field(model, lat, lon, h, epoch, rotation=None, **opts)
+        return dataclasses.replace(f, b_eci_nT=np.einsum("...ji,...j->...i", m, f.b_ecef_nT))
 
     def _atmosphere(self, alt, lat, lon, epoch):
         mod, model, opts = self._atm
@@ -553,11 +558,16 @@ class Environment:
             out["sun_eci_m"], out["moon_eci_m"] = sun, moon
             out["sun_ecef_m"], out["moon_ecef_m"] = m @ sun, m @ moon
             return
-        sun = np.asarray(mod.position("sun", epoch, source=source, frame="eci"))
-        moon = np.asarray(mod.position("moon", epoch, source=source, frame="eci"))
-        # ECEF exactly as envcore.ephemeris.position(..., frame="ecef") does it, with the
-        # environment's rotation model, from one rotation matrix for both bodies.
-        m = rotation.gcrs_to_itrs_matrix(epoch, self.rotation_model)
+        cached = self._frames.sun_moon_gcrs_many(epoch)
+        m = self._frames.gcrs_to_itrs_many(epoch)
+        if cached is not None and m is not None:   # epochs within a short span: the caches
+            sun, moon = cached
+        else:
+            # as envcore.ephemeris.position(..., frame="ecef") does it, with the environment's
+            # rotation model, from one rotation matrix for both bodies.
+            sun = np.asarray(mod.position("sun", epoch, source=source, frame="eci"))
+            moon = np.asarray(mod.position("moon", epoch, source=source, frame="eci"))
+            m = rotation.gcrs_to_itrs_matrix(epoch, self.rotation_model)
         out["sun_eci_m"], out["moon_eci_m"] = sun, moon
         out["sun_ecef_m"] = np.einsum("...ij,...j->...i", m, sun)
         out["moon_ecef_m"] = np.einsum("...ij,...j->...i", m, moon)

@@ -52,3 +52,16 @@ def test_fast_path_sample_equals_vectorised_within_tolerance():
             assert np.linalg.norm(a - b) < 1e-8 * np.linalg.norm(b)
     if one.magnetic is not None:
         np.testing.assert_allclose(one.magnetic.b_eci_nT, batch.magnetic.b_eci_nT, atol=1e-6)
+
+
+def test_many_epochs_from_the_caches():
+    fc = FrameCache("iau2006", "analytic")
+    t = T0 + np.linspace(0.0, 7200.0, 40)
+    assert np.abs(fc.gcrs_to_itrs_many(t) - rotation.gcrs_to_itrs_matrix(t)).max() < 1e-10
+    eph = domain("ephemeris")
+    if eph is not None:
+        sun, moon = fc.sun_moon_gcrs_many(t)
+        assert np.linalg.norm(sun - eph.position("sun", t), axis=-1).max() < 1.0
+        assert np.linalg.norm(moon - eph.position("moon", t), axis=-1).max() < 1.0
+    # a year of epochs spans too many nodes: the caller goes to envcore.rotation directly
+    assert fc.gcrs_to_itrs_many(T0 + SECONDS) is None
