@@ -21,7 +21,7 @@ NED, magnetic field, Sun and Moon positions, shadow factor. ``t`` is anything ``
 or a number: seconds since the environment's epoch. Vectorised over points; a single point
 (``r_ecef_m`` of shape (3,) and a scalar ``t``) takes a fast path with plain floats, where Earth
 rotation and the Sun and Moon come from cached, interpolated grid nodes (``envcore._fastframe``:
-< 1e-10 rad, < 1 m from the direct functions); batches whose epochs span a few hours use the
+< 3e-10 rad, < 1 m from the direct functions); batches whose epochs span a few hours use the
 same caches, longer spans call envcore.rotation and envcore.ephemeris directly.
 ``include=`` limits the sample to some fields (the others are None), e.g. a flight loop asks for
 ``("atmosphere", "wind", "gravity")`` only.
