@@ -32,7 +32,7 @@ def _rate(func, n, repeat=3, min_time=0.5):
     return n / best_time(func, repeat=repeat, min_time=min_time)
 
 
-def _paired_rates(funcs, n, rounds=9):
+def _paired_rates(funcs, n, rounds=15):
     """n / best time of each function, timed in alternation (round robin), so that a burst of
     load from the machine's other users hits them alike."""
     best = [float("inf")] * len(funcs)
