@@ -103,7 +103,7 @@ class FrameCache:
         k = np.floor(sec / ROT_GRID_S)
         u = sec / ROT_GRID_S - k
         nodes = np.unique(k)
-        if nodes.size > _MAX_NODES // 4:
+        if nodes.size > 8:                        # a few hours; longer spans: direct
             return None
         lut = {int(n): self._rot_node(int(n)) for n in np.concatenate([nodes, nodes + 1])}
         ki = k.astype(np.int64).ravel()
@@ -136,7 +136,7 @@ class FrameCache:
         k = np.floor(sec / BODY_GRID_S)
         u = (sec / BODY_GRID_S - k)[..., None]
         nodes = np.unique(k)
-        if nodes.size > _MAX_NODES // 8:
+        if nodes.size > 16:
             return None
         lut = {int(n): self._body_nodes(int(n)) for n in nodes}
         ki = k.astype(np.int64).ravel()
