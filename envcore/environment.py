@@ -36,8 +36,12 @@ Policies (explicit, never silent):
 - ``magnetic.above_top = "extrapolate"`` (default): above the WMM's 850 km ceiling the model's
   internal-field potential is evaluated upward (what orbit tools do; accuracy degrades with
   external fields), never outside its 5-year span; ``"error"`` raises OutOfDomainError.
-- Turbulence is stateful per vehicle: ``at(..., vehicle="id")`` advances that vehicle's filter
-  from its previous call; different vehicles never share turbulence state.
+- Turbulence is stateful per vehicle: ``at(..., vehicle="id")`` advances that vehicle's Dryden
+  filter (envcore.wind.DrydenTurbulence, one independent seeded stream per vehicle) by whole
+  steps of ``dt_s`` of the vehicle's own time since its previous call; calls without a
+  vehicle get ``turbulence_ned_m_s = None`` (no history to continue). Different vehicles never
+  share turbulence state. Wind options are the mean model's and the turbulence model's
+  registry parameters (``speed_ref_m_s``, ``intensity``, ``dt_s``, ...).
 """
 from __future__ import annotations
 
@@ -166,7 +170,10 @@ def _check_sections(out: dict) -> None:
     for section, allowed_keys in _SECTION_KEYS.items():
         sec = out[section]
         modname = _section_model_key(section)
-        info = _model_info(section, sec.get(modname))
+        if section == "wind" and domain("wind") is not None:
+            info = _Options(*(i for i in _wind_infos(sec) if i is not None))
+        else:
+            info = _model_info(section, sec.get(modname))
         option_names = {p.name for p in info.parameters} if info is not None else set()
         for key, value in sec.items():
             if key in allowed_keys:
@@ -203,6 +210,35 @@ _DOMAIN_OF = {"gravity": "gravity", "atmosphere": "atmosphere", "wind": "wind",
 
 def _section_model_key(section: str) -> str:
     return {"ephemeris": "source", "wind": "mean"}.get(section, "model")
+
+
+class _Options:
+    """The parameters of several registry entries together (wind: mean model + turbulence)."""
+
+    def __init__(self, *infos):
+        self.parameters = tuple(p for i in infos for p in i.parameters if p.name != "seed")
+        self.validity = {}
+
+
+def _wind_infos(sec: dict):
+    """(mean ModelInfo, turbulence ModelInfo or None) of a wind section (envcore.wind)."""
+    from .registry import lookup
+    mod = domain("wind")
+    try:
+        mean = lookup(mod.MODELS, sec.get("mean"), "wind")
+    except UnknownModelError as exc:
+        raise UnknownModelError(exc.message, field="wind.mean",
+                                valid_range=exc.valid_range) from None
+    turb = sec.get("turbulence")
+    if turb == "none":
+        return mean, None
+    try:
+        return mean, lookup(mod.TURBULENCE, turb, "turbulence")
+    except UnknownModelError as exc:
+        valid = ["none"] + list(mod.TURBULENCE)
+        raise UnknownModelError(f"unknown turbulence model {turb!r}; valid: "
+                                f"{', '.join(valid)}", field="wind.turbulence",
+                                valid_range=valid) from None
 
 
 def _model_info(section: str, name):
@@ -395,11 +431,24 @@ class Environment:
         else:
             self._eph = (eph_mod, cfg["ephemeris"]["source"])
         wind = cfg["wind"]
-        if wind["mean"] != "none" or wind["turbulence"] != "none":
-            if domain("wind") is None:
+        self._turb = None
+        wind_mod = domain("wind")
+        if wind_mod is None:
+            if wind["mean"] != "none" or wind["turbulence"] != "none":
                 raise DataUnavailableError("wind models need envcore.wind, which is not part "
                                            "of this build; use wind.mean = 'none'",
                                            field="wind.mean")
+        else:
+            mean_info, turb_info = _wind_infos(wind)
+            mean_names = {p.name for p in mean_info.parameters}
+            self._wind = (wind_mod, wind["mean"],
+                          {k: v for k, v in wind.items() if k in mean_names})
+            if turb_info is not None:
+                names = {p.name for p in turb_info.parameters} - {"seed"}
+                self._turb = wind_mod.DrydenTurbulence(
+                    0, seed=wind["seed"], **{k: v for k, v in wind.items() if k in names})
+                self._turb_index: dict = {}     # vehicle id -> stream index
+                self._turb_last: dict = {}      # vehicle id -> (TT seconds, gust NED)
         self._shadow = None
         if domain("effects") is not None and importlib.util.find_spec("envcore.effects.shadow"):
             if self._eph is not None:
@@ -484,6 +533,8 @@ class Environment:
             out["alt_msl_m"] = h - geodesy.geoid_undulation_m(lat, lon)
         if "atmosphere" in want and self._atm is not None:
             out["atmosphere"] = self._atmosphere(out["alt_msl_m"], lat, lon, epoch)
+        if "wind" in want:
+            self._wind_fields(out, epoch, lat, lon, v, to_ned, vehicle, fast)
         if "gravity" in want and self._grav is not None:
             mod, model, opts = self._grav
             g = np.asarray(mod.acceleration(model, r, epoch, **opts))
@@ -501,6 +552,65 @@ class Environment:
                 for k in ("sun_ecef_m", "moon_ecef_m", "sun_eci_m", "moon_eci_m"):
                     out.pop(k)
         return EnvironmentSample(**out)
+
+    def _wind_fields(self, out, epoch, lat, lon, v, to_ned, vehicle, fast):
+        alt = out["alt_msl_m"]
+        if self._wind is None:          # no envcore.wind: the configuration says calm air
+            w = np.zeros(np.shape(alt) + (3,))
+        else:
+            mod, model, opts = self._wind
+            w = np.asarray(mod.evaluate(model, alt, lat, lon, epoch, **opts).wind_ned_m_s)
+        out["wind_ned_m_s"] = w
+        if self._turb is None or vehicle is None:
+            return                      # turbulence only for a named vehicle (it has a state)
+        v_air = np.asarray(to_ned(v)) - w
+        with self._lock:
+            if fast:
+                out["turbulence_ned_m_s"] = self._gust(vehicle, epoch, float(alt), v_air)
+            else:
+                # one vehicle's states in the order given: its filter advances through them
+                flat_t = epoch.ravel() if epoch.shape else None
+                alts = np.broadcast_to(alt, np.shape(alt)).ravel()
+                va = v_air.reshape(-1, 3)
+                gust = np.empty_like(va)
+                for i in range(va.shape[0]):
+                    ti = flat_t[i if flat_t.size > 1 else 0] if flat_t is not None else epoch
+                    gust[i] = self._gust(vehicle, ti, float(alts[i]), va[i])
+                out["turbulence_ned_m_s"] = gust.reshape(v_air.shape)
+
+    def _gust(self, vehicle, t, alt, v_air):
+        """Dryden gust (NED) of ``vehicle`` at ``t``: its stream advances by whole steps of
+        dt_s of the vehicle's own time since its previous call (the first call starts it);
+        a call within half a step of the previous one returns the same gust; a call back in
+        time is an error (a vehicle's turbulence has one history)."""
+        tt1, tt2 = t.jd2("tt")
+        sec = ((float(tt1) - 2451545.0) + float(tt2)) * 86400.0
+        turb = self._turb
+        idx = self._turb_index.get(vehicle)
+        if idx is None:
+            if len(self._turb_index) >= 10000:
+                raise InputError("too many vehicles with turbulence in this environment "
+                                 "(10000)", field="vehicle")
+            idx = self._turb_index[vehicle] = turb.add_vehicle()
+            steps = 1
+        else:
+            last_sec, last_gust = self._turb_last[vehicle]
+            steps = int(round((sec - last_sec) / turb.dt_s))
+            if steps < 0:
+                raise InputError(f"vehicle {vehicle!r} went back in time by {last_sec - sec:g} s;"
+                                 " its turbulence has one history (use another id to restart)",
+                                 field="t")
+            if steps == 0:
+                return last_gust
+            if steps > 100000:
+                turb.reset([idx])       # a long gap: the filter restarts from stationarity
+                steps = 1
+        airspeed = float(np.linalg.norm(v_air))
+        for _ in range(steps):
+            state = turb.step(alt, airspeed, idx)
+        gust = np.asarray(state.ned_m_s(v_air), float)
+        self._turb_last[vehicle] = (sec, gust)
+        return gust
 
     def _magnetic(self, lat, lon, h, epoch, fast):
         mod, model, opts, info = self._mag
