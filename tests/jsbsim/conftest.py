@@ -6,6 +6,15 @@ import pytest
 jsbsim = pytest.importorskip("jsbsim", reason="the JSBSim adapter needs the jsbsim package")
 
 
+@pytest.fixture(scope="session")
+def live(tmp_path_factory):
+    """A live service (uvicorn subprocess) shared by the adapter's remote tests."""
+    pytest.importorskip("server")
+    from server.testing import LiveServer
+    with LiveServer(tmp_path_factory.mktemp("jsbsim-store")) as srv:
+        yield srv
+
+
 def pytest_configure(config):
     # jsbsim's get_Tec2b() answers a numpy.matrix (shared/notes/jsbsim.md)
     config.addinivalue_line("filterwarnings",

@@ -18,12 +18,6 @@ CONFIG = {"name": "jsbsim-remote", "epoch": "2026-12-12T12:00:00Z",
           "gravity": {"model": "zonal6"}, "atmosphere": {"model": "us76"}}
 
 
-@pytest.fixture(scope="module")
-def live(tmp_path_factory):
-    with LiveServer(tmp_path_factory.mktemp("jsbsim-store")) as srv:
-        yield srv
-
-
 @pytest.mark.parametrize("batch,lead", [(1, 0), (4, 2)])
 def test_remote_equals_local(live, batch, lead):
     """Same environment configuration on the service and in-process, same request schedule:
@@ -96,3 +90,33 @@ def test_service_restarted_within_the_budget_is_recovered(tmp_path):
     assert res.completed and src.reconnects >= 1
     ref = fly(LocalSource(Environment()), end_time_s=15.0, batch=2, lead=2)
     np.testing.assert_allclose(res.log.vector("r_ecef_"), ref.log.vector("r_ecef_"), rtol=1e-12)
+
+
+def test_flight_is_published_on_the_scene_stream(live):
+    """States at 10 Hz of flight time reach a scene subscriber (the dashboard's stream) with the
+    vehicle's id, its flight time and its ECEF state, and the vehicle is 'gone' at the end."""
+    import envclient
+    from envclient.jsbsim import ScenePublisher
+    got, ready = [], threading.Event()
+
+    def subscribe():
+        with envclient.Client(live.url).scene("default") as scene:
+            ready.set()
+            for msg in scene:
+                got.append(msg)
+                if msg.get("type") == "gone":
+                    return
+    th = threading.Thread(target=subscribe, daemon=True)
+    th.start()
+    assert ready.wait(10)
+    pub = ScenePublisher(live.url, "default", rate_hz=10.0)
+    res = fly(RemoteSource(live.url, "default"), end_time_s=5.0, publisher=pub,
+              vehicle_id="J246-scene-test")
+    th.join(10)
+    assert pub.error is None and pub.sent == 51     # t = 0, 0.1, ..., 5.0 s
+    states = [s for m in got if m.get("type") == "states" for s in m["states"]]
+    assert states and all(s["id"] == "J246-scene-test" for s in states)
+    last = states[-1]
+    i = int(np.argmin(np.abs(res.log["t_s"] - last["t"])))
+    np.testing.assert_allclose(last["r_ecef_m"], res.log.vector("r_ecef_")[i], rtol=1e-12)
+    assert "alt_m" in last["extra"] and got[-1] == {"type": "gone", "id": "J246-scene-test"}

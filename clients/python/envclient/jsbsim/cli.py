@@ -168,7 +168,7 @@ def cmd_fly(args) -> int:
             print(f"partial log ({len(partial.log)} rows, to t = {partial.sim_time_s:.2f} s): "
                   f"{path}", file=sys.stderr)
         print(f"envcore fly: {exc}", file=sys.stderr)
-        if partial is None:
+        if partial is None or partial.steps == 0:
             print("(is the service running? `envcore serve`, or fly with --local)",
                   file=sys.stderr)
         return 3

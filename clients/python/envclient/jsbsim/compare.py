@@ -106,14 +106,19 @@ def plot_comparison(results, reference, path) -> Path:
         log = res.log
         i = _ascent(log)
         alt_km = log["alt_m"][i] / 1000
-        T = log["env_temperature_K"][i]
         rho = log["env_density_kg_m3"][i]
-        style = {"lw": 2.0 if m == reference else 1.2, "label": m}
-        ax[0, 0].plot(T, alt_km, **style)
+        # above a model's validity the environment has vacuum (p = rho = 0): not plotted
         pos = rho > 0
+        T = np.where(pos, log["env_temperature_K"][i], np.nan)
+        label = m
+        if not pos.all() and pos.any():
+            label += f" (vacuum above {alt_km[pos].max():.0f} km)"
+        style = {"lw": 2.0 if m == reference else 1.2, "label": label}
+        ax[0, 0].plot(T, alt_km, **style)
         ax[0, 1].semilogx(rho[pos], alt_km[pos], **style)
         ax[0, 2].plot(log["t_s"], log["alt_m"] / 1000, **style)
-        within = (log["alt_m"][i] >= ref_alt[0]) & (log["alt_m"][i] <= ref_alt[-1])
+        within = ((log["alt_m"][i] >= ref_alt[0]) & (log["alt_m"][i] <= ref_alt[-1])
+                  & pos)
         a = log["alt_m"][i][within]
         ax[1, 0].plot(T[within] - np.interp(a, ref_alt, ref_T), a / 1000, **style)
         rr = np.interp(a, ref_alt, ref_rho)

@@ -51,7 +51,7 @@ import tempfile
 import time
 import warnings
 from collections import deque
-from contextlib import contextmanager
+from contextlib import contextmanager, redirect_stdout
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -81,7 +81,9 @@ class FlightError(RuntimeError):
 
 @contextmanager
 def _quiet_stdout(enabled: bool):
-    """Silence JSBSim's C++ console output (script ``<notify>`` lines) on file descriptor 1."""
+    """Silence JSBSim's console output (script ``<notify>`` lines): the ``jsbsim`` module
+    writes C++ ``std::cout`` through Python's ``sys.stdout`` where it can, and the C library's
+    stdout (file descriptor 1) otherwise; both are sent to the null device meanwhile."""
     if not enabled:
         yield
         return
@@ -89,20 +91,23 @@ def _quiet_stdout(enabled: bool):
     try:
         saved = os.dup(1)
     except OSError:
-        yield
-        return
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    os.dup2(devnull, 1)
-    os.close(devnull)
+        saved = None
+    if saved is not None:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, 1)
+        os.close(devnull)
+    sink = open(os.devnull, "w")
     try:
-        yield
+        with redirect_stdout(sink):
+            yield
     finally:
         try:
-            sys.stdout.flush()
             _flush_c_stdio()
         finally:
-            os.dup2(saved, 1)
-            os.close(saved)
+            sink.close()
+            if saved is not None:
+                os.dup2(saved, 1)
+                os.close(saved)
 
 
 def _flush_c_stdio() -> None:
@@ -453,6 +458,8 @@ class Flight:
                 completed = self._loop(log, env_row, wall0)
                 self._loop_t[1] = time.perf_counter()
                 k = self._k
+                if self.publisher is not None and self._last_pub != self.fdm.get_sim_time():
+                    self._publish(self.fdm.get_sim_time())      # where the flight ended
         except SourceError as exc:
             error = f"{type(exc).__name__}: {exc}"
             k = getattr(self, "_k", 0)
@@ -493,7 +500,10 @@ class Flight:
         progress = self.progress
         prog_every = max(1, int(round(min(t_end, 1e6) / self.dt / 200))) if progress else 0
         pub_dt = 1.0 / pub.rate_hz if pub is not None and pub.rate_hz else 0.0
-        next_pub = 0.0 if pub is not None else float("inf")
+        next_pub = float("inf")
+        if pub is not None:
+            self._publish(fdm.get_sim_time())
+            next_pub = fdm.get_sim_time() + pub_dt - 1e-9
         stop = (end - 0.5 * self.dt) if end is not None else float("inf")
         dt = self.dt
         pace = self.pace
@@ -536,6 +546,7 @@ class Flight:
                 return True
 
     def _publish(self, t: float) -> None:
+        self._last_pub = t
         r = [nd.get_double_value() * FT_M for nd in self._r_ecef]
         v = [nd.get_double_value() * FT_M for nd in self._v_ecef]
         self.publisher.publish(self.vehicle_id, t, r, v, {
