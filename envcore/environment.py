@@ -37,7 +37,8 @@ Policies (explicit, never silent):
   internal-field potential is evaluated upward (what orbit tools do; accuracy degrades with
   external fields), never outside its 5-year span; ``"error"`` raises OutOfDomainError.
 - Turbulence is stateful per vehicle: ``at(..., vehicle="id")`` advances that vehicle's Dryden
-  filter (envcore.wind.DrydenTurbulence, one independent seeded stream per vehicle) by whole
+  filter (envcore.wind.DrydenTurbulence, one stream per vehicle seeded by (seed, crc32(id)),
+  so a vehicle's turbulence never depends on the other vehicles) by whole
   steps of ``dt_s`` of the vehicle's own time since its previous call; calls without a
   vehicle get ``turbulence_ned_m_s = None`` (no history to continue). Different vehicles never
   share turbulence state. Wind options are the mean model's and the turbulence model's
@@ -445,9 +446,10 @@ class Environment:
                           {k: v for k, v in wind.items() if k in mean_names})
             if turb_info is not None:
                 names = {p.name for p in turb_info.parameters} - {"seed"}
-                self._turb = wind_mod.DrydenTurbulence(
-                    0, seed=wind["seed"], **{k: v for k, v in wind.items() if k in names})
-                self._turb_index: dict = {}     # vehicle id -> stream index
+                self._turb_opts = {k: v for k, v in wind.items() if k in names}
+                self._turb = wind_mod.DrydenTurbulence   # checked once here:
+                self._turb(0, seed=wind["seed"], **self._turb_opts)
+                self._turb_streams: dict = {}   # vehicle id -> DrydenTurbulence of one stream
                 self._turb_last: dict = {}      # vehicle id -> (TT seconds, gust NED)
         self._shadow = None
         if domain("effects") is not None and importlib.util.find_spec("envcore.effects.shadow"):
@@ -585,13 +587,16 @@ class Environment:
         time is an error (a vehicle's turbulence has one history)."""
         tt1, tt2 = t.jd2("tt")
         sec = ((float(tt1) - 2451545.0) + float(tt2)) * 86400.0
-        turb = self._turb
-        idx = self._turb_index.get(vehicle)
-        if idx is None:
-            if len(self._turb_index) >= 10000:
+        turb = self._turb_streams.get(vehicle)
+        idx = 0
+        if turb is None:
+            if len(self._turb_streams) >= 10000:
                 raise InputError("too many vehicles with turbulence in this environment "
                                  "(10000)", field="vehicle")
-            idx = self._turb_index[vehicle] = turb.add_vehicle()
+            # the stream depends only on (seed, vehicle id), not on the other vehicles
+            import zlib
+            seed = self.config["wind"]["seed"] * 2 ** 32 + zlib.crc32(str(vehicle).encode())
+            turb = self._turb_streams[vehicle] = self._turb(1, seed=seed, **self._turb_opts)
             steps = 1
         else:
             last_sec, last_gust = self._turb_last[vehicle]

@@ -29,7 +29,9 @@ def test_turbulence_equals_dryden_stepped_directly():
     lat, lon, alt = geodesy.ecef_to_geodetic(np.array(R))
     w = wind.evaluate("log-profile", alt, speed_ref_m_s=8.0).wind_ned_m_s
     v_air = geodesy.ecef_to_ned(np.array(V), lat, lon) - w
-    turb = wind.DrydenTurbulence(1, seed=7, intensity="moderate", dt_s=0.01)
+    import zlib
+    turb = wind.DrydenTurbulence(1, seed=7 * 2 ** 32 + zlib.crc32(b"J246"), intensity="moderate",
+                                 dt_s=0.01)
     for k in range(5):
         got = env.at(k * 0.01, R, V, vehicle="J246").turbulence_ned_m_s
         want = turb.step(float(alt), float(np.linalg.norm(v_air)), 0).ned_m_s(v_air)
