@@ -8,12 +8,13 @@ and each answer is matched to its request by ``seq``.
 **Fault policy** (never fly on stale values): every answer is awaited at most ``timeout_s``.
 When the connection drops or an answer is late, the source reconnects and re-sends every
 unanswered request, retrying for at most ``retry_s`` in all (from the first failure, attempts
-every ``retry_interval_s``). If the service is not back by then, :class:`ServiceLostError` stops
+every ``retry_interval_s``; the budget starts again after a successful recovery). If the service is not back by then, :class:`ServiceLostError` stops
 the flight, naming the service, the time and step of the last answered request and how long it
 tried; the runner keeps the partial log. An error answer of the service (e.g. a position outside
 a model's domain) is not retried: it raises :class:`SourceError` with the service's message at
 once. The answer to a re-sent request is the same as the lost one for every deterministic model;
-turbulence (stateful per vehicle on the server) may advance differently across a reconnect.
+turbulence (a history per vehicle on the server) restarts after a reconnect, under a new stream
+id ``<vehicle>~<n>``, since a re-sent request would go back in that history.
 """
 from __future__ import annotations
 
@@ -99,6 +100,11 @@ class RemoteSource(Source):
             self._ws = None
 
     # ------------------------------------------------------------------ requests
+    def _stream_id(self) -> str:
+        """The vehicle's name on the stream; a new one after each reconnect, because a
+        service's turbulence history of a vehicle cannot go back in time (re-sent requests)."""
+        return self.vehicle_id if not self.reconnects else f"{self.vehicle_id}~{self.reconnects}"
+
     def submit(self, t_s, r_ecef_m, v_ecef_m_s) -> None:
         import msgpack
         seq = self._seq
@@ -107,12 +113,11 @@ class RemoteSource(Source):
             t, r, v = t_s[0], list(r_ecef_m[0]), list(v_ecef_m_s[0])
         else:
             t, r, v = list(t_s), [list(p) for p in r_ecef_m], [list(p) for p in v_ecef_m_s]
-        payload = msgpack.packb({"seq": seq, "t": t, "r_ecef_m": r, "v_ecef_m_s": v,
-                                 "id": self.vehicle_id, "include": list(INCLUDE),
-                                 "publish": False}, use_bin_type=True)
-        self._sent.append((seq, payload, t_s[0], len(t_s)))
+        msg = {"seq": seq, "t": t, "r_ecef_m": r, "v_ecef_m_s": v, "id": self._stream_id(),
+               "include": list(INCLUDE), "publish": False}
+        self._sent.append((seq, msg, t_s[0], len(t_s)))
         try:
-            self._ws.send(payload)
+            self._ws.send(msgpack.packb(msg, use_bin_type=True))
         except Exception:  # noqa: BLE001 - the answer wait in receive() recovers or gives up
             pass
 
@@ -164,9 +169,11 @@ class RemoteSource(Source):
                     "with stale values)")
             try:
                 self._connect()
-                for _, payload, _, _ in self._sent:
-                    self._ws.send(payload)
                 self.reconnects += 1
+                import msgpack
+                for _, msg, _, _ in self._sent:
+                    msg["id"] = self._stream_id()
+                    self._ws.send(msgpack.packb(msg, use_bin_type=True))
                 return deadline
             except Exception:  # noqa: BLE001 - still down
                 self.close()
