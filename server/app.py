@@ -59,10 +59,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.scene = SceneHub()
     app.state.ws_open = 0
     errors.install(app)
-    from .routers import basics, catalogue, domains, environments
+    from .routers import basics, catalogue, domains, effects, environments
     from . import streams
-    for r in (basics.router, catalogue.router, domains.router, environments.router,
-              streams.router):
+    for r in (basics.router, catalogue.router, domains.router, effects.router,
+              environments.router, streams.router):
         app.include_router(r)
     docs.install(app)
     _request_schemas_in_openapi(app)

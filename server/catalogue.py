@@ -52,6 +52,17 @@ def catalogue() -> dict:
         models = getattr(mod, "MODELS", None)
         if isinstance(models, dict):
             domains[d] = {n: _entry(info) for n, info in models.items()}
+    # registries that live one level down: turbulence beside the mean wind, effects' models
+    import importlib
+    for name, module, attr in (("turbulence", "envcore.wind", "TURBULENCE"),
+                               ("srp", "envcore.effects.srp", "MODELS"),
+                               ("shadow", "envcore.effects.shadow", "MODELS")):
+        try:
+            reg = getattr(importlib.import_module(module), attr, None)
+        except ModuleNotFoundError:
+            reg = None
+        if isinstance(reg, dict):
+            domains[name] = {n: _entry(info) for n, info in reg.items()}
     return {"domains": domains, "unavailable": unavailable}
 
 

@@ -263,3 +263,117 @@ class Ready(Open):
 class Catalogue(Open):
     domains: dict[str, Any]
     unavailable: dict[str, str]
+
+
+# ----------------------------------------------------------------------------- wind, effects
+class WindRequest(Strict):
+    model: Optional[str] = Field(None, description="mean wind: none, constant, log-profile, "
+                                 "table (default: the environment's)")
+    alt_m: FloatOrList
+    lat_deg: FloatOrList = 0.0
+    lon_deg: FloatOrList = 0.0
+    epoch: EpochIn = Field(None, description=EPOCH_DOC)
+    scale: str = "utc"
+    environment: Optional[str] = None
+    options: dict[str, Any] = Field(default_factory=dict,
+                                    description="model parameters, e.g. speed_ref_m_s")
+
+
+class WindResponse(Open):
+    model: str
+    wind_ned_m_s: Vectors
+    speed_m_s: FloatOrList
+    direction_from_deg: FloatOrList
+
+
+class ShadowRequest(Strict):
+    r_eci_m: Vectors = Field(description="geocentric GCRS position(s), m")
+    epoch: EpochIn = Field(None, description=EPOCH_DOC)
+    scale: str = "utc"
+    model: str = Field("conical", description="conical or cylindrical")
+    occulters: list[str] = Field(["earth", "moon"], description="earth and/or moon")
+    environment: Optional[str] = None
+
+
+class ShadowResponse(Open):
+    model: str
+    shadow_factor: FloatOrList
+
+
+class SrpRequest(Strict):
+    r_eci_m: Vectors = Field(description="geocentric GCRS position(s), m")
+    epoch: EpochIn = Field(None, description=EPOCH_DOC)
+    scale: str = "utc"
+    model: str = Field("cannonball", description="cannonball or flat_plate")
+    area_m2: float = 1.0
+    cr: float = 1.3
+    normal: Optional[Vectors] = Field(None, description="plate normal (ECI), flat_plate")
+    reflectivity: float = 0.3
+    two_sided: bool = True
+    mass_kg: Optional[float] = None
+    shadow: Optional[str] = Field("conical", description="conical, cylindrical or null")
+    environment: Optional[str] = None
+
+
+class SrpResponse(Open):
+    model: str
+    force_N: Vectors
+    shadow_factor: FloatOrList
+
+
+class DragRequest(Strict):
+    r_m: Vectors = Field(description="position(s), m, in `frame`")
+    v_m_s: Vectors = Field(description="velocity(ies), m/s, in `frame` (ECEF: over the Earth)")
+    epoch: EpochIn = Field(None, description=EPOCH_DOC)
+    scale: str = "utc"
+    frame: str = Field("eci", description="eci (GCRS) or ecef (ITRS)")
+    cd: float = 2.2
+    area_m2: float = 1.0
+    mass_kg: Optional[float] = None
+    density_kg_m3: Optional[FloatOrList] = Field(None, description="instead of the model")
+    atmosphere: Optional[str] = Field(None, description="atmosphere model (default: the "
+                                      "environment's)")
+    environment: Optional[str] = None
+
+
+class DragResponse(Open):
+    force_N: Vectors
+    density_kg_m3: FloatOrList
+    dynamic_pressure_Pa: FloatOrList
+
+
+class GravityGradientRequest(Strict):
+    inertia_kg_m2: Union[list[list[float]], list[list[list[float]]]] = Field(
+        description="inertia tensor(s) about the centre of mass, body axes, (3, 3) or (n, 3, 3)")
+    r_m: Vectors = Field(description="position(s) of the centre of mass, m (ECEF unless "
+                         "model=point)")
+    dcm_body_from_frame: Optional[Union[list[list[float]], list[list[list[float]]]]] = None
+    model: str = Field("point", description="point, or any gravity model (r in ECEF)")
+    epoch: EpochIn = Field(None, description=EPOCH_DOC)
+    scale: str = "utc"
+    environment: Optional[str] = None
+
+
+class GravityGradientResponse(Open):
+    model: str
+    torque_N_m: Vectors
+
+
+class TleRequest(Strict):
+    line1: Optional[str] = None
+    line2: Optional[str] = None
+    name: Optional[str] = None
+    tles: Optional[list[dict[str, str]]] = Field(None, description="several: [{line1, line2, "
+                                                 "name}] instead of line1/line2")
+    epoch: EpochIn = Field(None, description=EPOCH_DOC)
+    scale: str = "utc"
+    frame: str = Field("gcrs", description="teme, itrs (ECEF) or gcrs (ECI)")
+    environment: Optional[str] = None
+
+
+class TleResponse(Open):
+    frame: str
+    r_m: Any = Field(description="(ntime, 3), or (nsat, ntime, 3) for several TLEs; null "
+                     "where SGP4 failed")
+    v_m_s: Any
+    error_code: Any

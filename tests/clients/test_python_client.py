@@ -112,3 +112,24 @@ def test_scene_stream(c):
         sc.publish("sat-9", [7e6, 0, 0], [0, 7.5e3, 0], t=1.0)
         m = sc.recv(timeout=5)
         assert m["type"] == "states" and m["states"][0]["id"] == "sat-9"
+
+
+def test_effects_wind_and_tle_methods(c):
+    import importlib
+    try:
+        tle = importlib.import_module("envcore.orbits.tle")
+        wind = importlib.import_module("envcore.wind")
+        gg = importlib.import_module("envcore.effects.gravity_gradient")
+    except ModuleNotFoundError:
+        pytest.skip("needs envcore.orbits.tle, envcore.wind and envcore.effects")
+    iss = ("1 25544U 98067A   08264.51782528 -.00002182  00000-0 -11606-4 0  2927",
+           "2 25544  51.6416 247.4627 0006703 130.5360 325.0288 15.72125391563537")
+    out = c.tle(*iss, epoch="2008-09-20T13:00:00Z")
+    st = tle.propagate(tle.parse(*iss), Epoch("2008-09-20T13:00:00Z"))
+    np.testing.assert_array_equal(out["r_m"], np.asarray(st.r_m)[0, 0])
+    w = c.wind(100.0, model="log-profile", speed_ref_m_s=8.0)
+    np.testing.assert_array_equal(w["wind_ned_m_s"],
+                                  wind.evaluate("log-profile", 100.0, speed_ref_m_s=8.0).wind_ned_m_s)
+    t = c.gravity_gradient(np.diag([1.0, 2.0, 3.0]), [7e6, 1e6, 0])
+    np.testing.assert_array_equal(t["torque_N_m"], gg.torque(np.diag([1.0, 2.0, 3.0]), [7e6, 1e6, 0]))
+    assert 0.0 <= c.shadow([7e6, 0, 0], epoch=EPOCH)["shadow_factor"] <= 1.0

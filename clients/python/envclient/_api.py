@@ -186,6 +186,57 @@ class Api:
             body=body, epoch=_epochs(epoch), source=source, frame=frame, scale=scale,
             environment=environment)))
 
+    def wind(self, alt_m, lat_deg=0.0, lon_deg=0.0, epoch=None, model=None, environment=None,
+             scale="utc", binary=None, **options):
+        """Mean wind (wind_ned_m_s, speed_m_s, direction_from_deg); options as keywords."""
+        if _scalar(alt_m) and _scalar(lat_deg) and _scalar(lon_deg) and _scalar(epoch):
+            return self._call(Call("GET", "/v1/wind", _q(
+                alt_m=alt_m, lat_deg=lat_deg, lon_deg=lon_deg, epoch=epoch, model=model,
+                scale=scale, environment=environment, **options)))
+        return self._call(Call("POST", "/v1/wind", body=_b(
+            alt_m=alt_m, lat_deg=lat_deg, lon_deg=lon_deg, epoch=_epochs(epoch), model=model,
+            scale=scale, environment=environment, options=options or None),
+            binary=self._bin(binary, alt_m)))
+
+    def shadow(self, r_eci_m, epoch=None, model="conical", environment=None, scale="utc"):
+        if _one_vector(r_eci_m) and _scalar(epoch):
+            return self._call(Call("GET", "/v1/effects/shadow", _q(
+                r_eci_m=vec(r_eci_m), epoch=epoch, model=model, scale=scale,
+                environment=environment)))
+        return self._call(Call("POST", "/v1/effects/shadow", body=_b(
+            r_eci_m=r_eci_m, epoch=_epochs(epoch), model=model, scale=scale,
+            environment=environment)))
+
+    def srp(self, r_eci_m, epoch=None, *, model="cannonball", area_m2=1.0, cr=1.3,
+            normal=None, reflectivity=0.3, mass_kg=None, shadow="conical", environment=None):
+        """Solar radiation pressure force (N, ECI) and, with mass_kg, acceleration."""
+        return self._call(Call("POST", "/v1/effects/srp", body=_b(
+            r_eci_m=r_eci_m, epoch=_epochs(epoch), model=model, area_m2=area_m2, cr=cr,
+            normal=normal, reflectivity=reflectivity, mass_kg=mass_kg, shadow=shadow,
+            environment=environment)))
+
+    def drag(self, r_m, v_m_s, epoch=None, *, frame="eci", cd=2.2, area_m2=1.0, mass_kg=None,
+             density_kg_m3=None, atmosphere=None, environment=None):
+        return self._call(Call("POST", "/v1/effects/drag", body=_b(
+            r_m=r_m, v_m_s=v_m_s, epoch=_epochs(epoch), frame=frame, cd=cd, area_m2=area_m2,
+            mass_kg=mass_kg, density_kg_m3=density_kg_m3, atmosphere=atmosphere,
+            environment=environment)))
+
+    def gravity_gradient(self, inertia_kg_m2, r_m, dcm_body_from_frame=None, model="point",
+                         epoch=None, environment=None):
+        return self._call(Call("POST", "/v1/effects/gravity-gradient", body=_b(
+            inertia_kg_m2=np.asarray(inertia_kg_m2, float).tolist(), r_m=r_m,
+            dcm_body_from_frame=None if dcm_body_from_frame is None else
+            np.asarray(dcm_body_from_frame, float).tolist(), model=model,
+            epoch=_epochs(epoch), environment=environment)))
+
+    def tle(self, line1=None, line2=None, epoch=None, *, frame="gcrs", tles=None, name=None,
+            environment=None):
+        """SGP4 states of one TLE (line1, line2) or several (tles=[{line1, line2}, ...])."""
+        return self._call(Call("POST", "/v1/orbits/tle", body=_b(
+            line1=line1, line2=line2, name=name, tles=tles, epoch=_epochs(epoch),
+            frame=frame, environment=environment)))
+
     # ------------------------------------------------------------------ environments
     def environments(self):
         return self._call(Call("GET", "/v1/environments"))

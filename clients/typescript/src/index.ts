@@ -174,6 +174,35 @@ export class EnvClient {
     return this.request<EphemerisResponse>("GET", "/v1/ephemeris", { body, ...(opts as Query) });
   }
 
+  wind(alt_m: Num, opts: { lat_deg?: Num; lon_deg?: Num; epoch?: string; model?: string; environment?: string;
+                           options?: Record<string, number | string | boolean> } = {}) {
+    const { options, ...rest } = opts;
+    if (isArray(alt_m) || isArray(rest.lat_deg) || isArray(rest.lon_deg)) {
+      return this.request<Schemas["WindResponse"]>("POST", "/v1/wind", undefined, { alt_m, ...rest, options: options ?? {} });
+    }
+    return this.request<Schemas["WindResponse"]>("GET", "/v1/wind", { alt_m, ...(rest as Query), ...(options ?? {}) });
+  }
+
+  shadow(r_eci_m: Vec3 | Vec3[], opts: { epoch?: string | string[]; model?: string; environment?: string } = {}) {
+    return this.request<Schemas["ShadowResponse"]>("POST", "/v1/effects/shadow", undefined, { r_eci_m, ...opts });
+  }
+
+  srp(body: Schemas["SrpRequest"]) {
+    return this.request<Schemas["SrpResponse"]>("POST", "/v1/effects/srp", undefined, body);
+  }
+
+  drag(body: Schemas["DragRequest"]) {
+    return this.request<Schemas["DragResponse"]>("POST", "/v1/effects/drag", undefined, body);
+  }
+
+  gravityGradient(body: Schemas["GravityGradientRequest"]) {
+    return this.request<Schemas["GravityGradientResponse"]>("POST", "/v1/effects/gravity-gradient", undefined, body);
+  }
+
+  tle(body: Schemas["TleRequest"]) {
+    return this.request<Schemas["TleResponse"]>("POST", "/v1/orbits/tle", undefined, body);
+  }
+
   // ---------------------------------------------------------------- environments
   environments() { return this.request<EnvironmentList>("GET", "/v1/environments"); }
   environment(name: string) { return this.request<EnvironmentConfig>("GET", `/v1/environments/${encodeURIComponent(name)}`); }

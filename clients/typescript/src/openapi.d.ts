@@ -68,6 +68,92 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/v1/effects/drag": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Drag Get
+         * @description Aerodynamic drag force (N, in ``frame``) with the velocity relative to the rotating
+         *     atmosphere; density from the environment's atmosphere model unless given.
+         */
+        get: operations["drag_get_v1_effects_drag_get"];
+        put?: never;
+        /** Drag Post */
+        post: operations["drag_post_v1_effects_drag_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/v1/effects/gravity-gradient": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Gg Get
+         * @description Gravity-gradient torque (N m, body axes) on a rigid body.
+         */
+        get: operations["gg_get_v1_effects_gravity_gradient_get"];
+        put?: never;
+        /** Gg Post */
+        post: operations["gg_post_v1_effects_gravity_gradient_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/v1/effects/shadow": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Shadow Get
+         * @description Shadow factor (1 = full sunlight, 0 = umbra) with the Earth and the Moon occulting.
+         */
+        get: operations["shadow_get_v1_effects_shadow_get"];
+        put?: never;
+        /** Shadow Post */
+        post: operations["shadow_post_v1_effects_shadow_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/v1/effects/srp": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Srp Get
+         * @description Solar radiation pressure force (N, ECI), with the shadow factor; acceleration with
+         *     mass_kg. ``shadow=none`` for always lit.
+         */
+        get: operations["srp_get_v1_effects_srp_get"];
+        put?: never;
+        /** Srp Post */
+        post: operations["srp_post_v1_effects_srp_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/v1/environments": {
         parameters: {
             query?: never;
@@ -361,6 +447,30 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/v1/orbits/tle": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Tle Get
+         * @description SGP4 state (m, m/s) of one TLE at one epoch, in TEME, ITRS (ECEF) or GCRS (ECI).
+         */
+        get: operations["tle_get_v1_orbits_tle_get"];
+        put?: never;
+        /**
+         * Tle Post
+         * @description SGP4 states of one or several TLEs at one or many epochs.
+         */
+        post: operations["tle_post_v1_orbits_tle_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
     "/v1/time": {
         parameters: {
             query?: never;
@@ -379,6 +489,28 @@ export interface paths {
          * @description Many epochs at once (arrays of ISO strings or Julian dates).
          */
         post: operations["time_post_v1_time_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/v1/wind": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * Wind Get
+         * @description Mean wind (NED, m/s; speed; direction it blows from). Turbulence is stateful per
+         *     vehicle: it comes with the vehicle stream and the environment samples.
+         */
+        get: operations["wind_get_v1_wind_get"];
+        put?: never;
+        /** Wind Post */
+        post: operations["wind_post_v1_wind_post"];
         delete?: never;
         options?: never;
         head?: never;
@@ -465,6 +597,79 @@ export interface components {
         Deleted: {
             /** Deleted */
             deleted: string;
+        };
+        /** DragRequest */
+        DragRequest: {
+            /**
+             * Area M2
+             * @default 1
+             */
+            area_m2: number;
+            /**
+             * Atmosphere
+             * @description atmosphere model (default: the environment's)
+             * @default null
+             */
+            atmosphere: string | null;
+            /**
+             * Cd
+             * @default 2.2
+             */
+            cd: number;
+            /**
+             * Density Kg M3
+             * @description instead of the model
+             * @default null
+             */
+            density_kg_m3: number | number[] | null;
+            /**
+             * Environment
+             * @default null
+             */
+            environment: string | null;
+            /**
+             * Epoch
+             * @description ISO-8601 UTC string(s) ('2026-12-12T12:00:00Z') or Julian date(s) in `scale`; default: the environment's epoch
+             * @default null
+             */
+            epoch: string | number | string[] | number[] | null;
+            /**
+             * Frame
+             * @description eci (GCRS) or ecef (ITRS)
+             * @default eci
+             */
+            frame: string;
+            /**
+             * Mass Kg
+             * @default null
+             */
+            mass_kg: number | null;
+            /**
+             * R M
+             * @description position(s), m, in `frame`
+             */
+            r_m: number[] | number[][];
+            /**
+             * Scale
+             * @default utc
+             */
+            scale: string;
+            /**
+             * V M S
+             * @description velocity(ies), m/s, in `frame` (ECEF: over the Earth)
+             */
+            v_m_s: number[] | number[][];
+        };
+        /** DragResponse */
+        DragResponse: {
+            /** Density Kg M3 */
+            density_kg_m3: number | number[];
+            /** Dynamic Pressure Pa */
+            dynamic_pressure_Pa: number | number[];
+            /** Force N */
+            force_N: number[] | number[][];
+        } & {
+            [key: string]: unknown;
         };
         /** EcefRequest */
         EcefRequest: {
@@ -642,6 +847,55 @@ export interface components {
         GeoidResponse: {
             /** Geoid Undulation M */
             geoid_undulation_m: number | number[];
+        } & {
+            [key: string]: unknown;
+        };
+        /** GravityGradientRequest */
+        GravityGradientRequest: {
+            /**
+             * Dcm Body From Frame
+             * @default null
+             */
+            dcm_body_from_frame: number[][] | number[][][] | null;
+            /**
+             * Environment
+             * @default null
+             */
+            environment: string | null;
+            /**
+             * Epoch
+             * @description ISO-8601 UTC string(s) ('2026-12-12T12:00:00Z') or Julian date(s) in `scale`; default: the environment's epoch
+             * @default null
+             */
+            epoch: string | number | string[] | number[] | null;
+            /**
+             * Inertia Kg M2
+             * @description inertia tensor(s) about the centre of mass, body axes, (3, 3) or (n, 3, 3)
+             */
+            inertia_kg_m2: number[][] | number[][][];
+            /**
+             * Model
+             * @description point, or any gravity model (r in ECEF)
+             * @default point
+             */
+            model: string;
+            /**
+             * R M
+             * @description position(s) of the centre of mass, m (ECEF unless model=point)
+             */
+            r_m: number[] | number[][];
+            /**
+             * Scale
+             * @default utc
+             */
+            scale: string;
+        };
+        /** GravityGradientResponse */
+        GravityGradientResponse: {
+            /** Model */
+            model: string;
+            /** Torque N M */
+            torque_N_m: number[] | number[][];
         } & {
             [key: string]: unknown;
         };
@@ -877,6 +1131,132 @@ export interface components {
         } & {
             [key: string]: unknown;
         };
+        /** ShadowRequest */
+        ShadowRequest: {
+            /**
+             * Environment
+             * @default null
+             */
+            environment: string | null;
+            /**
+             * Epoch
+             * @description ISO-8601 UTC string(s) ('2026-12-12T12:00:00Z') or Julian date(s) in `scale`; default: the environment's epoch
+             * @default null
+             */
+            epoch: string | number | string[] | number[] | null;
+            /**
+             * Model
+             * @description conical or cylindrical
+             * @default conical
+             */
+            model: string;
+            /**
+             * Occulters
+             * @description earth and/or moon
+             * @default [
+             *       "earth",
+             *       "moon"
+             *     ]
+             */
+            occulters: string[];
+            /**
+             * R Eci M
+             * @description geocentric GCRS position(s), m
+             */
+            r_eci_m: number[] | number[][];
+            /**
+             * Scale
+             * @default utc
+             */
+            scale: string;
+        };
+        /** ShadowResponse */
+        ShadowResponse: {
+            /** Model */
+            model: string;
+            /** Shadow Factor */
+            shadow_factor: number | number[];
+        } & {
+            [key: string]: unknown;
+        };
+        /** SrpRequest */
+        SrpRequest: {
+            /**
+             * Area M2
+             * @default 1
+             */
+            area_m2: number;
+            /**
+             * Cr
+             * @default 1.3
+             */
+            cr: number;
+            /**
+             * Environment
+             * @default null
+             */
+            environment: string | null;
+            /**
+             * Epoch
+             * @description ISO-8601 UTC string(s) ('2026-12-12T12:00:00Z') or Julian date(s) in `scale`; default: the environment's epoch
+             * @default null
+             */
+            epoch: string | number | string[] | number[] | null;
+            /**
+             * Mass Kg
+             * @default null
+             */
+            mass_kg: number | null;
+            /**
+             * Model
+             * @description cannonball or flat_plate
+             * @default cannonball
+             */
+            model: string;
+            /**
+             * Normal
+             * @description plate normal (ECI), flat_plate
+             * @default null
+             */
+            normal: number[] | number[][] | null;
+            /**
+             * R Eci M
+             * @description geocentric GCRS position(s), m
+             */
+            r_eci_m: number[] | number[][];
+            /**
+             * Reflectivity
+             * @default 0.3
+             */
+            reflectivity: number;
+            /**
+             * Scale
+             * @default utc
+             */
+            scale: string;
+            /**
+             * Shadow
+             * @description conical, cylindrical or null
+             * @default conical
+             */
+            shadow: string | null;
+            /**
+             * Two Sided
+             * @default true
+             */
+            two_sided: boolean;
+        };
+        /** SrpResponse */
+        SrpResponse: {
+            /** Force N */
+            force_N: number[] | number[][];
+            /** Model */
+            model: string;
+            /** Shadow Factor */
+            shadow_factor: number | number[];
+        } & {
+            [key: string]: unknown;
+        };
         /** TimeRequest */
         TimeRequest: {
             /**
@@ -921,6 +1301,70 @@ export interface components {
             tai_minus_utc_s: number | number[];
             /** Ut1 Minus Utc S */
             ut1_minus_utc_s: number | number[];
+        } & {
+            [key: string]: unknown;
+        };
+        /** TleRequest */
+        TleRequest: {
+            /**
+             * Environment
+             * @default null
+             */
+            environment: string | null;
+            /**
+             * Epoch
+             * @description ISO-8601 UTC string(s) ('2026-12-12T12:00:00Z') or Julian date(s) in `scale`; default: the environment's epoch
+             * @default null
+             */
+            epoch: string | number | string[] | number[] | null;
+            /**
+             * Frame
+             * @description teme, itrs (ECEF) or gcrs (ECI)
+             * @default gcrs
+             */
+            frame: string;
+            /**
+             * Line1
+             * @default null
+             */
+            line1: string | null;
+            /**
+             * Line2
+             * @default null
+             */
+            line2: string | null;
+            /**
+             * Name
+             * @default null
+             */
+            name: string | null;
+            /**
+             * Scale
+             * @default utc
+             */
+            scale: string;
+            /**
+             * Tles
+             * @description several: [{line1, line2, name}] instead of line1/line2
+             * @default null
+             */
+            tles: {
+                [key: string]: string;
+            }[] | null;
+        };
+        /** TleResponse */
+        TleResponse: {
+            /** Error Code */
+            error_code: unknown;
+            /** Frame */
+            frame: string;
+            /**
+             * R M
+             * @description (ntime, 3), or (nsat, ntime, 3) for several TLEs; null where SGP4 failed
+             */
+            r_m: unknown;
+            /** V M S */
+            v_m_s: unknown;
         } & {
             [key: string]: unknown;
         };
@@ -984,6 +1428,63 @@ export interface components {
             to_frame: string;
             /** V M S */
             v_m_s?: number[] | number[][] | null;
+        } & {
+            [key: string]: unknown;
+        };
+        /** WindRequest */
+        WindRequest: {
+            /** Alt M */
+            alt_m: number | number[];
+            /**
+             * Environment
+             * @default null
+             */
+            environment: string | null;
+            /**
+             * Epoch
+             * @description ISO-8601 UTC string(s) ('2026-12-12T12:00:00Z') or Julian date(s) in `scale`; default: the environment's epoch
+             * @default null
+             */
+            epoch: string | number | string[] | number[] | null;
+            /**
+             * Lat Deg
+             * @default 0
+             */
+            lat_deg: number | number[];
+            /**
+             * Lon Deg
+             * @default 0
+             */
+            lon_deg: number | number[];
+            /**
+             * Model
+             * @description mean wind: none, constant, log-profile, table (default: the environment's)
+             * @default null
+             */
+            model: string | null;
+            /**
+             * Options
+             * @description model parameters, e.g. speed_ref_m_s
+             */
+            options?: {
+                [key: string]: unknown;
+            };
+            /**
+             * Scale
+             * @default utc
+             */
+            scale: string;
+        };
+        /** WindResponse */
+        WindResponse: {
+            /** Direction From Deg */
+            direction_from_deg: number | number[];
+            /** Model */
+            model: string;
+            /** Speed M S */
+            speed_m_s: number | number[];
+            /** Wind Ned M S */
+            wind_ned_m_s: number[] | number[][];
         } & {
             [key: string]: unknown;
         };
@@ -1141,6 +1642,670 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["AtmosphereResponse"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Request Entity Too Large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Unsupported Media Type */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Service Unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+        };
+    };
+    drag_get_v1_effects_drag_get: {
+        parameters: {
+            query: {
+                /** @description x,y,z (m) */
+                r_m: string;
+                /** @description vx,vy,vz (m/s) */
+                v_m_s: string;
+                /** @description ISO-8601 UTC string(s) ('2026-12-12T12:00:00Z') or Julian date(s) in `scale`; default: the environment's epoch */
+                epoch?: string | null;
+                scale?: string;
+                frame?: string;
+                cd?: number;
+                area_m2?: number;
+                mass_kg?: number | null;
+                density_kg_m3?: number | null;
+                atmosphere?: string | null;
+                environment?: string | null;
+            };
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["DragResponse"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Request Entity Too Large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Unsupported Media Type */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Service Unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+        };
+    };
+    drag_post_v1_effects_drag_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["DragRequest"];
+                "application/msgpack": string;
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["DragResponse"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Request Entity Too Large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Unsupported Media Type */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Service Unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+        };
+    };
+    gg_get_v1_effects_gravity_gradient_get: {
+        parameters: {
+            query: {
+                /** @description Ixx,Ixy,Ixz,Iyx,...,Izz */
+                inertia_kg_m2: string;
+                /** @description x,y,z (m) */
+                r_m: string;
+                /** @description nine numbers */
+                dcm_body_from_frame?: string | null;
+                model?: string;
+                /** @description ISO-8601 UTC string(s) ('2026-12-12T12:00:00Z') or Julian date(s) in `scale`; default: the environment's epoch */
+                epoch?: string | null;
+                scale?: string;
+                environment?: string | null;
+            };
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["GravityGradientResponse"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Request Entity Too Large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Unsupported Media Type */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Service Unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+        };
+    };
+    gg_post_v1_effects_gravity_gradient_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["GravityGradientRequest"];
+                "application/msgpack": string;
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["GravityGradientResponse"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Request Entity Too Large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Unsupported Media Type */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Service Unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+        };
+    };
+    shadow_get_v1_effects_shadow_get: {
+        parameters: {
+            query: {
+                /** @description x,y,z (m, GCRS) */
+                r_eci_m: string;
+                /** @description ISO-8601 UTC string(s) ('2026-12-12T12:00:00Z') or Julian date(s) in `scale`; default: the environment's epoch */
+                epoch?: string | null;
+                scale?: string;
+                model?: string;
+                occulters?: string;
+                environment?: string | null;
+            };
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ShadowResponse"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Request Entity Too Large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Unsupported Media Type */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Service Unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+        };
+    };
+    shadow_post_v1_effects_shadow_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["ShadowRequest"];
+                "application/msgpack": string;
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ShadowResponse"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Request Entity Too Large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Unsupported Media Type */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Service Unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+        };
+    };
+    srp_get_v1_effects_srp_get: {
+        parameters: {
+            query: {
+                /** @description x,y,z (m, GCRS) */
+                r_eci_m: string;
+                /** @description ISO-8601 UTC string(s) ('2026-12-12T12:00:00Z') or Julian date(s) in `scale`; default: the environment's epoch */
+                epoch?: string | null;
+                scale?: string;
+                model?: string;
+                area_m2?: number;
+                cr?: number;
+                /** @description x,y,z */
+                normal?: string | null;
+                reflectivity?: number;
+                two_sided?: boolean;
+                mass_kg?: number | null;
+                shadow?: string | null;
+                environment?: string | null;
+            };
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["SrpResponse"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Request Entity Too Large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Unsupported Media Type */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Service Unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+        };
+    };
+    srp_post_v1_effects_srp_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["SrpRequest"];
+                "application/msgpack": string;
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["SrpResponse"];
                 };
             };
             /** @description Unauthorized */
@@ -3107,6 +4272,168 @@ export interface operations {
             };
         };
     };
+    tle_get_v1_orbits_tle_get: {
+        parameters: {
+            query: {
+                line1: string;
+                line2: string;
+                /** @description ISO-8601 UTC string(s) ('2026-12-12T12:00:00Z') or Julian date(s) in `scale`; default: the environment's epoch */
+                epoch?: string | null;
+                scale?: string;
+                frame?: string;
+                name?: string | null;
+                environment?: string | null;
+            };
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["TleResponse"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Request Entity Too Large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Unsupported Media Type */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Service Unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+        };
+    };
+    tle_post_v1_orbits_tle_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["TleRequest"];
+                "application/msgpack": string;
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["TleResponse"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Request Entity Too Large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Unsupported Media Type */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Service Unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+        };
+    };
     time_get_v1_time_get: {
         parameters: {
             query?: {
@@ -3207,6 +4534,169 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["TimeResponse"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Request Entity Too Large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Unsupported Media Type */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Service Unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+        };
+    };
+    wind_get_v1_wind_get: {
+        parameters: {
+            query: {
+                alt_m: number;
+                /** @description none, constant, log-profile, table */
+                model?: string | null;
+                lat_deg?: number;
+                lon_deg?: number;
+                /** @description ISO-8601 UTC string(s) ('2026-12-12T12:00:00Z') or Julian date(s) in `scale`; default: the environment's epoch */
+                epoch?: string | null;
+                scale?: string;
+                environment?: string | null;
+            };
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["WindResponse"];
+                };
+            };
+            /** @description Unauthorized */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Not Found */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Request Entity Too Large */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Unsupported Media Type */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Unprocessable Entity */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+            /** @description Service Unavailable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["ErrorBody"];
+                };
+            };
+        };
+    };
+    wind_post_v1_wind_post: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["WindRequest"];
+                "application/msgpack": string;
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["WindResponse"];
                 };
             };
             /** @description Unauthorized */

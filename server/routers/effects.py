@@ -1,0 +1,328 @@
+"""Mean wind, effects (shadow, SRP, drag, gravity-gradient torque) and TLE propagation.
+
+GET for one point (vectors as "x,y,z", 3x3 matrices as nine comma-separated numbers, row by
+row), POST for batches. Results are envcore's own (``envcore.wind.evaluate``,
+``envcore.effects.shadow.factor``, ``srp.force``, ``drag.drag``, ``gravity_gradient.torque``,
+``envcore.orbits.tle.propagate``).
+"""
+from __future__ import annotations
+
+import importlib
+from typing import Optional
+
+import numpy as np
+from fastapi import APIRouter, Query, Request
+
+from envcore.errors import InputError
+
+from .. import schemas as S
+from ..catalogue import require_domain
+from ..common import (answer, as_array, body_doc, environment, match_length, parse_epoch,
+                      query_list, query_vector, read_body)
+from .domains import _extra_query, _fields, _model_and_options, _wants_bin
+
+router = APIRouter()
+
+
+def _effect(name: str):
+    require_domain("effects")
+    try:
+        return importlib.import_module(f"envcore.effects.{name}")
+    except ModuleNotFoundError:
+        from ..errors import ServiceError
+        raise ServiceError(503, "DataUnavailableError", f"envcore.effects.{name} is not part "
+                           "of this build", field="model") from None
+
+
+def _result(request, model, res) -> dict:
+    body = _fields(res) if _wants_bin(request) else res.to_dict()
+    return {"model": model, **body} if model is not None else body
+
+
+def _matrix(text: Optional[str], field: str):
+    if text is None:
+        return None
+    try:
+        vals = [float(p) for p in text.split(",") if p.strip()]
+    except ValueError:
+        raise InputError(f"{field} must be nine comma-separated numbers (row by row)",
+                         field=field) from None
+    if len(vals) != 9:
+        raise InputError(f"{field} must have 9 numbers (a 3x3 matrix, row by row); got "
+                         f"{len(vals)}", field=field, valid_range=[9, 9])
+    return np.array(vals).reshape(3, 3)
+
+
+# --------------------------------------------------------------------------------- wind
+_WIND_Q = {"model", "alt_m", "lat_deg", "lon_deg", "epoch", "scale", "environment"}
+
+
+def _wind(request, model, alt, lat, lon, epoch, scale, env_name, options):
+    env = environment(request, env_name)
+    mod = require_domain("wind")
+    base = {}
+    if model is None:
+        model = env.config["wind"]["mean"]
+        names = {p.name for p in mod.MODELS[model].parameters} if model in mod.MODELS else set()
+        base = {k: v for k, v in env.config["wind"].items() if k in names}
+    from envcore.registry import lookup
+    info = lookup(mod.MODELS, model, "wind")
+    opts = {**base, **options}
+    valid = {p.name for p in info.parameters}
+    for k in opts:
+        if k not in valid:
+            raise InputError(f"unknown option {k!r} for wind model {model!r}; valid: "
+                             f"{', '.join(sorted(valid)) or 'none'}", field=k,
+                             valid_range=sorted(valid))
+    alt, lat, lon = as_array("alt_m", alt), as_array("lat_deg", lat), as_array("lon_deg", lon)
+    ep = parse_epoch(epoch, scale, env)
+    match_length(alt_m=alt, lat_deg=lat, lon_deg=lon)
+    return _result(request, None, mod.evaluate(model, alt, lat, lon, ep, **opts))
+
+
+@router.get("/v1/wind", response_model=S.WindResponse, responses=S.ERRORS, tags=["wind"])
+async def wind_get(request: Request, alt_m: float,
+                   model: Optional[str] = Query(None, description="none, constant, "
+                                                "log-profile, table"),
+                   lat_deg: float = 0.0, lon_deg: float = 0.0,
+                   epoch: Optional[str] = Query(None, description=S.EPOCH_DOC),
+                   scale: str = "utc",
+                   environment_: Optional[str] = Query(None, alias="environment")):
+    """Mean wind (NED, m/s; speed; direction it blows from). Turbulence is stateful per
+    vehicle: it comes with the vehicle stream and the environment samples."""
+    return answer(request, _wind(request, model, alt_m, lat_deg, lon_deg, epoch, scale,
+                                 environment_, _extra_query(request, _WIND_Q)))
+
+
+@router.post("/v1/wind", response_model=S.WindResponse, responses=S.ERRORS, tags=["wind"],
+             openapi_extra=body_doc(S.WindRequest))
+async def wind_post(request: Request):
+    b = await read_body(request, S.WindRequest, ("alt_m", "lat_deg", "lon_deg"))
+    return answer(request, _wind(request, b.get("model"), b["alt_m"], b.get("lat_deg", 0.0),
+                                 b.get("lon_deg", 0.0), b.get("epoch"), b.get("scale", "utc"),
+                                 b.get("environment"), b.get("options", {})))
+
+
+# ------------------------------------------------------------------------------- shadow
+def _shadow(request, r, epoch, scale, model, occulters, env_name):
+    env = environment(request, env_name)
+    mod = _effect("shadow")
+    r = as_array("r_eci_m", r)
+    ep = parse_epoch(epoch, scale, env)
+    if np.ndim(r) == 2:
+        match_length(r_eci_m=r, epoch=ep)
+    chi = mod.factor(r, ep, model=model, occulters=tuple(occulters),
+                     ephemeris=env.config["ephemeris"]["source"])
+    return {"model": model, "epoch": ep.iso(6), "shadow_factor": chi}
+
+
+@router.get("/v1/effects/shadow", response_model=S.ShadowResponse, responses=S.ERRORS,
+            tags=["effects"])
+async def shadow_get(request: Request, r_eci_m: str = Query(..., description="x,y,z (m, GCRS)"),
+                     epoch: Optional[str] = Query(None, description=S.EPOCH_DOC),
+                     scale: str = "utc", model: str = "conical",
+                     occulters: str = Query("earth,moon"),
+                     environment_: Optional[str] = Query(None, alias="environment")):
+    """Shadow factor (1 = full sunlight, 0 = umbra) with the Earth and the Moon occulting."""
+    return answer(request, _shadow(request, query_vector(r_eci_m, "r_eci_m"), epoch, scale,
+                                   model, query_list(occulters), environment_))
+
+
+@router.post("/v1/effects/shadow", response_model=S.ShadowResponse, responses=S.ERRORS,
+             tags=["effects"], openapi_extra=body_doc(S.ShadowRequest))
+async def shadow_post(request: Request):
+    b = await read_body(request, S.ShadowRequest, ("r_eci_m", "epoch"))
+    return answer(request, _shadow(request, b["r_eci_m"], b.get("epoch"), b.get("scale", "utc"),
+                                   b.get("model", "conical"),
+                                   b.get("occulters", ["earth", "moon"]), b.get("environment")))
+
+
+# ---------------------------------------------------------------------------------- srp
+def _srp(request, b: dict):
+    env = environment(request, b.get("environment"))
+    mod = _effect("srp")
+    r = as_array("r_eci_m", b["r_eci_m"])
+    ep = parse_epoch(b.get("epoch"), b.get("scale", "utc"), env)
+    if np.ndim(r) == 2:
+        match_length(r_eci_m=r, epoch=ep)
+    normal = b.get("normal")
+    model = b.get("model", "cannonball")
+    res = mod.force(r, ep, model=model, area_m2=b.get("area_m2", 1.0), cr=b.get("cr", 1.3),
+                    normal=None if normal is None else as_array("normal", normal),
+                    reflectivity=b.get("reflectivity", 0.3),
+                    two_sided=b.get("two_sided", True), mass_kg=b.get("mass_kg"),
+                    shadow=b.get("shadow", "conical"),
+                    ephemeris=env.config["ephemeris"]["source"])
+    return _result(request, model, res)
+
+
+@router.get("/v1/effects/srp", response_model=S.SrpResponse, responses=S.ERRORS,
+            tags=["effects"])
+async def srp_get(request: Request, r_eci_m: str = Query(..., description="x,y,z (m, GCRS)"),
+                  epoch: Optional[str] = Query(None, description=S.EPOCH_DOC),
+                  scale: str = "utc", model: str = "cannonball", area_m2: float = 1.0,
+                  cr: float = 1.3, normal: Optional[str] = Query(None, description="x,y,z"),
+                  reflectivity: float = 0.3, two_sided: bool = True,
+                  mass_kg: Optional[float] = None, shadow: Optional[str] = "conical",
+                  environment_: Optional[str] = Query(None, alias="environment")):
+    """Solar radiation pressure force (N, ECI), with the shadow factor; acceleration with
+    mass_kg. ``shadow=none`` for always lit."""
+    return answer(request, _srp(request, {
+        "r_eci_m": query_vector(r_eci_m, "r_eci_m"), "epoch": epoch, "scale": scale,
+        "model": model, "area_m2": area_m2, "cr": cr,
+        "normal": query_vector(normal, "normal", required=False),
+        "reflectivity": reflectivity, "two_sided": two_sided, "mass_kg": mass_kg,
+        "shadow": None if shadow in (None, "none", "null") else shadow,
+        "environment": environment_}))
+
+
+@router.post("/v1/effects/srp", response_model=S.SrpResponse, responses=S.ERRORS,
+             tags=["effects"], openapi_extra=body_doc(S.SrpRequest))
+async def srp_post(request: Request):
+    return answer(request, _srp(request, await read_body(request, S.SrpRequest,
+                                                         ("r_eci_m", "epoch", "normal"))))
+
+
+# --------------------------------------------------------------------------------- drag
+def _drag(request, b: dict):
+    env = environment(request, b.get("environment"))
+    mod = _effect("drag")
+    r, v = as_array("r_m", b["r_m"]), as_array("v_m_s", b["v_m_s"])
+    ep = parse_epoch(b.get("epoch"), b.get("scale", "utc"), env)
+    if np.ndim(r) == 2:
+        match_length(r_m=r, v_m_s=v, epoch=ep)
+    frame = b.get("frame", "eci")
+    if frame not in ("eci", "ecef"):
+        raise InputError(f"frame must be 'eci' or 'ecef'; got {frame!r}", field="frame",
+                         valid_range=["eci", "ecef"])
+    atm = b.get("atmosphere")
+    atm_model, atm_opts = (None, {})
+    if b.get("density_kg_m3") is None:
+        require_domain("atmosphere")
+        atm_model, atm_opts = _model_and_options("atmosphere", atm, {}, env)
+    rho = b.get("density_kg_m3")
+    res = mod.drag(r, v, ep, cd=b.get("cd", 2.2), area_m2=b.get("area_m2", 1.0),
+                   density_kg_m3=None if rho is None else as_array("density_kg_m3", rho),
+                   atmosphere=atm_model or "us76", atmosphere_options=atm_opts,
+                   mass_kg=b.get("mass_kg"), frame=frame, rotation=env.rotation_model)
+    return {"atmosphere": atm_model, **_result(request, None, res)}
+
+
+@router.get("/v1/effects/drag", response_model=S.DragResponse, responses=S.ERRORS,
+            tags=["effects"])
+async def drag_get(request: Request, r_m: str = Query(..., description="x,y,z (m)"),
+                   v_m_s: str = Query(..., description="vx,vy,vz (m/s)"),
+                   epoch: Optional[str] = Query(None, description=S.EPOCH_DOC),
+                   scale: str = "utc", frame: str = "eci", cd: float = 2.2,
+                   area_m2: float = 1.0, mass_kg: Optional[float] = None,
+                   density_kg_m3: Optional[float] = None, atmosphere: Optional[str] = None,
+                   environment_: Optional[str] = Query(None, alias="environment")):
+    """Aerodynamic drag force (N, in ``frame``) with the velocity relative to the rotating
+    atmosphere; density from the environment's atmosphere model unless given."""
+    return answer(request, _drag(request, {
+        "r_m": query_vector(r_m, "r_m"), "v_m_s": query_vector(v_m_s, "v_m_s"),
+        "epoch": epoch, "scale": scale, "frame": frame, "cd": cd, "area_m2": area_m2,
+        "mass_kg": mass_kg, "density_kg_m3": density_kg_m3, "atmosphere": atmosphere,
+        "environment": environment_}))
+
+
+@router.post("/v1/effects/drag", response_model=S.DragResponse, responses=S.ERRORS,
+             tags=["effects"], openapi_extra=body_doc(S.DragRequest))
+async def drag_post(request: Request):
+    return answer(request, _drag(request, await read_body(
+        request, S.DragRequest, ("r_m", "v_m_s", "epoch", "density_kg_m3"))))
+
+
+# ---------------------------------------------------------------------- gravity gradient
+def _gg(request, b: dict):
+    env = environment(request, b.get("environment"))
+    mod = _effect("gravity_gradient")
+    inertia = as_array("inertia_kg_m2", b["inertia_kg_m2"])
+    r = as_array("r_m", b["r_m"])
+    dcm = b.get("dcm_body_from_frame")
+    dcm = None if dcm is None else as_array("dcm_body_from_frame", dcm)
+    ep = parse_epoch(b.get("epoch"), b.get("scale", "utc"), env)
+    model = b.get("model", "point")
+    tq = mod.torque(inertia, r, dcm, model=model, epoch=ep)
+    return {"model": model, "torque_N_m": tq}
+
+
+@router.get("/v1/effects/gravity-gradient", response_model=S.GravityGradientResponse,
+            responses=S.ERRORS, tags=["effects"])
+async def gg_get(request: Request,
+                 inertia_kg_m2: str = Query(..., description="Ixx,Ixy,Ixz,Iyx,...,Izz"),
+                 r_m: str = Query(..., description="x,y,z (m)"),
+                 dcm_body_from_frame: Optional[str] = Query(None, description="nine numbers"),
+                 model: str = "point",
+                 epoch: Optional[str] = Query(None, description=S.EPOCH_DOC),
+                 scale: str = "utc",
+                 environment_: Optional[str] = Query(None, alias="environment")):
+    """Gravity-gradient torque (N m, body axes) on a rigid body."""
+    return answer(request, _gg(request, {
+        "inertia_kg_m2": _matrix(inertia_kg_m2, "inertia_kg_m2"),
+        "r_m": query_vector(r_m, "r_m"),
+        "dcm_body_from_frame": _matrix(dcm_body_from_frame, "dcm_body_from_frame"),
+        "model": model, "epoch": epoch, "scale": scale, "environment": environment_}))
+
+
+@router.post("/v1/effects/gravity-gradient", response_model=S.GravityGradientResponse,
+             responses=S.ERRORS, tags=["effects"],
+             openapi_extra=body_doc(S.GravityGradientRequest))
+async def gg_post(request: Request):
+    return answer(request, _gg(request, await read_body(
+        request, S.GravityGradientRequest, ("inertia_kg_m2", "r_m", "dcm_body_from_frame",
+                                            "epoch"))))
+
+
+# ---------------------------------------------------------------------------------- TLE
+def _tle(request, b: dict):
+    env = environment(request, b.get("environment"))
+    require_domain("orbits")
+    mod = importlib.import_module("envcore.orbits.tle")
+    if b.get("tles"):
+        tles = b["tles"]
+        if len(tles) > 1000:
+            from ..errors import PayloadTooLarge
+            raise PayloadTooLarge("at most 1000 TLEs per request", field="tles", limit=1000)
+        for i, t in enumerate(tles):
+            if "line1" not in t or "line2" not in t:
+                raise InputError(f"tles[{i}] needs line1 and line2", field="tles", index=i)
+        sats = [mod.parse(t["line1"], t["line2"], t.get("name")) for t in tles]
+    else:
+        if not b.get("line1") or not b.get("line2"):
+            raise InputError("give line1 and line2 (or tles)", field="line1")
+        sats = [mod.parse(b["line1"], b["line2"], b.get("name"))]
+    ep = parse_epoch(b.get("epoch"), b.get("scale", "utc"), env)
+    st = mod.propagate(sats if len(sats) > 1 else sats[0], ep, frame=b.get("frame", "gcrs"),
+                       rotation=env.rotation_model)
+    r, v, e = np.asarray(st.r_m), np.asarray(st.v_m_s), np.asarray(st.error_code)
+    if len(sats) == 1 and not b.get("tles"):
+        r, v, e = r[0], v[0], e[0]
+    if ep.shape == ():
+        r, v, e = r[..., 0, :], v[..., 0, :], e[..., 0]
+    return {"frame": st.frame, "epoch": ep.iso(6), "names": [s.name for s in sats],
+            "r_m": r, "v_m_s": v, "error_code": e.astype(int)}
+
+
+@router.get("/v1/orbits/tle", response_model=S.TleResponse, responses=S.ERRORS,
+            tags=["orbits"])
+async def tle_get(request: Request, line1: str, line2: str,
+                  epoch: Optional[str] = Query(None, description=S.EPOCH_DOC),
+                  scale: str = "utc", frame: str = "gcrs", name: Optional[str] = None,
+                  environment_: Optional[str] = Query(None, alias="environment")):
+    """SGP4 state (m, m/s) of one TLE at one epoch, in TEME, ITRS (ECEF) or GCRS (ECI)."""
+    return answer(request, _tle(request, {"line1": line1, "line2": line2, "name": name,
+                                          "epoch": epoch, "scale": scale, "frame": frame,
+                                          "environment": environment_}))
+
+
+@router.post("/v1/orbits/tle", response_model=S.TleResponse, responses=S.ERRORS,
+             tags=["orbits"], openapi_extra=body_doc(S.TleRequest))
+async def tle_post(request: Request):
+    """SGP4 states of one or several TLEs at one or many epochs."""
+    b = await read_body(request, S.TleRequest, ("epoch",))
+    limit = request.app.state.settings.max_points
+    from ..codec import check_points
+    n_t = 1 if not isinstance(b.get("epoch"), (list, np.ndarray)) else len(b["epoch"])
+    check_points(n_t * max(1, len(b.get("tles") or [1])), limit, "epoch")
+    return answer(request, _tle(request, b))

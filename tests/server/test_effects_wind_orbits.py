@@ -1,0 +1,100 @@
+"""Wind, effects and TLE endpoints equal envcore's direct results."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from envcore import Epoch
+from envcore.environment import domain
+
+EPOCH = "2026-12-12T12:00:00Z"
+ISS = ("1 25544U 98067A   08264.51782528 -.00002182  00000-0 -11606-4 0  2927",
+       "2 25544  51.6416 247.4627 0006703 130.5360 325.0288 15.72125391563537")
+
+
+def _need(name):
+    import importlib
+    try:
+        return importlib.import_module(f"envcore.{name}")
+    except ModuleNotFoundError:
+        pytest.skip(f"envcore.{name} is not in this build yet")
+
+
+def test_wind(client, expect_error):
+    wind = _need("wind")
+    b = client.get("/v1/wind", params={"model": "log-profile", "alt_m": 100,
+                                       "speed_ref_m_s": 8}).json()
+    w = wind.evaluate("log-profile", 100.0, speed_ref_m_s=8.0)
+    np.testing.assert_array_equal(b["wind_ned_m_s"], w.wind_ned_m_s)
+    alts = [1.0, 10.0, 100.0, 1000.0]
+    b = client.post("/v1/wind", json={"model": "log-profile", "alt_m": alts,
+                                      "options": {"speed_ref_m_s": 8}}).json()
+    np.testing.assert_array_equal(b["wind_ned_m_s"],
+                                  wind.evaluate("log-profile", alts, speed_ref_m_s=8.0).wind_ned_m_s)
+    expect_error(client.get("/v1/wind", params={"model": "log-profile", "alt_m": 1, "x": 2}),
+                 422, "InputError", "x")
+    expect_error(client.get("/v1/wind", params={"model": "hurricane", "alt_m": 1}), 404,
+                 "UnknownModelError", "model")
+
+
+def test_shadow_and_srp(client):
+    shadow = _need("effects.shadow")
+    srp = _need("effects.srp")
+    r = [7e6, 1e6, 0.0]
+    b = client.get("/v1/effects/shadow", params={"r_eci_m": "7000000,1000000,0",
+                                                 "epoch": EPOCH}).json()
+    assert b["shadow_factor"] == float(shadow.factor(r, Epoch(EPOCH)))
+    b = client.get("/v1/effects/srp", params={"r_eci_m": "7000000,1000000,0", "epoch": EPOCH,
+                                              "area_m2": 2, "cr": 1.5, "mass_kg": 100}).json()
+    f = srp.force(r, Epoch(EPOCH), area_m2=2.0, cr=1.5, mass_kg=100.0)
+    np.testing.assert_array_equal(b["force_N"], f.force_N)
+    np.testing.assert_array_equal(b["acceleration_m_s2"], f.acceleration_m_s2)
+    rs = np.array([r, [-7e6, 0, 0]])
+    b = client.post("/v1/effects/srp", json={"r_eci_m": rs.tolist(), "epoch": EPOCH,
+                                             "model": "flat_plate", "normal": [1, 0, 0]}).json()
+    f = srp.force(rs, Epoch(EPOCH), model="flat_plate", normal=np.array([1.0, 0, 0]))
+    np.testing.assert_array_equal(b["force_N"], f.force_N)
+
+
+def test_drag(client, expect_error):
+    drag = _need("effects.drag")
+    _need("atmosphere")
+    r, v = [6778137.0, 0.0, 0.0], [0.0, 7600.0, 0.0]
+    b = client.get("/v1/effects/drag", params={"r_m": "6778137,0,0", "v_m_s": "0,7600,0",
+                                               "epoch": EPOCH, "atmosphere": "us76",
+                                               "cd": 2.0}).json()
+    d = drag.drag(r, v, Epoch(EPOCH), cd=2.0, atmosphere="us76")
+    np.testing.assert_array_equal(b["force_N"], d.force_N)
+    assert b["density_kg_m3"] == float(d.density_kg_m3)
+    expect_error(client.get("/v1/effects/drag", params={"r_m": "6778137,0,0",
+                                                        "v_m_s": "0,7600,0", "frame": "lvlh"}),
+                 422, "InputError", "frame")
+
+
+def test_gravity_gradient(client, expect_error):
+    gg = _need("effects.gravity_gradient")
+    inertia = np.diag([100.0, 200.0, 300.0])
+    r = [7e6, 1e6, 0.0]
+    b = client.get("/v1/effects/gravity-gradient", params={
+        "inertia_kg_m2": "100,0,0,0,200,0,0,0,300", "r_m": "7000000,1000000,0"}).json()
+    np.testing.assert_array_equal(b["torque_N_m"], gg.torque(inertia, r))
+    expect_error(client.get("/v1/effects/gravity-gradient", params={
+        "inertia_kg_m2": "1,2,3", "r_m": "7e6,0,0"}), 422, "InputError", "inertia_kg_m2")
+
+
+def test_tle(client, expect_error):
+    tle = _need("orbits.tle")
+    sat = tle.parse(*ISS)
+    b = client.get("/v1/orbits/tle", params={"line1": ISS[0], "line2": ISS[1],
+                                             "epoch": "2008-09-20T13:00:00Z"}).json()
+    st = tle.propagate(sat, Epoch("2008-09-20T13:00:00Z"))
+    np.testing.assert_array_equal(b["r_m"], np.asarray(st.r_m)[0, 0])
+    eps = ["2008-09-20T13:00:00Z", "2008-09-20T14:00:00Z"]
+    b = client.post("/v1/orbits/tle", json={"line1": ISS[0], "line2": ISS[1], "epoch": eps,
+                                            "frame": "itrs"}).json()
+    st = tle.propagate(sat, Epoch(eps), frame="itrs")
+    np.testing.assert_array_equal(b["r_m"], np.asarray(st.r_m)[0])
+    bad = ISS[0][:-1] + "0"
+    body = expect_error(client.get("/v1/orbits/tle", params={"line1": bad, "line2": ISS[1],
+                                                             "epoch": EPOCH}), 422, "InputError")
+    assert "checksum" in body["detail"]
