@@ -4,7 +4,7 @@ PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
-EXTRAS ?= dev,de405,server
+EXTRAS ?= dev,de405,server,web
 
 .PHONY: setup test serve bench clean
 
@@ -22,7 +22,7 @@ test: $(STAMP)
 	$(PY) -m pytest -q
 
 serve: $(STAMP)
-	$(VENV)/bin/envcore serve
+	$(VENV)/bin/envcore dashboard
 
 bench: $(STAMP)
 	$(PY) -m bench

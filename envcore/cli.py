@@ -36,7 +36,7 @@ def _plugins():
     import importlib
     out = []
     for mod, attr in (("server.cli", "register"), ("envcore.query_cli", "register"),
-                      ("envclient.jsbsim.cli", "register")):
+                      ("envclient.jsbsim.cli", "register"), ("web.cli", "register")):
         try:
             out.append(getattr(importlib.import_module(mod), attr))
         except ImportError:

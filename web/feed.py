@@ -1,0 +1,218 @@
+"""The vehicles of the scene: a subscriber of the service's scene stream ``/v1/scene/{env}``.
+
+The stream (server/streams.py) sends a ``snapshot`` (every vehicle's latest state and the
+service's ``stale_after_s``), then ``states`` batches (newest state per vehicle: a slow reader
+skips states, never falls behind) and ``gone`` when a vehicle's stream closed. ``VehicleFeed``
+keeps one :class:`Track` per vehicle with a decimated trail, and a status:
+
+- ``live``: a state arrived within ``stale_after_s`` (the service's ENVCORE_SCENE_STALE_S);
+- ``stale``: the vehicle went silent longer than that without closing its stream;
+- ``ended``: its stream closed (``gone``) or it left the snapshot after a reconnect; an ended
+  vehicle stays drawn (grey, with its trail) for ``keep_ended_s``, then is removed.
+
+The feed reconnects by itself (1 s, then up to 5 s apart) when the service restarts.
+"""
+from __future__ import annotations
+
+import json
+import math
+import threading
+import time
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from envcore import geodesy
+
+
+@dataclass
+class Track:
+    id: str
+    r_ecef_m: np.ndarray
+    v_ecef_m_s: np.ndarray | None
+    received_unix_s: float
+    t: float | None = None
+    epoch: str | None = None
+    extra: dict = field(default_factory=dict)
+    trail: deque = field(default_factory=lambda: deque(maxlen=400))
+    ended_unix_s: float | None = None
+    updates: int = 0
+    _geo: tuple | None = None
+
+    @property
+    def geodetic(self) -> tuple:
+        if self._geo is None:
+            lat, lon, alt = geodesy.ecef_to_geodetic(self.r_ecef_m)
+            self._geo = (float(lat), float(lon), float(alt))
+        return self._geo
+
+    @property
+    def alt_m(self) -> float:
+        return self.geodetic[2]
+
+    @property
+    def speed_m_s(self) -> float:
+        """Speed relative to the rotating Earth (|v_ecef|)."""
+        return float(np.linalg.norm(self.v_ecef_m_s)) if self.v_ecef_m_s is not None else \
+            float("nan")
+
+
+class VehicleFeed:
+    def __init__(self, ws_url: str | None = None, *, stale_after_s: float = 10.0,
+                 keep_ended_s: float = 120.0, trail_min_m: float = 2000.0,
+                 trail_min_s: float = 1.0, trail_points: int = 400, clock=time.time):
+        self.ws_url = ws_url
+        self.stale_after_s = stale_after_s
+        self.keep_ended_s = keep_ended_s
+        self.trail_min_m = trail_min_m
+        self.trail_min_s = trail_min_s
+        self.trail_points = trail_points
+        self.clock = clock
+        self.tracks: dict[str, Track] = {}
+        self.lock = threading.Lock()
+        self.version = 0               # bumped on every change (the scene redraws then)
+        self.connected = False
+        self.error: str | None = None
+        self.messages = 0
+        self.states = 0
+        self._offset_s = 0.0           # local clock - service clock (from the snapshot)
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self._ws = None
+
+    # ------------------------------------------------------------------ messages
+    def handle(self, msg: dict) -> None:
+        """Apply one scene-stream message (also the entry point of the tests)."""
+        kind = msg.get("type")
+        with self.lock:
+            self.messages += 1
+            if kind == "snapshot":
+                if msg.get("stale_after_s") is not None:
+                    self.stale_after_s = float(msg["stale_after_s"])
+                if msg.get("server_unix_s") is not None:
+                    self._offset_s = self.clock() - float(msg["server_unix_s"])
+                seen = set()
+                for st in msg.get("states", ()):
+                    self._apply(st)
+                    seen.add(st.get("id"))
+                now = self.clock()
+                for vid, tr in self.tracks.items():
+                    if vid not in seen and tr.ended_unix_s is None:
+                        tr.ended_unix_s = now
+            elif kind == "states":
+                for st in msg.get("states", ()):
+                    self._apply(st)
+            elif kind == "gone":
+                tr = self.tracks.get(msg.get("id"))
+                if tr is not None and tr.ended_unix_s is None:
+                    tr.ended_unix_s = self.clock()
+            self.version += 1
+
+    def _apply(self, st: dict) -> None:
+        vid = st.get("id")
+        r = st.get("r_ecef_m")
+        if not isinstance(vid, str) or not isinstance(r, list) or len(r) != 3:
+            return
+        r = np.asarray(r, float)
+        v = st.get("v_ecef_m_s")
+        v = np.asarray(v, float) if isinstance(v, list) and len(v) == 3 else None
+        received = float(st.get("received_unix_s", self.clock() - self._offset_s)) + \
+            self._offset_s
+        self.states += 1
+        tr = self.tracks.get(vid)
+        if tr is None:
+            tr = Track(vid, r, v, received, trail=deque(maxlen=self.trail_points))
+            self.tracks[vid] = tr
+        elif tr.ended_unix_s is not None:      # the same name again: a new flight
+            tr.trail.clear()
+            tr.ended_unix_s = None
+        tr.r_ecef_m, tr.v_ecef_m_s, tr.received_unix_s = r, v, received
+        tr.t, tr.epoch = st.get("t"), st.get("epoch")
+        tr.extra = st.get("extra") or {}
+        tr._geo = None
+        tr.updates += 1
+        last = tr.trail[-1] if tr.trail else None
+        if last is None or (np.linalg.norm(r - last[1]) >= self.trail_min_m
+                            or received - last[0] >= self.trail_min_s):
+            tr.trail.append((received, r))
+
+    # ------------------------------------------------------------------ status
+    def status(self, tr: Track, now: float | None = None) -> str:
+        now = self.clock() if now is None else now
+        if tr.ended_unix_s is not None:
+            return "ended"
+        if now - tr.received_unix_s > self.stale_after_s:
+            return "stale"
+        return "live"
+
+    def prune(self, now: float | None = None) -> bool:
+        """Forget vehicles ended more than ``keep_ended_s`` ago; True if any went."""
+        now = self.clock() if now is None else now
+        with self.lock:
+            gone = [vid for vid, tr in self.tracks.items()
+                    if tr.ended_unix_s is not None and now - tr.ended_unix_s > self.keep_ended_s]
+            for vid in gone:
+                del self.tracks[vid]
+            if gone:
+                self.version += 1
+        return bool(gone)
+
+    def snapshot(self) -> list[Track]:
+        with self.lock:
+            return list(self.tracks.values())
+
+    # ------------------------------------------------------------------ connection
+    def start(self) -> "VehicleFeed":
+        if self.ws_url and self._thread is None:
+            self._thread = threading.Thread(target=self._run, name="scene-feed", daemon=True)
+            self._thread.start()
+        return self
+
+    def stop(self) -> None:
+        self._stop.set()
+        ws = self._ws
+        if ws is not None:
+            try:
+                ws.close()
+            except Exception:  # noqa: BLE001
+                pass
+        if self._thread is not None:
+            self._thread.join(5.0)
+
+    def _run(self) -> None:
+        from websockets.sync.client import connect
+        delay = 1.0
+        while not self._stop.is_set():
+            try:
+                with connect(self.ws_url, max_size=None, compression=None,
+                             open_timeout=5.0) as ws:
+                    self._ws = ws
+                    self.connected, self.error, delay = True, None, 1.0
+                    for raw in ws:
+                        if self._stop.is_set():
+                            break
+                        try:
+                            msg = json.loads(raw)
+                        except (TypeError, ValueError):
+                            continue
+                        if isinstance(msg, dict):
+                            self.handle(msg)
+            except Exception as exc:  # noqa: BLE001 - the service may be restarting
+                self.error = f"{type(exc).__name__}: {exc}"
+            finally:
+                self._ws = None
+                self.connected = False
+            if self._stop.wait(delay):
+                break
+            delay = min(5.0, delay * 1.5)
+
+
+def describe(tr: Track, status: str) -> str:
+    """The label of a vehicle: name, altitude, speed (and its status when not live)."""
+    alt = tr.alt_m
+    alt_txt = f"{alt / 1000:.1f} km" if math.isfinite(alt) else "?"
+    v = tr.speed_m_s
+    v_txt = f"{v / 1000:.2f} km/s" if math.isfinite(v) else "? km/s"
+    tail = "" if status == "live" else f" [{status}]"
+    return f"{tr.id}  {alt_txt}  {v_txt}{tail}"

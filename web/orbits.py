@@ -1,0 +1,173 @@
+"""Orbits of the scene: TLE satellites (SGP4 through ``envcore.orbits.tle``) and numerically
+propagated orbits (``envcore.orbits.propagate`` when it is part of this build).
+
+Every position here is GCRS (the scene's world frame), metres. An orbit line is one revolution
+sampled around the scene's epoch, recomputed when the epoch leaves its middle half.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from envcore import Epoch
+from envcore.errors import InputError
+
+SAMPLE_TLE = Path(__file__).parent / "data" / "sample.tle"
+LINE_POINTS = 181
+GM_EARTH = 3.986004418e14        # m^3/s^2 (EGM96 / WGS84 value, as envcore.constants)
+
+PALETTE = [(255, 196, 0), (0, 220, 255), (255, 90, 160), (140, 255, 90), (200, 140, 255),
+           (255, 140, 60), (90, 160, 255), (255, 255, 120)]
+
+
+def read_tle_text(text: str):
+    """TLEs from a text (2- or 3-line format); lines starting with '#' are comments."""
+    from envcore.orbits import tle
+    lines = [ln for ln in str(text).splitlines() if not ln.lstrip().startswith("#")]
+    return tle.parse_many("\n".join(lines))
+
+
+def sample_tles():
+    return read_tle_text(SAMPLE_TLE.read_text())
+
+
+@dataclass
+class OrbitLine:
+    center: Epoch
+    points_m: np.ndarray           # (n, 3) GCRS
+    generation: int
+
+
+@dataclass
+class SceneOrbit:
+    """Something in orbit drawn by the scene: a marker, a label and an orbit line."""
+    name: str
+    kind: str                       # "tle" or "numerical"
+    color: tuple
+    period_s: float
+    line: OrbitLine | None = None
+    note: str = ""
+    extra: dict = field(default_factory=dict)
+
+    def positions(self, t: Epoch) -> np.ndarray:      # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def line_points(self, t: Epoch, generation: int) -> np.ndarray | None:
+        """One revolution around ``t`` (recomputed when ``t`` leaves its middle half or the
+        clock jumped); None when nothing changed."""
+        ln = self.line
+        if ln is not None and ln.generation == generation and \
+                abs(t - ln.center) < 0.25 * self.period_s:
+            return None
+        dt = np.linspace(-0.5, 0.5, LINE_POINTS) * self.period_s
+        pts = self.positions(t + dt)
+        self.line = OrbitLine(t, pts, generation)
+        return pts
+
+
+class TLEOrbit(SceneOrbit):
+    def __init__(self, sat, color):
+        period = 86400.0 / max(sat.mean_motion_rev_day, 1e-3)
+        super().__init__(name=sat.name or f"NORAD {sat.satnum}", kind="tle", color=color,
+                         period_s=period)
+        self.tle = sat
+
+    def positions(self, t: Epoch) -> np.ndarray:
+        from envcore.orbits import tle
+        t = t if isinstance(t, Epoch) else Epoch(t)
+        s = tle.propagate(self.tle, t, frame="gcrs")
+        r = np.asarray(s.r_m)[0]
+        r[np.asarray(s.error_code)[0] != 0] = np.nan
+        return r if t.ndim else r[0]
+
+    def age_days(self, t: Epoch) -> float:
+        return (t - self.tle.epoch) / 86400.0
+
+
+class NumericalOrbit(SceneOrbit):
+    """An orbit integrated from a GCRS state with a gravity model of envcore."""
+
+    def __init__(self, name, r0_m, v0_m_s, t0: Epoch, color, gravity: str = "j2",
+                 span_s: float | None = None):
+        r0, v0 = np.asarray(r0_m, float), np.asarray(v0_m_s, float)
+        a = 1.0 / (2.0 / np.linalg.norm(r0) - np.dot(v0, v0) / GM_EARTH)
+        if not a > 0:
+            raise InputError("a numerically propagated orbit must be bound (elliptic)",
+                             field="v0_m_s")
+        period = 2 * math.pi * math.sqrt(a ** 3 / GM_EARTH)
+        super().__init__(name=name, kind="numerical", color=color, period_s=period,
+                         note=f"numerical, {gravity} gravity")
+        self.gravity = gravity
+        self.span_s = span_s or max(4 * period, 86400.0)
+        self.t0 = t0
+        # segments (offset from t0 in s, trajectory): extended forwards as the clock runs
+        self._segments = [(0.0, propagate(r0, v0, t0, self.span_s, gravity=gravity))]
+
+    def _cover(self, dt_max: float) -> None:
+        for _ in range(64):
+            off, traj = self._segments[-1]
+            if dt_max <= off + self.span_s:
+                return
+            r, v = traj.state(self.span_s)
+            self._segments.append((off + self.span_s, propagate(
+                np.asarray(r), np.asarray(v), self.t0 + (off + self.span_s), self.span_s,
+                gravity=self.gravity)))
+            self._segments = self._segments[-8:]
+
+    def positions(self, t: Epoch) -> np.ndarray:
+        """GCRS positions at ``t``; NaN before the initial epoch (or beyond 64 segments)."""
+        t = t if isinstance(t, Epoch) else Epoch(t)
+        dt = np.atleast_1d(np.asarray(t - self.t0, float))
+        out = np.full((dt.size, 3), np.nan)
+        if np.isfinite(dt).any() and dt.max() > 0:
+            self._cover(float(dt.max()))
+        for off, traj in self._segments:
+            m = (dt >= off) & (dt <= off + self.span_s)
+            if m.any():
+                out[m] = np.asarray(traj.state(dt[m] - off)[0]).reshape(-1, 3)
+        return out if t.ndim else out[0]
+
+
+# --------------------------------------------------------------------- numerical propagation
+def propagate(r0_m, v0_m_s, t0: Epoch, span_s: float, gravity: str = "j2"):
+    """A trajectory with ``state(seconds since t0) -> (r, v)`` in GCRS: envcore's propagator
+    (``envcore.orbits.propagate``) when this build has it, else a J2 integration in GCRS with
+    the Earth's axis along z (display accuracy: it ignores precession-nutation, ~0.35 deg)."""
+    try:
+        from envcore.orbits import propagate as prop
+    except ImportError:
+        prop = None
+    if prop is not None and hasattr(prop, "propagate"):
+        return prop.propagate(np.asarray(r0_m), np.asarray(v0_m_s), t0, float(span_s),
+                              gravity=gravity)
+    return _J2Trajectory(np.asarray(r0_m, float), np.asarray(v0_m_s, float), float(span_s))
+
+
+class _J2Trajectory:
+    """Fallback: point mass + J2 (Vallado, Fundamentals, eq. 8-31) with scipy's DOP853."""
+    J2 = 1.08262668e-3                 # EGM96 C20 * -sqrt(5) (as envcore.gravity)
+    RE = 6378137.0
+
+    def __init__(self, r0, v0, span_s):
+        from scipy.integrate import solve_ivp
+        self.sol = solve_ivp(self._rhs, (0.0, span_s), np.concatenate([r0, v0]),
+                             method="DOP853", rtol=1e-10, atol=1e-3, dense_output=True)
+
+    def _rhs(self, _t, y):
+        x, yy, z = y[:3]
+        r2 = x * x + yy * yy + z * z
+        r = math.sqrt(r2)
+        k = 1.5 * self.J2 * (self.RE / r) ** 2
+        f = 5.0 * z * z / r2
+        mu_r3 = GM_EARTH / (r2 * r)
+        ax = -mu_r3 * x * (1.0 + k * (1.0 - f))
+        ay = -mu_r3 * yy * (1.0 + k * (1.0 - f))
+        az = -mu_r3 * z * (1.0 + k * (3.0 - f))
+        return np.array([y[3], y[4], y[5], ax, ay, az])
+
+    def state(self, t_s):
+        y = self.sol.sol(np.asarray(t_s, float))
+        return np.moveaxis(y[:3], 0, -1), np.moveaxis(y[3:], 0, -1)

@@ -1,0 +1,173 @@
+"""The dashboard's routes on the service: one port for the user.
+
+- ``GET /dashboard/``: viser's own client page (``viser/client/build/index.html``, offline).
+- ``WS /dashboard`` (and ``/dashboard/``): proxied to viser's websocket on 127.0.0.1 with the
+  subprotocol ``viser-v<version>``; viser itself never listens beyond loopback.
+- ``GET /plots/``: the plots page; ``/web-static/``: its script and the bundled plotly.js;
+  ``/plots/api/*``: the data the page needs beside the /v1 API (:mod:`web.plots_api`).
+
+Access (viser's websocket has no authentication of its own, shared/notes/viser.md):
+- a browser page may open the dashboard's websocket only from the dashboard's own origin (the
+  ``Origin`` header, when present, must name the ``Host`` the request came to): another site
+  cannot drive the dashboard from a visitor's browser;
+- without ``ENVCORE_API_KEY``, only loopback clients (127.0.0.0/8, ::1) get the dashboard;
+  others get HTTP 403 / close code 4403 naming the setting;
+- with ``ENVCORE_API_KEY``, every client needs it: ``/dashboard/?api_key=KEY`` once sets an
+  HttpOnly, SameSite=Strict cookie holding an HMAC of the key (never the key itself), which the
+  browser then sends with the websocket handshake; scripts may send ``X-API-Key``.
+"""
+from __future__ import annotations
+
+import asyncio
+import hashlib
+import hmac
+import ipaddress
+from pathlib import Path
+from urllib.parse import urlsplit
+
+from fastapi import FastAPI, Request, WebSocket
+from fastapi.responses import HTMLResponse, PlainTextResponse, RedirectResponse, Response
+from fastapi.staticfiles import StaticFiles
+
+STATIC = Path(__file__).parent / "static"
+COOKIE = "envcore_dashboard"
+
+
+def viser_index_html() -> bytes:
+    import viser
+    return (Path(viser.__file__).parent / "client" / "build" / "index.html").read_bytes()
+
+
+def viser_subprotocol() -> str:
+    import viser
+    return f"viser-v{viser.__version__}"
+
+
+def _is_loopback(host: str | None) -> bool:
+    if not host:
+        return False
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
+
+
+def cookie_value(api_key: str) -> str:
+    return hmac.new(api_key.encode(), b"envcore-dashboard-v1", hashlib.sha256).hexdigest()
+
+
+def access(conn, settings) -> tuple[bool, int, str]:
+    """(allowed, status, reason) for an HTTP request or a websocket handshake."""
+    origin = conn.headers.get("origin")
+    host = conn.headers.get("host")
+    if origin and origin != "null":
+        if urlsplit(origin).netloc.lower() != (host or "").lower():
+            return False, 403, (f"cross-origin dashboard connection refused (Origin {origin!r} "
+                                f"is not this service's {host!r})")
+    key = settings.api_key
+    if key is None:
+        if _is_loopback(conn.client.host if conn.client else None):
+            return True, 200, ""
+        return False, 403, ("the dashboard is served to loopback clients only; set "
+                            "ENVCORE_API_KEY to serve it to others (with that key)")
+    given_cookie = conn.cookies.get(COOKIE, "")
+    if given_cookie and hmac.compare_digest(given_cookie, cookie_value(key)):
+        return True, 200, ""
+    given = conn.headers.get("x-api-key") or conn.query_params.get("api_key") or ""
+    if given and hmac.compare_digest(given.encode(), key.encode()):
+        return True, 200, ""
+    return False, 401, ("the dashboard needs the API key: open /dashboard/?api_key=KEY once "
+                        "(a cookie keeps it) or send X-API-Key")
+
+
+def install(app: FastAPI, dashboard, *, flights_dir=None) -> None:
+    """Mount the dashboard (viser proxy), the plots page and its API on ``app``."""
+    settings = app.state.settings
+    app.state.dashboard = dashboard
+    index = viser_index_html()
+    proto = viser_subprotocol()
+
+    @app.get("/dashboard", include_in_schema=False)
+    async def dashboard_redirect(request: Request):
+        return RedirectResponse("/dashboard/" + (f"?{request.url.query}"
+                                                 if request.url.query else ""))
+
+    @app.get("/dashboard/", include_in_schema=False)
+    async def dashboard_page(request: Request):
+        ok, status, reason = access(request, settings)
+        if not ok:
+            return PlainTextResponse(reason, status_code=status)
+        if settings.api_key is not None and request.query_params.get("api_key"):
+            resp = RedirectResponse("/dashboard/", status_code=303)
+            resp.set_cookie(COOKIE, cookie_value(settings.api_key), httponly=True,
+                            samesite="strict", path="/dashboard")
+            return resp
+        return HTMLResponse(index, headers={"Cache-Control": "no-cache"})
+
+    async def proxy(ws: WebSocket):
+        ok, status, reason = access(ws, settings)
+        if not ok:
+            await ws.close(code=4401 if status == 401 else 4403, reason=reason[:120])
+            return
+        port = dashboard.viser_port
+        if port is None:
+            await ws.close(code=1013, reason="the dashboard is starting")
+            return
+        from websockets.asyncio.client import connect
+        try:
+            upstream = await connect(f"ws://127.0.0.1:{port}", subprotocols=[proto],
+                                     max_size=None, compression=None, open_timeout=5.0,
+                                     ping_interval=None)
+        except Exception:  # noqa: BLE001
+            await ws.close(code=1011, reason="the dashboard's scene server is not reachable")
+            return
+        await ws.accept(subprotocol=proto)
+
+        async def down():
+            async for msg in upstream:
+                if isinstance(msg, bytes):
+                    await ws.send_bytes(msg)
+                else:
+                    await ws.send_text(msg)
+
+        async def up():
+            while True:
+                msg = await ws.receive()
+                if msg["type"] == "websocket.disconnect":
+                    return
+                if msg.get("bytes") is not None:
+                    await upstream.send(msg["bytes"])
+                elif msg.get("text") is not None:
+                    await upstream.send(msg["text"])
+
+        tasks = [asyncio.create_task(down()), asyncio.create_task(up())]
+        try:
+            await asyncio.wait(tasks, return_when=asyncio.FIRST_COMPLETED)
+        finally:
+            for t in tasks:
+                t.cancel()
+            await asyncio.gather(*tasks, return_exceptions=True)
+            await upstream.close()
+            try:
+                await ws.close()
+            except Exception:  # noqa: BLE001 - the browser already left
+                pass
+
+    app.add_api_websocket_route("/dashboard", proxy)
+    app.add_api_websocket_route("/dashboard/", proxy)
+
+    # ------------------------------------------------------------------ the plots page
+    @app.get("/plots", include_in_schema=False)
+    async def plots_redirect():
+        return RedirectResponse("/plots/")
+
+    @app.get("/plots/", include_in_schema=False)
+    async def plots_page():
+        return Response((STATIC / "plots.html").read_bytes(), media_type="text/html",
+                        headers={"Cache-Control": "no-cache"})
+
+    app.mount("/web-static", StaticFiles(directory=str(STATIC)), name="web-static")
+    from . import plots_api
+    plots_api.install(app, flights_dir=flights_dir)
