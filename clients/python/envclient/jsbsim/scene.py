@@ -55,6 +55,11 @@ class ScenePublisher:
         except Exception as exc:  # noqa: BLE001
             self._fail(exc)
             return
+        # The scene socket also subscribes: the service sends every vehicle's states back.
+        # Read and drop them, or the client's receive queue fills, it stops reading the socket
+        # (pongs included) and the connection dies of a keepalive timeout after ~20 s.
+        threading.Thread(target=self._drain, args=(ws,), name="scene-drain",
+                         daemon=True).start()
         try:
             while True:
                 msg = self._q.get()
@@ -69,6 +74,14 @@ class ScenePublisher:
                 ws.close()
             except Exception:  # noqa: BLE001
                 pass
+
+    @staticmethod
+    def _drain(ws) -> None:
+        try:
+            for _ in ws:
+                pass
+        except Exception:  # noqa: BLE001 - closed: the sender reports errors
+            pass
 
     def _fail(self, exc) -> None:
         self.error = f"{type(exc).__name__}: {exc}"
