@@ -134,8 +134,13 @@ def _gravity(request, model, r, epoch, scale, env_name, options):
     if r.ndim == 2:
         match_length(r_ecef_m=r, epoch=ep)
     g = np.asarray(mod.acceleration(model, r, ep, **opts))
-    lat, lon, _ = geodesy.ecef_to_geodetic(r)
-    g_ned = (geodesy.ned_basis(lat, lon) @ g[..., None])[..., 0]
+    if r.ndim == 1:            # one point: the environment's plain-float geodesy (same result)
+        from envcore.environment import _geodetic_scalar, _ned_rows_scalar, _rot3
+        phi, lam, _ = _geodetic_scalar(float(r[0]), float(r[1]), float(r[2]))
+        g_ned = _rot3(_ned_rows_scalar(phi, lam), g)
+    else:
+        lat, lon, _ = geodesy.ecef_to_geodetic(r)
+        g_ned = (geodesy.ned_basis(lat, lon) @ g[..., None])[..., 0]
     return {"model": model, "acceleration_m_s2": g, "acceleration_ned_m_s2": g_ned}
 
 
