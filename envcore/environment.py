@@ -299,13 +299,15 @@ class EnvironmentSample(ResultMixin):
     shadow_factor: Any = None       # 1 = full sunlight, 0 = umbra (conical, Earth and Moon)
 
     def to_dict(self) -> dict:
+        """Plain JSON-able dict (lists and floats); nested results as dicts."""
         out = {}
-        for f in dataclasses.fields(self):
-            v = getattr(self, f.name)
-            if f.name == "epoch":
-                out["epoch"] = to_jsonable(_iso(v) if isinstance(v, Epoch) else v)
+        for name, v in self.__dict__.items():
+            if name == "epoch":
+                out["epoch"] = _plain(_iso(v) if isinstance(v, Epoch) else v)
+            elif dataclasses.is_dataclass(v):
+                out[name] = {k: _plain(x) for k, x in v.__dict__.items()}
             else:
-                out[f.name] = to_jsonable(v)
+                out[name] = _plain(v)
         return out
 
     def __getitem__(self, key):
@@ -321,6 +323,17 @@ class EnvironmentSample(ResultMixin):
             else:
                 kwargs[f.name] = v
         return type(self)(**kwargs)
+
+
+def _plain(v):
+    """numpy -> lists/floats (the fast path of results.to_jsonable for flat values)."""
+    if isinstance(v, np.ndarray):
+        return v.tolist()
+    if isinstance(v, np.generic):
+        return v.item()
+    if v is None or isinstance(v, (float, int, str, bool, list)):
+        return v
+    return to_jsonable(v)
 
 
 def _iso(t: Epoch):
