@@ -8,7 +8,8 @@ EXTRAS ?= dev,de405,server,web
 
 .PHONY: setup test serve bench clean
 
-$(STAMP): pyproject.toml clients/python/pyproject.toml clients/typescript/package-lock.json
+$(STAMP): pyproject.toml setup.py envcore/_ckernels.c clients/python/pyproject.toml \
+          clients/typescript/package-lock.json
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e ".[$(EXTRAS)]"

@@ -1,7 +1,8 @@
 """The geomagnetic main field: the World Magnetic Model (WMM2010, 2015, 2020, 2025).
 
 ``field(model, lat_deg, lon_deg, alt_m, epoch)`` evaluates the WMM at arrays of points (our own
-vectorised degree-12 synthesis with secular variation, see ``_synthesis.py``) and returns a
+degree-12 synthesis with secular variation, see ``_synthesis.py``: compiled, from
+``envcore._ckernels``, when it is built, else the numpy fallback) and returns a
 :class:`MagneticField` with the north/east/down components, the derived elements (horizontal
 and total intensity, inclination, declination, grid variation), their secular-variation rates
 (per year, as the WMM defines them) and the field vector in ECEF (ITRS) and ECI (GCRS).
@@ -30,7 +31,7 @@ from ..registry import ModelInfo, Parameter, lookup
 from ..results import ResultMixin
 from ..timescales import Epoch
 from ._coefficients import FILES, SPAN_YEARS, WMMCoefficients, load
-from ._synthesis import Synthesis
+from . import _synthesis as _synth
 
 __all__ = ["field", "MagneticField", "MODELS", "coefficients", "model_for_year"]
 
@@ -88,16 +89,19 @@ def model_for_year(decimal_year, allow_extrapolation: bool = False) -> np.ndarra
 
 
 @lru_cache(maxsize=None)
-def _unit_kernels(model: str) -> tuple[Synthesis, Synthesis]:
+def _unit_kernels(model: str, backend: str):
     """Kernels of the main field at t0 and of the secular variation of one model."""
     c = load(model)
-    return Synthesis([(c.g, c.h)]), Synthesis([(c.gd, c.hd)])
+    cls = _synth.BACKENDS[backend]
+    return cls([(c.g, c.h)]), cls([(c.gd, c.hd)])
 
 
-def _synthesis(model: str, year: float | None, with_rates: bool) -> Synthesis:
-    """Kernel for one model: at a fixed decimal year (main field g0 + dt gd [and the rates]) or,
-    with ``year=None``, for per-point epochs (main field at t0 and rates)."""
-    main, rate = _unit_kernels(model)
+def _kernel(model: str, year: float | None, with_rates: bool):
+    """Kernel for one model (``_synth.BACKEND``: "c" or "numpy"): at a fixed decimal year (main
+    field g0 + dt gd [and the rates]) or, with ``year=None``, for per-point epochs (main field at
+    t0 and rates)."""
+    main, rate = _unit_kernels(model, _synth.BACKEND)
+    Synthesis = type(main)
     if year is None:
         return Synthesis.linear([[(1.0, main)], [(1.0, rate)]])
     dt = year - load(model).epoch_year        # g(t) = g(t0) + (t - t0) dg/dt (WMM eq. 9)
@@ -175,11 +179,11 @@ def field(model: str = "wmm", lat_deg=0.0, lon_deg=0.0, alt_m=0.0, epoch=None, *
         check_range("alt_m", alt, -0.5 * 6371200.0, None, context="the WMM")
     lat, lon, alt, yrs = broadcast(lat_deg=lat, lon_deg=lon, alt_m=alt, epoch=years)
     shape = lat.shape
-    names = (np.full(shape, model, dtype=object) if model != "wmm"
-             else model_for_year(yrs, allow_extrapolation))
+    # one named model: no per-point array of names (it cost ~10% of a 1e5-point call)
+    names = None if model != "wmm" else model_for_year(yrs, allow_extrapolation)
     flat = [np.ascontiguousarray(a, dtype=float).ravel() for a in (lat, lon, alt, yrs)]
-    res = _evaluate(names.ravel(), *flat, scalar_year=years.ndim == 0,
-                    with_rates=secular_variation)
+    res = _evaluate(model if names is None else names.ravel(), *flat,
+                    scalar_year=years.ndim == 0, with_rates=secular_variation)
     out = {k: _scalar(res[k].reshape(shape)) if k in res else None for k in _ELEMENTS + _RATES}
     b_ecef = res["b_ecef_nT"].reshape(shape + (3,))
     b_eci = None
@@ -193,8 +197,11 @@ def field(model: str = "wmm", lat_deg=0.0, lon_deg=0.0, alt_m=0.0, epoch=None, *
                                        "Earth-orientation data: rotation=None skips b_eci_nT)",
                                        field="epoch", index=exc.index) from None
         b_eci = np.einsum("...ij,...j->...i", m, b_ecef)
-    unique = set(names.ravel().tolist())
-    model_out = unique.pop() if len(unique) == 1 else names
+    if names is None:
+        model_out = model
+    else:
+        unique = set(names.ravel().tolist())
+        model_out = unique.pop() if len(unique) == 1 else names
     return MagneticField(b_ned_nT=res["b_ned_nT"].reshape(shape + (3,)), b_ecef_nT=b_ecef,
                          b_eci_nT=b_eci, decimal_year=_scalar(yrs), model=model_out, **out)
 
@@ -212,7 +219,8 @@ _RATES = ("north_rate_nT_yr", "east_rate_nT_yr", "down_rate_nT_yr", "horizontal_
 
 def _evaluate(names, lat, lon, alt, years, scalar_year: bool, with_rates: bool) -> dict:
     """Every output for flat arrays of points, evaluated model group by model group and chunk
-    by chunk (the derived elements are computed while the chunk is in cache)."""
+    by chunk (the derived elements are computed while the chunk is in cache). ``names``: one
+    model name for all points, or an array of names (one per point)."""
     from ..geodesy import _sincos_deg
     n = lat.size
     sphi, cphi = _sincos_deg(lat)
@@ -220,16 +228,20 @@ def _evaluate(names, lat, lon, alt, years, scalar_year: bool, with_rates: bool) 
     res = {k: np.empty(n) for k in _ELEMENTS + (_RATES if with_rates else ())}
     res["b_ned_nT"] = np.empty((n, 3))
     res["b_ecef_nT"] = np.empty((n, 3))
-    groups = [names[0]] if n and (names == names[0]).all() else sorted(set(names.tolist()))
+    if isinstance(names, str):
+        groups = [names]
+    else:
+        groups = ([names[0]] if n and (names == names[0]).all()
+                  else sorted(set(names.tolist())))
     for name in groups:
         sel = None if len(groups) == 1 else np.flatnonzero(names == name)
         args = [a if sel is None else a[sel] for a in (sphi, cphi, slam, clam, alt, lat, lon,
                                                        years)]
         t0 = load(name).epoch_year
         if scalar_year:
-            kern = _synthesis(name, float(years[0]) if n else t0, with_rates)
+            kern = _kernel(name, float(years[0]) if n else t0, with_rates)
         else:
-            kern = _synthesis(name, None, True)
+            kern = _kernel(name, None, True)
 
         def post(start, stop, chunk, args=args, sel=sel, t0=t0):
             part = slice(start, stop)

@@ -1,4 +1,19 @@
-"""Vectorised spherical-harmonic synthesis of a degree-12 internal field (the WMM).
+"""Spherical-harmonic synthesis of a degree-12 internal field (the WMM): two backends.
+
+- ``CSynthesis`` (used when the compiled extension ``envcore._ckernels`` imports): the WMM
+  report's / NOAA GeomagnetismLibrary's algorithm per point (geodetic -> geocentric, Gauss-
+  normalised Legendre recursion with the Schmidt factors folded into the coefficients, the
+  sums, NOAA's special sum for the east component at the poles, rotation to geodetic NED),
+  in C with the GIL released; see ``envcore/_ckernels.c``.
+- ``NumpySynthesis`` (below; the fallback when the extension is missing or disabled with
+  ``ENVCORE_NO_CKERNELS=1``): the same field by polynomial features and BLAS products.
+
+Both have one interface (``sets`` of (g, h), ``linear``, ``evaluate``); ``Synthesis`` is the
+chosen one, ``BACKEND`` names it ("c" or "numpy"), ``BACKENDS`` holds the available ones. Both
+are tested against NOAA's test values and agree to ~1e-10 nT (tests/magnetic/test_backends.py);
+bench/magnetic.py times both.
+
+The numpy backend, in detail.
 
 The field follows the WMM report (Chulliat et al. 2020/2025, NOAA Technical Report, sections
 1.2-1.3): geodetic (phi, lambda, h) -> geocentric spherical (phi', lambda, r) by eqs. (7)-(8),
@@ -12,12 +27,13 @@ the geocentric components
 north/east/down frame X = X' cos(phi'-phi) - Z' sin(phi'-phi), Y = Y',
 Z = X' sin(phi'-phi) + Z' cos(phi'-phi) (eq. 17).
 
-How it is evaluated (the hot path, ~10^6 points/s): with x = sin phi', s = cos phi', every
-Schmidt function is P_nm(x) = s^m Q_nm(x) with Q_nm a polynomial of degree n-m and parity n-m,
-and its derivative is dP_nm/dphi' = -s^(m-1) R_nm(x) with R_nm = m x Q_nm - (1-x^2) Q_nm', a
-polynomial of parity n-m+1 (exact rational coefficients, computed once). So each component is a
-sum over features f_(n,m,c|s) = (a/r)^(n+2) s^m (cos|sin)(m lambda) of polynomials in x whose
-coefficients are fixed numbers (Gauss coefficient x polynomial coefficient). Splitting the terms
+How it is evaluated (~1-2e6 points/s here; the C kernel is 3-5x faster): with x = sin phi',
+s = cos phi', every Schmidt function is P_nm(x) = s^m Q_nm(x) with Q_nm a polynomial of degree
+n-m and parity n-m, and its derivative is dP_nm/dphi' = -s^(m-1) R_nm(x) with
+R_nm = m x Q_nm - (1-x^2) Q_nm', a polynomial of parity n-m+1 (exact rational coefficients,
+computed once). So each component is a sum over features
+f_(n,m,c|s) = (a/r)^(n+2) s^m (cos|sin)(m lambda) of polynomials in x whose coefficients are
+fixed numbers (Gauss coefficient x polynomial coefficient). Splitting the terms
 by the parity of n-m, the contraction "features x fixed weights -> coefficients of the powers of
 x" is one matrix product per parity class (BLAS), then a short sum over the even powers of x.
 The Legendre values are never formed one by one; no Python loop runs over degrees or points
@@ -29,6 +45,7 @@ proper limits at the geographic poles without special cases.
 """
 from __future__ import annotations
 
+import os
 from fractions import Fraction
 from math import comb, factorial, sqrt
 
@@ -141,7 +158,7 @@ class _Layout:
 _LAYOUTS = (_Layout(0), _Layout(1))
 
 
-class Synthesis:
+class NumpySynthesis:
     """Geodetic north/east/down field (nT) of one or more coefficient sets (g, h) at points.
 
     ``sets`` is a sequence of (g, h) arrays indexed [n, m] (e.g. the main field at an epoch and
@@ -157,7 +174,7 @@ class Synthesis:
         self.nsets = self.weights[0].shape[0] // (3 * _NJ)
 
     @classmethod
-    def linear(cls, terms) -> "Synthesis":
+    def linear(cls, terms) -> "NumpySynthesis":
         """The kernel whose sets are linear combinations: ``terms`` is a list (one per output
         set) of lists of (factor, Synthesis of one set)."""
         weights = []
@@ -249,3 +266,66 @@ class Synthesis:
         np.subtract(xs * cpsi, zs * spsi, out=out[:, 0])
         out[:, 1] = ys
         np.add(xs * spsi, zs * cpsi, out=out[:, 2])
+
+
+# ----------------------------------------------------------------------------- C backend
+def _load_ckernels():
+    if os.environ.get("ENVCORE_NO_CKERNELS", "").strip() not in ("", "0"):
+        return None
+    try:
+        from .. import _ckernels
+    except ImportError:
+        return None
+    return _ckernels
+
+
+_CK = _load_ckernels()
+C_CHUNK = 8192          # points per call of ``post`` (the derived elements, numpy, in cache)
+
+
+class CSynthesis:
+    """The interface of :class:`NumpySynthesis`, evaluated by ``envcore._ckernels``
+    (``wmm_synthesis``: one pass per point, GIL released). Holds the sets' Gauss coefficients
+    as arrays g, h of shape (nsets, 13, 13)."""
+
+    def __init__(self, sets=None, *, gh=None):
+        if gh is None:
+            gh = (np.stack([np.asarray(g, dtype=float) for g, _ in sets]),
+                  np.stack([np.asarray(h, dtype=float) for _, h in sets]))
+        self.g = np.ascontiguousarray(gh[0], dtype=float).reshape(-1, NMAX + 1, NMAX + 1)
+        self.h = np.ascontiguousarray(gh[1], dtype=float).reshape(-1, NMAX + 1, NMAX + 1)
+        self.nsets = self.g.shape[0]
+
+    @classmethod
+    def linear(cls, terms) -> "CSynthesis":
+        """As :meth:`NumpySynthesis.linear`: the sets are linear in (g, h), so the combined
+        coefficients are the same combinations (e.g. g(t) = g(t0) + (t - t0) dg/dt)."""
+        g = np.vstack([sum(f * k.g for f, k in combo) for combo in terms])
+        h = np.vstack([sum(f * k.h for f, k in combo) for combo in terms])
+        return cls(gh=(g, h))
+
+    def evaluate(self, sphi, cphi, slam, clam, h_m, chunk: int = C_CHUNK, post=None):
+        """Field of every set at the points: (nsets, 3, n) array, or, with ``post``, None after
+        calling ``post(start, stop, chunk_result)`` on each chunk of ``chunk`` points."""
+        args = [np.ascontiguousarray(a, dtype=float) for a in (sphi, cphi, slam, clam, h_m)]
+        n = args[0].shape[0]
+        run = _CK.wmm_synthesis
+        consts = (self.g, self.h, NMAX, WMM_REFERENCE_RADIUS_M, WGS84_A_M, WGS84_E2)
+        if post is None:
+            full = np.empty((self.nsets, 3, n))
+            run(*consts, *args, full)
+            return full
+        buf = np.empty(self.nsets * 3 * min(chunk, max(n, 1)))
+        for start in range(0, n, chunk):
+            stop = min(start + chunk, n)
+            out = buf[:self.nsets * 3 * (stop - start)].reshape(self.nsets, 3, stop - start)
+            run(*consts, *(a[start:stop] for a in args), out)
+            post(start, stop, out)
+        return None
+
+
+BACKENDS = {"numpy": NumpySynthesis}
+if _CK is not None:
+    BACKENDS["c"] = CSynthesis
+BACKEND = "c" if _CK is not None else "numpy"
+Synthesis = BACKENDS[BACKEND]

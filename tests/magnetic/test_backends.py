@@ -1,0 +1,176 @@
+"""Both WMM synthesis paths (compiled ``envcore._ckernels`` and the numpy fallback) against NOAA's
+test values, against each other, at the poles and against a dipole; the C kernel's input checks.
+
+Published values: tests/reference/wmm2025_test_values.csv and wmm2015_test_values.csv (NOAA/NCEI
+WMM reports' test-value tables, verbatim with their provenance lines).
+"""
+import importlib
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from envcore import magnetic
+from envcore.constants import WGS84_A_M, WGS84_E2
+
+synth = importlib.import_module("envcore.magnetic._synthesis")
+REF = Path(__file__).parents[1] / "reference"
+NT_TOL = 0.1          # the published rounding of the components (0.1 nT) ...
+DEG_TOL = 0.01        # ... and of the angles (0.01 deg), as in test_wmm.py
+
+DISABLED = os.environ.get("ENVCORE_NO_CKERNELS", "").strip() not in ("", "0")
+
+
+def _ckernels():
+    """The extension; a build without it fails here (the numpy path still works) unless the
+    compiled kernels are disabled on purpose with ENVCORE_NO_CKERNELS=1."""
+    if DISABLED:
+        pytest.skip("ENVCORE_NO_CKERNELS is set")
+    try:
+        return importlib.import_module("envcore._ckernels")
+    except ImportError as exc:
+        pytest.fail(f"envcore._ckernels is not built ({exc}); reinstall with `pip install -e .` "
+                    "(needs a C compiler) or set ENVCORE_NO_CKERNELS=1 to test without it")
+
+
+@pytest.fixture(params=["c", "numpy"])
+def backend(request, monkeypatch):
+    if request.param == "c":
+        _ckernels()
+    monkeypatch.setattr(synth, "BACKEND", request.param)
+    return request.param
+
+
+def _table(name):
+    lines = [ln for ln in (REF / name).read_text().splitlines() if ln and not ln.startswith("#")]
+    header = lines[0].split(",")
+    data = np.array([[float(x) for x in ln.split(",")] for ln in lines[1:]])
+    return {k: data[:, i] for i, k in enumerate(header)}
+
+
+@pytest.mark.parametrize("model, rows, check_gv", [("wmm2025", slice(None), False),
+                                                   ("wmm2015", slice(0, 12), True)])
+def test_noaa_test_values(backend, model, rows, check_gv):
+    # Which rows and columns, and why, as in test_wmm.py: WMM2025's table has no grid variation;
+    # WMM2015's 13th row is not reproduced by the WMM2015 coefficients.
+    d = {k: v[rows] for k, v in _table(f"{model}_test_values.csv").items()}
+    f = magnetic.field(model, d["lat"], d["lon"], d["alt"] * 1000.0, decimal_year=d["date"])
+    for attr, col in (("north_nT", "x"), ("east_nT", "y"), ("down_nT", "z"),
+                      ("horizontal_nT", "h"), ("total_nT", "f")):
+        err = np.abs(getattr(f, attr) - d[col])
+        assert err.max() < NT_TOL, (backend, model, attr, int(np.argmax(err)), err.max())
+    cols = [("inclination_deg", "incl"), ("declination_deg", "decl")]
+    if check_gv:
+        cols.append(("grid_variation_deg", "gv"))
+    for attr, col in cols:
+        err = np.abs((getattr(f, attr) - d[col] + 180.0) % 360.0 - 180.0)
+        assert err.max() < DEG_TOL, (backend, model, attr, int(np.argmax(err)), err.max())
+
+
+def test_c_and_numpy_agree(monkeypatch):
+    # Two float64 evaluations of the same sums in different orders: they agree to ~1e-10 nT
+    # (1e-15 of a 6e4 nT field); 1e-7 nT, 1e-7 nT/yr and 1e-9 deg leave room for the rounding.
+    _ckernels()
+    rng = np.random.default_rng(11)
+    n = 20_000
+    lat, lon = rng.uniform(-90, 90, n), rng.uniform(-180, 180, n)
+    lat[:4] = [90.0, -90.0, 89.9999999, -89.9999999]
+    alt, year = rng.uniform(-1000, 850e3, n), rng.uniform(2025.0, 2029.99, n)
+    out = {}
+    for b in ("c", "numpy"):
+        monkeypatch.setattr(synth, "BACKEND", b)
+        out[b] = (magnetic.field("wmm2025", lat, lon, alt, decimal_year=year, rotation=None),
+                  magnetic.field("wmm2025", lat, lon, alt, decimal_year=2027.25, rotation=None))
+    for fc, fn in zip(out["c"], out["numpy"]):
+        np.testing.assert_allclose(fc.b_ned_nT, fn.b_ned_nT, rtol=0, atol=1e-7)
+        for name in ("north_rate_nT_yr", "east_rate_nT_yr", "down_rate_nT_yr"):
+            np.testing.assert_allclose(getattr(fc, name), getattr(fn, name), rtol=0, atol=1e-7)
+        np.testing.assert_allclose(fc.declination_deg, fn.declination_deg, rtol=0, atol=1e-9)
+
+
+def _kernel_at(ck, g, h, lat_deg, lon_deg, alt_m, *, nmax=12, a_ref=6371200.0,
+               ell=(WGS84_A_M, WGS84_E2), exact_pole=False):
+    lat, lon = np.radians(np.atleast_1d(lat_deg)), np.radians(np.atleast_1d(lon_deg))
+    sphi, cphi = np.sin(lat), np.cos(lat)
+    if exact_pole:
+        sphi, cphi = np.sign(lat_deg) * np.ones_like(lat), np.zeros_like(lat)
+    hgt = np.broadcast_to(np.asarray(alt_m, dtype=float), lat.shape).copy()
+    g = np.ascontiguousarray(np.reshape(g, (-1, nmax + 1, nmax + 1)), dtype=float)
+    h = np.ascontiguousarray(np.reshape(h, (-1, nmax + 1, nmax + 1)), dtype=float)
+    out = np.empty((g.shape[0], 3, lat.size))
+    ck.wmm_synthesis(g, h, nmax, a_ref, *ell, sphi, cphi, np.sin(lon), np.cos(lon), hgt, out)
+    return out
+
+
+def test_exact_poles_take_the_limit():
+    # cos(phi') = 0 exactly: the east component is the 0/0 limit, computed as NOAA's
+    # MAG_SummationSpecial does. It equals the field 1e-6 deg away (the field changes there
+    # by ~1e-3 nT; 0.01 nT bound) and the numpy path's limit at the same points.
+    ck = _ckernels()
+    c = magnetic.coefficients("wmm2025")
+    for lat in (90.0, -90.0):
+        lon = np.array([0.0, 30.0, -120.0, 179.0])
+        pole = _kernel_at(ck, c.g, c.h, np.full(4, lat), lon, 5e3, exact_pole=True)[0]
+        near = _kernel_at(ck, c.g, c.h, np.full(4, lat - np.sign(lat) * 1e-6), lon, 5e3)[0]
+        assert np.all(np.isfinite(pole))
+        np.testing.assert_allclose(pole, near, rtol=0, atol=0.01)
+        ref = synth.NumpySynthesis([(c.g, c.h)]).evaluate(
+            np.full(4, np.sign(lat)), np.zeros(4), np.sin(np.radians(lon)),
+            np.cos(np.radians(lon)), np.full(4, 5e3))[0]
+        np.testing.assert_allclose(pole, ref, rtol=0, atol=1e-8)
+
+
+def test_dipole_closed_form():
+    # Degree 1 on a sphere (e^2 = 0, ellipsoid radius = a): with P10 = sin(phi), P11 = cos(phi),
+    # the WMM report's eqs. 10-12 give X = (a/r)^3 (-g10 cos(phi) + (g11 cos(l) + h11 sin(l))
+    # sin(phi)), Y = (a/r)^3 (g11 sin(l) - h11 cos(l)), Z = -2 (a/r)^3 (g10 sin(phi) + (g11
+    # cos(l) + h11 sin(l)) cos(phi)). Exact formulas: agreement to float64 rounding (1e-9 nT).
+    ck = _ckernels()
+    g, h = np.zeros((2, 2)), np.zeros((2, 2))
+    g[1, 0], g[1, 1], h[1, 1] = -29351.8, -1410.8, 4545.4
+    a = 6371200.0
+    lat = np.array([-90.0, -45.0, 0.0, 12.5, 60.0, 90.0])
+    lon = np.array([0.0, 37.0, -100.0, 180.0, 250.0, 45.0])
+    hgt = 1.5e6
+    got = _kernel_at(ck, g, h, lat, lon, hgt, nmax=1, a_ref=a, ell=(a, 0.0))[0]
+    ph, la, q3 = np.radians(lat), np.radians(lon), (a / (a + hgt)) ** 3
+    c1 = g[1, 1] * np.cos(la) + h[1, 1] * np.sin(la)
+    want = q3 * np.array([-g[1, 0] * np.cos(ph) + c1 * np.sin(ph),
+                          g[1, 1] * np.sin(la) - h[1, 1] * np.cos(la) + 0 * ph,
+                          -2.0 * (g[1, 0] * np.sin(ph) + c1 * np.cos(ph))])
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-9)
+    # and at the exact poles, through the special sum
+    pole = _kernel_at(ck, g, h, lat[[0, -1]], lon[[0, -1]], hgt, nmax=1, a_ref=a, ell=(a, 0.0),
+                      exact_pole=True)[0]
+    np.testing.assert_allclose(pole, want[:, [0, -1]], rtol=0, atol=1e-9)
+
+
+def test_kernel_input_checks():
+    ck = _ckernels()
+    z = np.zeros((1, 13, 13))
+    pts = [np.zeros(3)] * 5
+    args = (12, 6371200.0, WGS84_A_M, WGS84_E2)
+    with pytest.raises(TypeError, match="g must hold float64"):
+        ck.wmm_synthesis(z.astype(np.float32), z, *args, *pts, np.zeros(9))
+    with pytest.raises(TypeError, match="out must be a C-contiguous, writable float64"):
+        ck.wmm_synthesis(z, z, *args, *pts, np.zeros(18)[::2])
+    with pytest.raises(ValueError, match="h_m has 4 values, sphi has 3"):
+        ck.wmm_synthesis(z, z, *args, *pts[:4], np.zeros(4), np.zeros(9))
+    with pytest.raises(ValueError, match="out must hold nsets \\* 3 \\* n = 9 values; got 8"):
+        ck.wmm_synthesis(z, z, *args, *pts, np.zeros(8))
+    with pytest.raises(ValueError, match="nmax must be within \\[1, 16\\]"):
+        ck.wmm_synthesis(z, z, 17, *args[1:], *pts, np.zeros(9))
+    with pytest.raises(ValueError, match="g and h must each hold nsets"):
+        ck.wmm_synthesis(z, np.zeros((2, 13, 13)), *args, *pts, np.zeros(9))
+    ck.wmm_synthesis(z, z, *args, *[np.zeros(0)] * 5, np.zeros(0))    # no points: no work
+
+
+def test_backend_selection():
+    # The compiled path is the default whenever the extension imports (and is not disabled).
+    if DISABLED:
+        assert synth.BACKEND == "numpy" and "c" not in synth.BACKENDS
+    else:
+        _ckernels()
+        assert synth.BACKEND == "c" and synth.Synthesis is synth.CSynthesis
+    assert synth.BACKENDS["numpy"] is synth.NumpySynthesis
