@@ -118,6 +118,8 @@ def test_log_csv_round_trip_and_summary(tmp_path):
     res = fly(None, end_time_s=70.0, log_every=12)
     log = res.log
     assert len(log) == 8400 // 12 + 1 and log.columns[0] == "t_s"
+    assert log["t_s"][-1] == res.sim_time_s and abs(res.sim_time_s - 70.0) < 1e-9
+    assert log["step"][-1] == 8400
     log.meta["environment"] = "vanilla"
     back = FlightLog.read_csv(log.write_csv(tmp_path / "f.csv"))
     assert back.meta["environment"] == "vanilla"

@@ -41,13 +41,22 @@ class FlightLog:
         self._array = None
 
     def __len__(self) -> int:
-        return len(self.rows)
+        return len(self._array) if self._array is not None and not self.rows else len(self.rows)
+
+    def set_array(self, array: np.ndarray) -> None:
+        """Replace the content by an (n, len(columns)) array."""
+        array = np.asarray(array, dtype=float)
+        if array.ndim != 2 or array.shape[1] != len(self.columns):
+            raise ValueError(f"expected (n, {len(self.columns)}) columns; got {array.shape}")
+        self._array = array
+        self.rows = []
 
     @property
     def array(self) -> np.ndarray:
-        if self._array is None or len(self._array) != len(self.rows):
-            self._array = (np.array(self.rows, dtype=float) if self.rows
-                           else np.empty((0, len(self.columns))))
+        if self.rows and (self._array is None or len(self._array) != len(self.rows)):
+            self._array = np.array(self.rows, dtype=float)
+        if self._array is None:
+            self._array = np.empty((0, len(self.columns)))
         return self._array
 
     def __getitem__(self, name: str) -> np.ndarray:
@@ -67,8 +76,8 @@ class FlightLog:
                 f.write(f"# {key}: {value}\n")
             w = csv.writer(f)
             w.writerow(self.columns)
-            for row in self.rows:
-                w.writerow([repr(float(x)) if x == x else "nan" for x in row])
+            for row in self.array.tolist():
+                w.writerow([repr(x) if x == x else "nan" for x in row])
         return path
 
     @classmethod
@@ -87,6 +96,7 @@ class FlightLog:
         reader = csv.reader(lines)
         header = next(reader)
         log = cls(header)
-        log.rows = [tuple(float(x) for x in row) for row in reader if row]
+        log.set_array(np.array([[float(x) for x in row] for row in reader if row],
+                               dtype=float).reshape(-1, len(header)))
         log.meta = meta
         return log

@@ -398,26 +398,40 @@ class Flight:
 
     # ------------------------------------------------------------------ logging
     def _log_row(self, k: int, env_row) -> tuple:
-        g = [nd.get_double_value() for nd in self._log_nodes]
-        r = [nd.get_double_value() for nd in self._r_ecef]
-        v = [nd.get_double_value() for nd in self._v_ecef]
-        re = [nd.get_double_value() for nd in self._r_eci]
-        jg = earth.gravity_ecef_ft_s2(r[0], r[1], r[2], self._gravity_model)
-        if env_row is not None:
-            env = env_row[9:19]
-            px, py, pz = env_row[19:22]
-            pred_err = math.sqrt((r[0] - px) ** 2 + (r[1] - py) ** 2 + (r[2] - pz) ** 2) * FT_M
-        else:
-            env, pred_err = (_NAN,) * 10, _NAN
-        t_r = g[6]
-        return (self.fdm.get_sim_time(), k,
-                r[0] * FT_M, r[1] * FT_M, r[2] * FT_M, v[0] * FT_M, v[1] * FT_M, v[2] * FT_M,
-                re[0] * FT_M, re[1] * FT_M, re[2] * FT_M, self._epa.get_double_value(),
-                g[0], g[1], g[2] * FT_M, g[3] * SLUG_KG, g[4], g[5] * PSF_PA,
-                g[10] * 4.4482216152605, g[11] * 4.4482216152605, g[12] * 4.4482216152605,
-                *env,
-                t_r / RANKINE_PER_KELVIN, g[7] * PSF_PA, g[8] * SLUG_FT3_KG_M3, g[9] * FT_M,
-                jg[0] * FT_M, jg[1] * FT_M, jg[2] * FT_M, pred_err)
+        """The raw values of one logged step (converted to the log's SI columns at the end)."""
+        return (self._sim_time(), k, [get() for get in self._log_getters], env_row)
+
+    def _make_log_getters(self) -> None:
+        # 13 model values, ECEF position and velocity, ECI position, Earth angle: 23 values
+        nodes = [*self._log_nodes, *self._r_ecef, *self._v_ecef, *self._r_eci, self._epa]
+        self._log_getters = [nd.get_double_value for nd in nodes]
+        self._sim_time = self.fdm.get_sim_time
+
+    def _finish_log(self, log: FlightLog) -> None:
+        """Raw rows -> the SI columns of ``COLUMNS`` (vectorised, once)."""
+        raw = getattr(self, "_raw", None)
+        if raw is None or log.rows:
+            return
+        n = len(raw)
+        if n == 0:
+            return
+        v = np.array([row[2] for row in raw], dtype=float).reshape(n, 23)
+        nan = (_NAN,) * 13
+        e = np.array([row[3][9:22] if row[3] is not None else nan for row in raw], dtype=float)
+        r_ft = v[:, 13:16]
+        jg = earth.gravity_ecef_ft_s2_array(r_ft, self._gravity_model) * FT_M
+        pred = np.linalg.norm(r_ft - e[:, 10:13], axis=1) * FT_M
+        lbf = SLUG_KG * FT_M       # one pound-force in newtons
+        cols = np.column_stack([
+            [row[0] for row in raw], [row[1] for row in raw],
+            r_ft * FT_M, v[:, 16:19] * FT_M, v[:, 19:22] * FT_M, v[:, 22],
+            v[:, 0], v[:, 1], v[:, 2] * FT_M, v[:, 3] * SLUG_KG, v[:, 4], v[:, 5] * PSF_PA,
+            v[:, 10:13] * lbf,
+            e[:, :10],
+            v[:, 6] / RANKINE_PER_KELVIN, v[:, 7] * PSF_PA, v[:, 8] * SLUG_FT3_KG_M3,
+            v[:, 9] * FT_M, jg, pred])
+        log.set_array(cols)
+        self._raw = None
 
     # ------------------------------------------------------------------ the flight
     def run(self) -> FlightResult:
@@ -474,6 +488,7 @@ class Flight:
         return self._result(log, k, wall0, completed, error)
 
     def _result(self, log, k, wall0, completed, error):
+        self._finish_log(log)
         t = self.fdm.get_sim_time() if self.fdm is not None else 0.0
         loop = getattr(self, "_loop_t", None)
         loop_s = (loop[1] or time.perf_counter()) - loop[0] if loop else 0.0
@@ -491,7 +506,8 @@ class Flight:
         horizons = range(lead * n_batch + 1, (lead + 1) * n_batch + 1)
         request, take = self._request, self._take
         log_every = self.log_every
-        rows = log.rows
+        self._make_log_getters()
+        rows = self._raw = []
         log_row = self._log_row
         pub = self.publisher
         on_step = self.on_step
@@ -527,7 +543,7 @@ class Flight:
                     j = 0
             going = run()      # False at the script's end, after flying that last step
             k += 1
-            t += dt            # JSBSim's own clock is the same running sum of dt
+            t += dt            # for control only; the log has JSBSim's own clock
             self._k = k
             if log_every and k % log_every == 0:
                 rows.append(log_row(k, env_row))
