@@ -59,12 +59,34 @@ def _model_and_options(domain: str, model, options: dict, env, env_key: str = "m
             raise InputError(f"unknown option {k!r} for {domain} model {model!r}; valid: "
                              f"{valid}", field=k, valid_range=list(params))
         p = params[k]
+        _check_type(domain, model, p, v)
         if p.valid_range and isinstance(v, (int, float)) and not isinstance(v, bool):
             lo, hi = p.valid_range[0], p.valid_range[1]
             if (lo is not None and v < lo) or (hi is not None and v > hi):
                 raise InputError(f"{k} must be within [{lo}, {hi}] for {model}; got {v}",
                                  field=k, valid_range=[lo, hi])
     return model, opts
+
+
+def _check_type(domain, model, p, v) -> None:
+    """An option's value has the type of its registry default (numbers, flags, names)."""
+    d = p.default
+    if isinstance(d, bool):
+        ok = isinstance(v, bool)
+        kind = "true or false"
+    elif isinstance(d, (int, float)):
+        ok = isinstance(v, (int, float)) and not isinstance(v, bool)
+        if ok and isinstance(v, float) and not np.isfinite(v):
+            raise InputError(f"{p.name} must be finite; got {v}", field=p.name)
+        kind = "a number"
+    elif isinstance(d, str):
+        ok = isinstance(v, str)
+        kind = "a string"
+    else:
+        return
+    if not ok:
+        raise InputError(f"{p.name} must be {kind} for {domain} model {model!r}; got {v!r}",
+                         field=p.name)
 
 
 # --------------------------------------------------------------------------- atmosphere

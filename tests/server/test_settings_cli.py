@@ -1,0 +1,69 @@
+"""Settings from ENVCORE_* variables, CORS, option types, and `envcore serve`."""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import time
+
+import httpx
+import pytest
+
+from server import Settings, create_app
+from server.testing import free_port
+
+
+def test_settings_from_environment():
+    s = Settings.from_env({"ENVCORE_PORT": "9001", "ENVCORE_MAX_POINTS": "10",
+                           "ENVCORE_CORS_ORIGINS": "http://a.example, http://b.example",
+                           "ENVCORE_API_KEY": "k", "ENVCORE_SCENE_STALE_S": "2.5"})
+    assert (s.port, s.max_points, s.api_key, s.scene_stale_s) == (9001, 10, "k", 2.5)
+    assert s.cors_origins == ("http://a.example", "http://b.example")
+    assert Settings.from_env({}) == Settings()
+    with pytest.raises(ValueError, match="ENVCORE_PORT"):
+        Settings.from_env({"ENVCORE_PORT": "eighty"})
+    with pytest.raises(ValueError, match="ENVCORE_MAX_POINTS"):
+        Settings.from_env({"ENVCORE_MAX_POINTS": "0"})
+
+
+def test_cors_closed_by_default_and_configurable(tmp_path):
+    from fastapi.testclient import TestClient
+    with TestClient(create_app(Settings(data_dir=str(tmp_path)))) as c:
+        r = c.get("/healthz", headers={"origin": "http://evil.example"})
+        assert "access-control-allow-origin" not in r.headers
+    app = create_app(Settings(data_dir=str(tmp_path), cors_origins=("http://ok.example",)))
+    with TestClient(app) as c:
+        r = c.get("/healthz", headers={"origin": "http://ok.example"})
+        assert r.headers["access-control-allow-origin"] == "http://ok.example"
+
+
+def test_option_types_are_checked(client, expect_error):
+    from envcore.environment import domain
+    if domain("gravity") is None:
+        pytest.skip("needs envcore.gravity")
+    expect_error(client.post("/v1/gravity", json={
+        "model": "spherical_harmonics", "r_ecef_m": [7e6, 0, 0], "options": {"degree": "x"}}),
+        422, "InputError", "degree")
+
+
+def test_envcore_serve(tmp_path):
+    port = free_port()
+    env = dict(os.environ, ENVCORE_DATA_DIR=str(tmp_path))
+    proc = subprocess.Popen([sys.executable, "-m", "envcore.cli", "serve", "--port", str(port),
+                             "--log-level", "warning"], env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    try:
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline:
+            try:
+                if httpx.get(f"http://127.0.0.1:{port}/healthz", timeout=1).status_code == 200:
+                    break
+            except httpx.HTTPError:
+                time.sleep(0.1)
+        else:
+            pytest.fail("envcore serve did not answer")
+        assert httpx.get(f"http://127.0.0.1:{port}/v1/environments").status_code == 200
+    finally:
+        proc.terminate()
+        out, _ = proc.communicate(timeout=10)
+    assert f"http://127.0.0.1:{port}" in out
