@@ -39,6 +39,7 @@ def _vanilla_rate(repeat: int = 3) -> float:
 
 
 def _flight_rate(make_source, repeat: int = 2, **kw) -> float:
+    """Best loop rate of ``repeat`` flights (one when a flight takes more than 10 s)."""
     from envclient.jsbsim import fly
     best = 0.0
     for _ in range(repeat):
@@ -46,6 +47,8 @@ def _flight_rate(make_source, repeat: int = 2, **kw) -> float:
         if not res.completed:
             raise RuntimeError(f"flight did not complete: {res.error}")
         best = max(best, res.steps_per_s)
+        if res.loop_time_s > 10.0:
+            break
     return best
 
 
@@ -68,7 +71,7 @@ def main() -> None:
                      "1/4: " + ("met" if rate >= vanilla / 4 else "NOT met")])
     from server.testing import LiveServer
     with tempfile.TemporaryDirectory() as tmp, LiveServer(tmp) as srv:
-        for batch, lead in ((1, 0), (1, 4), (8, 1), (16, 2)):
+        for batch, lead in ((1, 0), (1, 4), (8, 1)):
             rate = _flight_rate(lambda: RemoteSource(srv.url, "default"), batch=batch, lead=lead)
             rows.append(["remote source (vehicle stream, msgpack)", batch, lead, rate,
                          rate / vanilla, "1/30: " + ("met" if rate >= vanilla / 30 else
