@@ -37,7 +37,7 @@ import threading
 
 import numpy as np
 
-from .._chunks import map_chunks
+from .._chunks import CHUNK
 from ..constants import (AVOGADRO_US76_PER_KMOL as NA, BOLTZMANN_US76_J_K as K_B,
                          G0_M_S2 as G0, GAMMA_AIR, M0_KG_KMOL as M0, P0_PA, R0_US76_M as R0,
                          R_STAR_J_KMOL_K as RSTAR, T0_K)
@@ -92,29 +92,61 @@ _SOUND = GAMMA_AIR * RSTAR / M0
 _RHO_PER_P_T = M0 / RSTAR
 
 
-def _lower(z):
-    """The 14 outputs for geometric altitudes z <= 86 km (m)."""
+# Rows of the (14, n) output block every kernel writes into (no temporaries to copy).
+ROWS = ("temperature_K", "pressure_Pa", "density_kg_m3", "number_density_N2_m3",
+        "number_density_O2_m3", "number_density_O_m3", "number_density_Ar_m3",
+        "number_density_He_m3", "number_density_H_m3", "speed_of_sound_m_s",
+        "dynamic_viscosity_Pa_s", "kinematic_viscosity_m2_s", "mean_molar_mass_kg_kmol",
+        "number_density_m3")
+_T, _P, _RHO, _N2, _O2, _O, _AR, _HE, _H, _A, _MU, _NU, _MM, _N = range(14)
+
+
+def _transport(out):
+    """Viscosity (eq. 51) and kinematic viscosity from T and rho already in ``out``."""
+    t = out[_T]
+    mu = out[_MU]
+    np.sqrt(t, out=mu)
+    mu *= t
+    mu *= SUTHERLAND_BETA
+    mu /= t + SUTHERLAND_S_K
+    np.divide(mu, out[_RHO], out=out[_NU])
+
+
+def _lower(z, out):
+    """Write the 14 outputs for geometric altitudes z <= 86 km (m) into ``out`` (14, n)."""
     h = z * R0 / (R0 + z)                                     # eq. 18, geopotential height
     cell = ((h + _LUT_OFFSET) * 1e-3).astype(np.intp)
     coef = np.take(_LAYER_COEF, np.take(_LUT, cell), axis=0)  # (n, 5)
     tm = coef[:, 0] + coef[:, 1] * h
-    p = np.exp(coef[:, 2] + coef[:, 3] * np.log(tm) + coef[:, 4] * h)
-    rho = p * _RHO_PER_P_T / tm
-    a = np.sqrt(_SOUND * tm)
+    p = out[_P]
+    np.log(tm, out=p)
+    p *= coef[:, 3]
+    p += coef[:, 2]
+    p += coef[:, 4] * h
+    np.exp(p, out=p)
+    np.multiply(p, _RHO_PER_P_T, out=out[_RHO])
+    out[_RHO] /= tm
+    np.multiply(tm, _SOUND, out=out[_A])
+    np.sqrt(out[_A], out=out[_A])
     top = z > 80000.0
     if top.any():
         ratio = np.ones_like(z)
         ratio[top] = np.interp(z[top], _MRATIO_Z, _MRATIO)
-        t = tm * ratio
-        mm = M0 * ratio
+        np.multiply(tm, ratio, out=out[_T])
+        np.multiply(ratio, M0, out=out[_MM])
     else:
-        t = tm
-        mm = np.full_like(z, M0)
-    mu = SUTHERLAND_BETA * t * np.sqrt(t) / (t + SUTHERLAND_S_K)
-    n = p / (K_B * t)
-    zero = np.zeros_like(z)
-    return (t, p, rho, a, mu, mu / rho, mm, n, F_N2 * n, F_O2 * n, zero, F_AR * n,
-            F_HE * n, zero)
+        out[_T] = tm
+        out[_MM] = M0
+    n = out[_N]
+    np.divide(p, out[_T], out=n)
+    n *= 1.0 / K_B
+    np.multiply(n, F_N2, out=out[_N2])
+    np.multiply(n, F_O2, out=out[_O2])
+    np.multiply(n, F_AR, out=out[_AR])
+    np.multiply(n, F_HE, out=out[_HE])
+    out[_O] = 0.0
+    out[_H] = 0.0
+    _transport(out)
 
 
 # ------------------------------------------------------------------------- upper (> 86 km)
@@ -279,10 +311,10 @@ def _build_table():
     with np.errstate(divide="ignore"):
         cols = [t, np.log(p), np.log(rho)] + [np.where(n[s] > 0, np.log(n[s]), _LN_ZERO)
                                              for s in _SPECIES]
-    vals = np.stack(cols, axis=1)                                   # (nodes, 9)
-    # Per cell: the value at its lower node and the difference to the upper node (row-major,
-    # so that one np.take gathers a point's 9 numbers together).
-    return (z, np.ascontiguousarray(vals[:-1]), np.ascontiguousarray(np.diff(vals, axis=0)))
+    vals = np.stack(cols)                                           # (9, nodes)
+    # Per column and cell: the value at its lower node and the difference to the upper node,
+    # one contiguous row per column (a gather from a 146 kB row stays in cache).
+    return (z, np.ascontiguousarray(vals[:, :-1]), np.ascontiguousarray(np.diff(vals, axis=1)))
 
 
 def _upper_table():
@@ -297,53 +329,62 @@ def _upper_table():
 _MASS_COL = np.array([_MASS[s] for s in _SPECIES])
 
 
-def _upper(z):
-    """The 14 outputs for 86 km < z <= 1000 km: linear interpolation in the table."""
+def _upper(z, out):
+    """Write the 14 outputs for 86 km < z <= 1000 km into ``out`` (14, n): linear
+    interpolation of T, ln p, ln rho, ln n_i in the table, column by column."""
     _, base, delta = _upper_table()
     u = (z - Z86_M) * (1.0 / TABLE_STEP_M)
     i = u.astype(np.intp)
-    np.minimum(i, base.shape[0] - 1, out=i)
+    np.minimum(i, base.shape[1] - 1, out=i)
     f = u - i
-    v = np.take(delta, i, axis=0)                                   # (n, 9)
-    v *= f[:, None]
-    v += np.take(base, i, axis=0)
-    np.exp(v[:, 1:], out=v[:, 1:])
-    t, p, rho = v[:, 0], v[:, 1], v[:, 2]
-    n = p / (K_B * t)
-    mm = rho * NA / n
-    a = np.sqrt(GAMMA_AIR * RSTAR * t / mm)
-    mu = SUTHERLAND_BETA * t * np.sqrt(t) / (t + SUTHERLAND_S_K)
-    return (t, p, rho, a, mu, mu / rho, mm, n, v[:, 3], v[:, 4], v[:, 5], v[:, 6], v[:, 7],
-            v[:, 8])
+    tmp = np.empty(z.size)
+    for k in range(9):                  # rows 0..8 of out are the table's 9 columns
+        np.take(delta[k], i, out=tmp)
+        tmp *= f
+        np.take(base[k], i, out=out[k])
+        out[k] += tmp
+    np.exp(out[1:9], out=out[1:9])
+    t = out[_T]
+    n = out[_N]
+    np.divide(out[_P], t, out=n)
+    n *= 1.0 / K_B                                              # n = p / (k T)
+    mm = out[_MM]
+    np.divide(out[_RHO], n, out=mm)
+    mm *= NA                                                    # M = rho N_A / n
+    a = out[_A]
+    np.divide(t, mm, out=a)
+    a *= GAMMA_AIR * RSTAR
+    np.sqrt(a, out=a)                                           # a = sqrt(gamma R* T / M)
+    _transport(out)
 
 
-def _kernel(z):
+def _kernel(z, out):
     low = z <= Z86_M
     nlow = int(np.count_nonzero(low))
     if nlow == z.size:
-        return _lower(z)
-    if nlow == 0:
-        return _upper(z)
-    outs = tuple(np.empty_like(z) for _ in range(14))
-    lo = np.flatnonzero(low)
-    hi = np.flatnonzero(~low)
-    for o, v in zip(outs, _lower(z[lo])):
-        o[lo] = v
-    for o, v in zip(outs, _upper(z[hi])):
-        o[hi] = v
-    return outs
+        _lower(z, out)
+    elif nlow == 0:
+        _upper(z, out)
+    else:
+        for mask, fn in ((low, _lower), (~low, _upper)):
+            part = np.empty((14, int(np.count_nonzero(mask))))
+            fn(z[mask], part)
+            out[:, mask] = part
 
 
-OUTPUTS = ("temperature_K", "pressure_Pa", "density_kg_m3", "speed_of_sound_m_s",
-           "dynamic_viscosity_Pa_s", "kinematic_viscosity_m2_s", "mean_molar_mass_kg_kmol",
-           "number_density_m3", "number_density_N2_m3", "number_density_O2_m3",
-           "number_density_O_m3", "number_density_Ar_m3", "number_density_He_m3",
-           "number_density_H_m3")
+OUTPUTS = ROWS
 
 
 def compute(alt_m: np.ndarray) -> dict:
-    """US76 at geometric altitudes ``alt_m`` (flat float64 array, already range-checked)."""
-    outs = map_chunks(_kernel, alt_m)
-    res = dict(zip(OUTPUTS, outs))
-    res["exospheric_temperature_K"] = np.full(alt_m.shape, _TINF)
+    """US76 at geometric altitudes ``alt_m`` (flat float64 array, already range-checked).
+
+    The kernels run over cache-sized chunks (as envcore._chunks.map_chunks does) and write
+    straight into one (14, n) block whose rows are the returned arrays."""
+    n = alt_m.size
+    out = np.empty((14, n))
+    for start in range(0, n, CHUNK):
+        stop = min(start + CHUNK, n)
+        _kernel(alt_m[start:stop], out[:, start:stop])
+    res = dict(zip(ROWS, out))
+    res["exospheric_temperature_K"] = np.full(n, _TINF)
     return res
