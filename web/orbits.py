@@ -7,6 +7,7 @@ sampled around the scene's epoch, recomputed when the epoch leaves its middle ha
 from __future__ import annotations
 
 import math
+import threading
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -51,6 +52,7 @@ class SceneOrbit:
     line: OrbitLine | None = None
     note: str = ""
     extra: dict = field(default_factory=dict)
+    line_window: tuple = (-0.5, 0.5)      # the orbit line, in periods around the epoch
 
     def positions(self, t: Epoch) -> np.ndarray:      # pragma: no cover - abstract
         raise NotImplementedError
@@ -62,7 +64,7 @@ class SceneOrbit:
         if ln is not None and ln.generation == generation and \
                 abs(t - ln.center) < 0.25 * self.period_s:
             return None
-        dt = np.linspace(-0.5, 0.5, LINE_POINTS) * self.period_s
+        dt = np.linspace(*self.line_window, LINE_POINTS) * self.period_s
         pts = self.positions(t + dt)
         self.line = OrbitLine(t, pts, generation)
         return pts
@@ -88,10 +90,17 @@ class TLEOrbit(SceneOrbit):
 
 
 class NumericalOrbit(SceneOrbit):
-    """An orbit integrated from a GCRS state with a gravity model of envcore."""
+    """An orbit integrated from a GCRS state with a gravity model of envcore.
+
+    The trajectory is integrated in segments of ``span_s``; the next segment is integrated in a
+    background thread when the scene's epoch enters the last quarter of the covered span (the
+    marker waits, hidden, if the clock outruns it). When the epoch jumps outside the covered
+    span by more than ``max_gap_s`` (a jump of the clock) and a ``reseed`` function is given,
+    the orbit restarts from ``reseed(t)`` (its TLE's state at that epoch), as a user would
+    re-initialise a propagation; without one, such epochs show no marker."""
 
     def __init__(self, name, r0_m, v0_m_s, t0: Epoch, color, gravity: str = "j2",
-                 span_s: float | None = None):
+                 span_s: float | None = None, reseed=None, max_gap_s: float = 86400.0):
         r0, v0 = np.asarray(r0_m, float), np.asarray(v0_m_s, float)
         a = 1.0 / (2.0 / np.linalg.norm(r0) - np.dot(v0, v0) / GM_EARTH)
         if not a > 0:
@@ -100,31 +109,65 @@ class NumericalOrbit(SceneOrbit):
         period = 2 * math.pi * math.sqrt(a ** 3 / GM_EARTH)
         super().__init__(name=name, kind="numerical", color=color, period_s=period,
                          note=f"numerical, {gravity} gravity")
+        self.line_window = (0.0, 1.0)       # one revolution ahead (integrated forwards)
         self.gravity = gravity
-        self.span_s = span_s or max(4 * period, 86400.0)
-        self.t0 = t0
-        # segments (offset from t0 in s, trajectory): extended forwards as the clock runs
-        self._segments = [(0.0, propagate(r0, v0, t0, self.span_s, gravity=gravity))]
+        self.span_s = span_s or max(4 * period, 6 * 3600.0)
+        self.reseed = reseed
+        self.max_gap_s = max_gap_s
+        self._lock = threading.Lock()
+        self._pending: threading.Thread | None = None
+        self._seed(t0, r0, v0)
 
-    def _cover(self, dt_max: float) -> None:
-        for _ in range(64):
+    def _seed(self, t0, r0, v0) -> None:
+        traj = propagate(r0, v0, t0, self.span_s, gravity=self.gravity)
+        with self._lock:
+            self.t0 = t0
+            # segments (offset from t0 in s, trajectory), extended forwards
+            self._segments = [(0.0, traj)]
+            self.line = None
+
+    @property
+    def covered_s(self) -> tuple[float, float]:
+        with self._lock:
+            return self._segments[0][0], self._segments[-1][0] + self.span_s
+
+    def _extend_async(self) -> None:
+        if self._pending is not None and self._pending.is_alive():
+            return
+        with self._lock:
             off, traj = self._segments[-1]
-            if dt_max <= off + self.span_s:
-                return
+            t0 = self.t0
+
+        def work():
             r, v = traj.state(self.span_s)
-            self._segments.append((off + self.span_s, propagate(
-                np.asarray(r), np.asarray(v), self.t0 + (off + self.span_s), self.span_s,
-                gravity=self.gravity)))
-            self._segments = self._segments[-8:]
+            nxt = propagate(np.asarray(r), np.asarray(v), t0 + (off + self.span_s),
+                            self.span_s, gravity=self.gravity)
+            with self._lock:
+                if self.t0 is t0 and self._segments[-1][0] == off:
+                    self._segments.append((off + self.span_s, nxt))
+                    self._segments = self._segments[-6:]
+
+        self._pending = threading.Thread(target=work, name="orbit-extend", daemon=True)
+        self._pending.start()
 
     def positions(self, t: Epoch) -> np.ndarray:
-        """GCRS positions at ``t``; NaN before the initial epoch (or beyond 64 segments)."""
+        """GCRS positions at ``t``; NaN outside the integrated span."""
         t = t if isinstance(t, Epoch) else Epoch(t)
         dt = np.atleast_1d(np.asarray(t - self.t0, float))
+        lo, hi = self.covered_s
+        mid = float(np.median(dt))
+        if self.reseed is not None and (mid < lo or mid > hi + self.max_gap_s):
+            r0, v0 = self.reseed(t if not t.ndim else t[len(dt) // 2])
+            if np.all(np.isfinite(r0)) and np.all(np.isfinite(v0)):
+                self._seed(t if not t.ndim else t[len(dt) // 2], r0, v0)
+                dt = np.atleast_1d(np.asarray(t - self.t0, float))
+                lo, hi = self.covered_s
+        if dt.max() > hi - 0.25 * self.span_s:
+            self._extend_async()
         out = np.full((dt.size, 3), np.nan)
-        if np.isfinite(dt).any() and dt.max() > 0:
-            self._cover(float(dt.max()))
-        for off, traj in self._segments:
+        with self._lock:
+            segments = list(self._segments)
+        for off, traj in segments:
             m = (dt >= off) & (dt <= off + self.span_s)
             if m.any():
                 out[m] = np.asarray(traj.state(dt[m] - off)[0]).reshape(-1, 3)

@@ -241,16 +241,18 @@ class Dashboard:
         v0 = (orbit.positions(t + 0.5) - orbit.positions(t - 0.5))
         if not np.all(np.isfinite(r0)) or not np.all(np.isfinite(v0)):
             raise EnvcoreError(f"{orbit.name} has no state at {t.iso(0)}")
+        def reseed(te, _o=orbit):
+            return _o.positions(te), _o.positions(te + 0.5) - _o.positions(te - 0.5)
         return self.add_numerical(f"{orbit.name} (numerical)", r0, v0, t, gravity=gravity,
-                                  color=orbit.color)
+                                  color=orbit.color, reseed=reseed)
 
     def add_numerical(self, name, r0_gcrs_m, v0_gcrs_m_s, t0, *, gravity: str = "j2",
-                      color=None) -> NumericalOrbit:
+                      color=None, reseed=None) -> NumericalOrbit:
         t0 = t0 if isinstance(t0, Epoch) else Epoch(t0)
         with self._lock:
             orbit = NumericalOrbit(name, r0_gcrs_m, v0_gcrs_m_s, t0,
                                    color or PALETTE[len(self.orbits) % len(PALETTE)],
-                                   gravity=gravity)
+                                   gravity=gravity, reseed=reseed)
             self._add_orbit(orbit)
             return orbit
 
@@ -533,8 +535,11 @@ class Dashboard:
     # ------------------------------------------------------------------ GUI
     def _build_gui(self) -> None:
         gui = self.server.gui
-        gui.configure_theme(dark_mode=True, control_layout="collapsible", show_logo=False,
-                            show_share_button=False, control_width="medium")
+        gui.configure_theme(dark_mode=True, show_logo=False, show_share_button=False,
+                            control_width="medium")
+        panel = getattr(gui, "main_panel", None)
+        if panel is not None and hasattr(panel, "dock_right"):
+            panel.dock_right()
         self._follow_offset_target = {}
         self.time_md = gui.add_markdown("**UTC** -")
         with gui.add_folder("Time"):

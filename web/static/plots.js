@@ -1,5 +1,5 @@
 // The plots page: every curve comes from the service's /v1 API (same origin), drawn with the
-// plotly.js bundle served from /web-static/vendor (no CDN).
+// plotly.js bundle served by the service from /web-static/vendor (nothing from outside).
 "use strict";
 
 const DARK = {
