@@ -39,6 +39,7 @@ there are or in which order they are stepped.
 """
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -279,6 +280,57 @@ def _partial_fractions(a, c):
     return -a2 - a3, a2, a3
 
 
+def _moments_1(a, h):
+    """Scalar _moments (the same rule: series below x = 0.05, closed forms above)."""
+    x = a * h
+    if x < 0.05:
+        out = []
+        for k in range(3):
+            poly = _SERIES_L[k][-1]
+            for coef in _SERIES_L[k][-2::-1]:
+                poly = poly * x + coef
+            out.append(h ** (k + 1) * poly)
+        return out
+    e = math.exp(-x)
+    em1 = -math.expm1(-x)
+    return [em1 / a, (em1 - x * e) / (a * a), (2.0 * em1 - e * x * (2.0 + x)) / (a * a * a)]
+
+
+_SERIES_L = _SERIES.tolist()
+
+
+def _chol3_1(q11, q12, q22, q13, q23, q33):
+    l11 = math.sqrt(max(q11, 1e-300))
+    l21 = q12 / l11
+    l31 = q13 / l11
+    l22 = math.sqrt(max(q22 - l21 * l21, 1e-300))
+    l32 = (q23 - l31 * l21) / l22
+    l33 = math.sqrt(max(q33 - l31 * l31 - l32 * l32, 0.0))
+    return l11, l21, l22, l31, l32, l33
+
+
+def _channel_1(lam, mu, h):
+    """Scalar _channel (h finite) or the stationary Cholesky factor (h = inf)."""
+    if math.isinf(h):
+        return None, None, None, _chol3_1(0.5, 0.25, 0.25, mu / (lam + mu),
+                                          lam * mu / (lam + mu) ** 2, mu / (2 * lam))
+    a0, a1, a2 = _moments_1(2 * lam, h)
+    b0, b1, _ = _moments_1(lam + mu, h)
+    c0 = _moments_1(2 * mu, h)[0]
+    ea = math.exp(-lam * h)
+    return ea, ea * lam * h, math.exp(-mu * h), _chol3_1(
+        lam * a0, lam * lam * a1, lam * lam * lam * a2, mu * b0, lam * mu * b1,
+        mu * mu / lam * c0)
+
+
+def _partial_fractions_1(a, c):
+    if abs(c - a) < 1e-6 * a:
+        c = a * (1 + 1e-6)
+    a2 = (SQRT3 - 1.0) / (a - c)
+    a3 = -(c - SQRT3 * a) / (c - a) ** 2
+    return -a2 - a3, a2, a3
+
+
 class DrydenTurbulence:
     """N independent vehicle streams of Dryden turbulence sampled every ``dt_s``.
 
@@ -310,6 +362,8 @@ class DrydenTurbulence:
         poe, w20 = _poe_and_w20(intensity, probability_of_exceedance, wind20_m_s)
         # figure 7 at this probability, once: sigma (ft/s) versus altitude (ft)
         self._row_ft_s = _high_sigma_ft_s(POE_ALT_FT, poe)
+        self._row_list = self._row_ft_s.tolist()
+        self._alt_list = POE_ALT_FT.tolist()
         self._sw_low_ft_s = 0.1 * w20 / FT_M
         n = int(n_vehicles)
         self._gens: list = [self._generator(i) for i in range(n)]
@@ -492,11 +546,81 @@ class DrydenTurbulence:
             self._x[idx[new]] = self._stationary(dyn_inf, self._noise(idx[new]))
             self._started[idx[new]] = True
 
+    def _step_one(self, i, alt, vel) -> TurbulenceState:
+        """step() for one vehicle in plain floats (the service steps one vehicle per request):
+        the same formulas as the vectorised path, about ten times fewer interpreter calls."""
+        b = self.wingspan_m
+        h = max((alt - self.ground_alt_m) / FT_M, MIN_FT)
+        hl = min(h, LOW_FT)
+        den = 0.177 + 0.000823 * hl
+        luv_l = hl / den ** 1.2
+        suv_l = self._sw_low_ft_s / den ** 0.4
+        hh = max(h, HIGH_FT)
+        alts = self._alt_list
+        if hh >= alts[-1]:
+            s_h = self._row_list[-1]
+        else:
+            j = bisect.bisect_right(alts, hh) - 1
+            w = (hh - alts[j]) / (alts[j + 1] - alts[j])
+            s_h = self._row_list[j] + w * (self._row_list[j + 1] - self._row_list[j])
+        f = min(max((h - LOW_FT) * (1.0 / (HIGH_FT - LOW_FT)), 0.0), 1.0)
+        su = (suv_l + f * (s_h - suv_l)) * FT_M
+        sw = (self._sw_low_ft_s + f * (s_h - self._sw_low_ft_s)) * FT_M
+        lu = (luv_l + f * (L_HIGH_FT - luv_l)) * FT_M
+        lw = (hl + f * (L_HIGH_FT - hl)) * FT_M
+        cq = 4 * b / (math.pi * vel)
+        cr = 3 * b / (math.pi * vel)
+        lam_v, mu_v, lam_w, mu_w = vel / lu, 1.0 / cr, vel / lw, 1.0 / cq
+        x = self._x[i]
+        if not self._started[i]:
+            z = self._noise(np.array([i]))[0].tolist()
+            st = [z[0]]
+            for c0, (lam, mu) in ((1, (lam_v, mu_v)), (4, (lam_w, mu_w))):
+                l11, l21, l22, l31, l32, l33 = _channel_1(lam, mu, math.inf)[3]
+                z1, z2, z3 = z[c0], z[c0 + 1], z[c0 + 2]
+                st += [l11 * z1, l21 * z1 + l22 * z2, l31 * z1 + l32 * z2 + l33 * z3]
+            st.append(z[7])
+            x[:] = st
+            self._started[i] = True
+        xi = self._noise(np.array([i]))[0].tolist()
+        xo = x.tolist()
+        dt = self.dt_s
+        new = [0.0] * 8
+        new[0] = math.exp(-dt * vel / lu) * xo[0] + math.sqrt(-math.expm1(-2 * dt * vel / lu)) \
+            * xi[0]
+        for c0, (lam, mu) in ((1, (lam_v, mu_v)), (4, (lam_w, mu_w))):
+            ea, eah, ec, (l11, l21, l22, l31, l32, l33) = _channel_1(lam, mu, dt)
+            z1, z2, z3 = xi[c0], xi[c0 + 1], xi[c0 + 2]
+            x1, x2, x3 = xo[c0], xo[c0 + 1], xo[c0 + 2]
+            new[c0] = ea * x1 + l11 * z1
+            new[c0 + 1] = ea * x2 + eah * x1 + (l21 * z1 + l22 * z2)
+            new[c0 + 2] = ec * x3 + (l31 * z1 + l32 * z2 + l33 * z3)
+        new[7] = math.exp(-dt * mu_w) * xo[7] + math.sqrt(-math.expm1(-2 * dt * mu_w)) * xi[7]
+        x[:] = new
+        spp = sw * math.sqrt(0.1 * math.pi ** 2 * (math.pi * lw / (4 * b)) ** (1 / 3)
+                             / (b * lw))
+        av1, av2, av3 = _partial_fractions_1(lu / vel, cr)
+        aw1, aw2, aw3 = _partial_fractions_1(lw / vel, cq)
+        return TurbulenceState(
+            su * new[0], su * (SQRT3 * new[1] + (1 - SQRT3) * new[2]),
+            sw * (SQRT3 * new[4] + (1 - SQRT3) * new[5]), spp * new[7],
+            -(sw / vel) * (aw1 * new[4] + aw2 * new[5] + aw3 * new[6]),
+            (su / vel) * (av1 * new[1] + av2 * new[2] + av3 * new[3]))
+
     def step(self, alt_m, airspeed_m_s, vehicles=None) -> TurbulenceState:
         """Advance ``vehicles`` (an index, indices, or None = all) by dt_s at height ``alt_m``
         (m, above ground_alt_m) and true airspeed ``airspeed_m_s`` (clamped to >= 1 m/s);
-        returns their gusts (scalars for a single integer index)."""
+        returns their gusts (floats for a single integer index)."""
         single = isinstance(vehicles, (int, np.integer))
+        if single and np.ndim(alt_m) == 0 and np.ndim(airspeed_m_s) == 0:
+            i = int(self._indices(vehicles)[0])
+            alt, vel = float(alt_m), float(airspeed_m_s)
+            if not math.isfinite(alt):
+                raise InputError(f"alt_m must be finite; got {alt_m}", field="alt_m")
+            if not math.isfinite(vel) or vel < 0:
+                raise InputError(f"airspeed_m_s must be within [0, inf]; got {airspeed_m_s:g}",
+                                 field="airspeed_m_s", valid_range=(0.0, None))
+            return self._step_one(i, alt, max(vel, MIN_AIRSPEED_M_S))
         idx = self._indices(vehicles)
         alt, vel = self._inputs(alt_m, airspeed_m_s, idx.size)
         self._start(idx, alt, vel)

@@ -221,3 +221,23 @@ def test_bad_input():
         t.step(np.nan, 50.0)
     with pytest.raises(InputError, match="one value per stepped vehicle"):
         t.step([1.0, 2.0, 3.0], 50.0)
+
+
+def test_single_vehicle_fast_path_matches_vectorised_path():
+    # step(alt, v, vehicles=i) with scalars runs in plain floats; vehicles=[i] runs the numpy
+    # path: the same formulas, so the same record to rounding (math vs numpy exp/expm1 differ
+    # in the last bit; q and r are small differences of larger terms: 1e-9 relative)
+    a = DrydenTurbulence(2, dt_s=0.01, seed=4, intensity="severe")
+    b = DrydenTurbulence(2, dt_s=0.01, seed=4, intensity="severe")
+    for alt, v in zip(np.linspace(0.0, 25000.0, 600), np.linspace(0.0, 700.0, 600)):
+        x = a.step(alt, v, vehicles=1)
+        y = b.step([alt], [v], vehicles=[1])
+        assert isinstance(x.u_m_s, float)
+        for name in NAMES:
+            assert getattr(x, name) == pytest.approx(getattr(y, name)[0], rel=1e-9, abs=1e-12)
+    with pytest.raises(InputError, match="airspeed_m_s must be within"):
+        a.step(100.0, -2.0, vehicles=0)
+    with pytest.raises(InputError, match="alt_m must be finite"):
+        a.step(float("nan"), 2.0, vehicles=0)
+    with pytest.raises(InputError, match=r"vehicles must be indices in \[0, 1\]; got 5"):
+        a.step(100.0, 2.0, vehicles=5)
