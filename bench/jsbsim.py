@@ -71,7 +71,7 @@ def main() -> None:
                      "1/4: " + ("met" if rate >= vanilla / 4 else "NOT met")])
     from server.testing import LiveServer
     with tempfile.TemporaryDirectory() as tmp, LiveServer(tmp) as srv:
-        for batch, lead in ((1, 0), (1, 4), (8, 1)):
+        for batch, lead in ((1, 0), (1, 4), (4, 1), (8, 1)):
             rate = _flight_rate(lambda: RemoteSource(srv.url, "default"), batch=batch, lead=lead)
             rows.append(["remote source (vehicle stream, msgpack)", batch, lead, rate,
                          rate / vanilla, "1/30: " + ("met" if rate >= vanilla / 30 else

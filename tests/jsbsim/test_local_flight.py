@@ -57,7 +57,8 @@ def test_felt_gravity_and_atmosphere_in_the_powered_ascent(real_env):
     """Felt gravity (inertial acceleration minus non-gravitational forces per unit mass) equals
     the environment's gravity at the vehicle's actual position to 1e-9 relative, and JSBSim's
     reported pressure, density and speed of sound equal the environment's at the actual state
-    to 1e-6 relative, every step of the powered ascent to 60 s (Mach 1.2)."""
+    to 1e-6 relative, every step of the powered ascent to 60 s (Mach 1.2), with the local
+    source's default schedule (8 steps per call: measured 2.5e-7, at the hold-down release)."""
     errs = []
 
     def check(fl):

@@ -23,10 +23,11 @@ def test_remote_equals_local(live, batch, lead):
     """Same environment configuration on the service and in-process, same request schedule:
     the same trajectory to 1e-9 relative (in fact bit for bit: the same envcore code evaluates
     the same points, and msgpack carries float64 exactly)."""
-    remote = fly(RemoteSource(live.url, CONFIG["name"], config=CONFIG), end_time_s=30.0,
+    end = 15.0 if batch == 1 else 30.0           # one request per step is slower: shorter
+    remote = fly(RemoteSource(live.url, CONFIG["name"], config=CONFIG), end_time_s=end,
                  batch=batch, lead=lead)
-    local = fly(LocalSource(Environment(CONFIG)), end_time_s=30.0, batch=batch, lead=lead)
-    assert remote.completed and local.completed and remote.steps == local.steps == 3600
+    local = fly(LocalSource(Environment(CONFIG)), end_time_s=end, batch=batch, lead=lead)
+    assert remote.completed and local.completed and remote.steps == local.steps == end * 120
     assert remote.info.epoch == "2026-12-12T12:00:00Z" and remote.epa0_rad == local.epa0_rad
     r_remote, r_local = remote.log.vector("r_ecef_"), local.log.vector("r_ecef_")
     rel = np.linalg.norm(r_remote - r_local, axis=1) / np.linalg.norm(r_local, axis=1)

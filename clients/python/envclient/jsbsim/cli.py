@@ -68,7 +68,7 @@ def _common(p) -> None:
     p.add_argument("--end", type=float, default=None, metavar="S",
                    help="stop at this flight time (default: the script's end)")
     p.add_argument("--batch", type=int, default=None,
-                   help="steps per environment request (default: 1 local, 8 remote)")
+                   help="steps per environment request (default: 8 local, 4 remote)")
     p.add_argument("--lead", type=int, default=None,
                    help="requests kept in flight ahead of JSBSim (default: 0 local, 1 remote)")
     p.add_argument("--log-every", type=int, default=1, metavar="N",
@@ -83,15 +83,6 @@ def _common(p) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--jsbsim-output", action="store_true",
                    help="let JSBSim print its console messages")
-
-
-def defaults(local: bool, batch, lead) -> tuple[int, int]:
-    """Steps per request and requests in flight: exact single steps in-process; batches of 8
-    with one more in flight over the network (horizons 9-16 steps: prediction error below a
-    millimetre on the J246 ascent except at staging transients)."""
-    if local:
-        return batch or 1, 0 if lead is None else lead
-    return batch or 8, 1 if lead is None else lead
 
 
 def _progress_bar(enabled: bool, desc: str):
@@ -143,7 +134,7 @@ def cmd_fly(args) -> int:
     script_name = Path(args.script).stem
     vid = args.vehicle_id or script_name
     out = Path(args.out or f"out/fly-{script_name}-{args.environment}")
-    batch, lead = defaults(args.local, args.batch, args.lead)
+    batch, lead = args.batch, args.lead
     source = make_source(args, args.environment, config, vid)
     publisher = None
     scene_url = None if args.no_scene else (args.scene or (
@@ -222,7 +213,7 @@ def cmd_compare(args) -> int:
     from .compare import compare_atmospheres
     from .sources import SourceError
     models = [m.strip() for m in args.models.split(",") if m.strip()]
-    batch, lead = defaults(args.local, args.batch, args.lead)
+    batch, lead = args.batch, args.lead
     try:
         paths = compare_atmospheres(
             models, reference=args.reference, out_dir=args.out, script=args.script,

@@ -48,6 +48,9 @@ class LocalSource(Source):
     """Environment values from an in-process ``envcore.Environment``."""
 
     kind = "local"
+    # 8 steps per vectorised call: prediction horizons of 1-8 steps (1/15 s on J2461), whose
+    # error keeps p and rho within 3e-7 of the environment at the flown state
+    schedule = (8, 0)
 
     def __init__(self, environment=None, *, config=None, vehicle_id: str = "J246"):
         from envcore.environment import Environment

@@ -34,6 +34,8 @@ class RemoteSource(Source):
     """Environment values from the service at ``url`` (``http://host:port``)."""
 
     kind = "remote"
+    # 4 steps per message and one more message in flight: horizons of 5-8 steps (as local)
+    schedule = (4, 1)
 
     def __init__(self, url: str = "http://127.0.0.1:8000", environment: str = "default", *,
                  config: dict | None = None, api_key: str | None = None,

@@ -162,15 +162,21 @@ class Flight:
     :mod:`envclient.jsbsim.scene`) receives the state at its own rate. ``progress(t, t_end)`` is
     called about 200 times per flight. ``on_step(flight)`` is called after every step (tests).
     ``pace`` > 0 holds the flight to ``pace`` x real time (a live dashboard); None: full speed.
-    ``batch`` and ``lead``: see the module's notes (defaults: one exact step per request).
+    ``batch`` and ``lead``: see the module's notes (default: the source's ``schedule``, 8 steps
+    per call in-process, 4 per message with one more in flight remotely: horizons of at most 8
+    steps).
     """
 
     def __init__(self, source: Source | None = None, *, script: str = "scripts/J2461.xml",
                  root: str | Path | None = None, aircraft_root: str | Path | None = None,
-                 end_time_s: float | None = None, batch: int = 1, lead: int = 0,
+                 end_time_s: float | None = None, batch: int | None = None,
+                 lead: int | None = None,
                  log_every: int = 1, publisher=None, progress=None, on_step=None,
                  align_earth: bool = True, quiet: bool = True, vehicle_id: str = "J246",
                  pace: float | None = None):
+        default = source.schedule if source is not None else (1, 0)
+        batch = default[0] if batch is None else batch
+        lead = default[1] if lead is None else lead
         if batch < 1 or lead < 0:
             raise ValueError("batch must be >= 1 and lead >= 0")
         self.source = source

@@ -53,9 +53,13 @@ class SourceInfo:
 
 
 class Source:
-    """Base class: ``open()``, then ``submit``/``receive`` pairs, then ``close()``."""
+    """Base class: ``open()``, then ``submit``/``receive`` pairs, then ``close()``.
+
+    ``schedule`` = (batch, lead): the runner's default steps per request and requests in flight
+    for this kind of source (see :mod:`envclient.jsbsim.runner`)."""
 
     kind = "source"
+    schedule = (1, 0)
 
     def open(self) -> SourceInfo:
         raise NotImplementedError
