@@ -197,6 +197,11 @@ def _other_rows():
 def _dryden_rows():
     from envcore.wind import DrydenTurbulence
     rows = []
+    t = DrydenTurbulence(1, dt_s=0.01, seed=1)
+    t.step(3000.0, 150.0, vehicles=0)
+    dt = best_time(lambda: [t.step(3000.0, 150.0, vehicles=0) for _ in range(500)],
+                   repeat=3) / 500
+    rows.append(["step(alt, v, vehicles=0): one vehicle, plain floats", 1 / dt, dt * 1e6])
     for nveh in (1, 100, 10_000):
         t = DrydenTurbulence(nveh, dt_s=0.01, seed=1)
         alt = np.linspace(100.0, 10000.0, nveh)
@@ -204,12 +209,12 @@ def _dryden_rows():
         t.step(alt, v)
         steps = 200 if nveh < 10_000 else 20
         dt = best_time(lambda: [t.step(alt, v) for _ in range(steps)], repeat=3) / steps
-        rows.append([f"step(), {nveh} vehicle(s) per call", nveh / dt, dt * 1e6])
+        rows.append([f"step(): {nveh} vehicle(s) per call, numpy", nveh / dt, dt * 1e6])
     t = DrydenTurbulence(1, dt_s=0.01, seed=1)
     t.record(1000, 3000.0, 150.0)
     n = 1_000_000
     dt = best_time(lambda: t.record(n, 3000.0, 150.0), repeat=2)
-    rows.append(["record(), 1e6 steps of one vehicle", n / dt, dt * 1e6])
+    rows.append(["record(): 1e6 steps of one vehicle (lfilter)", n / dt, dt * 1e6])
     print_table("Dryden turbulence (u, v, w, p, q, r per sample)",
                 ["path", "samples/s", "us per call"], rows)
 

@@ -25,7 +25,7 @@ import threading
 
 import numpy as np
 
-from .._validate import as_float_array, broadcast_shape, check_range
+from .._validate import as_float_array, check_range
 from ..constants import (AMU_KG, AVOGADRO_US76_PER_KMOL, BOLTZMANN_J_K, GAMMA_AIR,
                          R_STAR_J_KMOL_K)
 from ..errors import DataUnavailableError, InputError
@@ -76,7 +76,10 @@ def compute(version, alt_m, lat_deg, lon_deg, epoch, shape, *, f107=None, f107a=
         raise InputError("the NRLMSIS models need epoch (UTC), e.g. "
                          "epoch='2026-01-01T12:00:00Z'", field="epoch")
     t = epoch if isinstance(epoch, Epoch) else Epoch(epoch)
-    full = broadcast_shape(points=np.empty(shape), epoch=np.empty(t.shape))
+    try:
+        full = np.broadcast_shapes(tuple(shape), t.shape)
+    except ValueError:
+        full = None
     if full != tuple(shape):
         raise InputError(f"epoch of shape {t.shape} does not broadcast with the points "
                          f"{tuple(shape)}", field="epoch")

@@ -163,6 +163,9 @@ def test_bad_input_messages():
         atmosphere.evaluate("nrlmsise00", 400e3, 95.0, 0, t)
     with pytest.raises(OutOfDomainError, match=r"for nrlmsise00; got 1\.5e\+06"):
         atmosphere.evaluate("nrlmsise00", 1.5e6, 0, 0, t)
+    with pytest.raises(InputError, match=r"epoch of shape \(3,\) does not broadcast with the "
+                                         r"points \(2,\)"):
+        atmosphere.evaluate("nrlmsise00", [4e5, 5e5], 0, 0, [t, t, t])
     with pytest.raises(InputError, match="unknown option 'f10' .* valid: ap, ap7"):
         atmosphere.evaluate("nrlmsise00", 400e3, 0, 0, t, f10=100)
 
