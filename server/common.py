@@ -104,7 +104,8 @@ def query_vector(text: str | None, field: str, required: bool = True):
     if len(vals) != 3:
         raise InputError(f"{field} must have 3 components (x,y,z); got {len(vals)}",
                          field=field, valid_range=[3, 3])
-    return np.array(vals)
+    from envcore._validate import as_float_array
+    return check_bounds(field, as_float_array(field, np.array(vals)))
 
 
 def query_list(text: str | None) -> list | None:
@@ -201,6 +202,30 @@ def answer(request: Request, value: Any, status_code: int = 200) -> Response:
                     media_type=codec.JSON)
 
 
+# Sanity bounds of the service on vectors (beyond them the models overflow into NaN):
+# positions within 1e13 m of the Earth (67 AU), speeds below the speed of light.
+POSITION_LIMIT_M = 1e13
+SPEED_LIMIT_M_S = 299792458.0
+
+
+def check_bounds(name: str, arr):
+    """InputError when a position or velocity is beyond the service's sanity bounds."""
+    lim = (POSITION_LIMIT_M if name.startswith("r_") else
+           SPEED_LIMIT_M_S if name.startswith("v_") else None)
+    if lim is None or np.size(arr) == 0:
+        return arr
+    a = np.abs(np.asarray(arr, dtype=float))
+    if a.max() > lim:
+        from envcore._validate import first_index
+        idx = first_index(a > lim)
+        raise InputError(f"{name} components must be within [-{lim:g}, {lim:g}]; got "
+                         f"{float(np.asarray(arr)[idx] if idx is not None else arr):g}"
+                         + (f" at index {idx}" if idx is not None else ""), field=name,
+                         index=list(idx) if isinstance(idx, tuple) else idx,
+                         valid_range=[-lim, lim])
+    return arr
+
+
 def as_array(name: str, value):
     from envcore._validate import as_float_array
     if isinstance(value, list) and value and isinstance(value[0], list):
@@ -210,7 +235,7 @@ def as_array(name: str, value):
                        if not isinstance(x, list) or len(x) != len(value[0]))
             raise InputError(f"{name} rows must all have the same length; row {bad} differs",
                              field=name, index=bad)
-    return as_float_array(name, value)
+    return check_bounds(name, as_float_array(name, value))
 
 
 def match_length(**named) -> int | None:

@@ -212,13 +212,15 @@ def _vec(name: str, value, required: bool):
           and all(isinstance(c, (int, float)) and not isinstance(c, bool) for c in value)):
         if not all(math.isfinite(c) for c in value):
             raise InputError(f"{name} must be finite; got {value}", field=name)
-        return value
+        from .common import check_bounds
+        return check_bounds(name, value)
     else:
         from .common import as_array
         arr = as_array(name, value)
     if arr.ndim not in (1, 2) or arr.shape[-1] != 3:
         raise InputError(f"{name} must have shape (3,) or (n, 3); got {arr.shape}", field=name)
-    return arr
+    from .common import check_bounds
+    return check_bounds(name, arr)
 
 
 def _when(env, msg: dict):
