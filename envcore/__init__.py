@@ -19,7 +19,7 @@ def __getattr__(name):
     import importlib
     if name in {"rotation", "geodesy", "attitude", "eop", "timescales", "constants", "orbits",
                 "gravity", "atmosphere", "wind", "magnetic", "ephemeris", "effects",
-                "environment"}:
+                "environment", "geoid"}:
         return importlib.import_module(f".{name}", __name__)
     if name == "Environment":
         from .environment import Environment
