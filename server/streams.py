@@ -21,6 +21,10 @@ slow subscriber skips intermediate states (newest wins) and never slows the publ
 may also publish on this socket: ``{"type": "state", "id", "t" | "epoch", "r_ecef_m",
 "v_ecef_m_s", "extra"}``.
 
+The scene hub lives in the process: with several workers (``envcore serve --workers N``) a
+scene subscriber sees the vehicles published to its own worker only; run one worker for a
+shared scene (the environment store itself is shared safely).
+
 Writes (publishing) need the API key when one is set: header ``X-API-Key`` or query parameter
 ``api_key`` (browsers cannot set WebSocket headers). Close codes: 4401 (bad key), 4404 (unknown
 environment), 1013 (too many connections), 1009 (message above the transport limit).
