@@ -30,7 +30,7 @@ __all__ = ["evaluate", "MODELS", "AtmosphereState"]
 
 _US76_REF = ("U.S. Standard Atmosphere, 1976, NOAA-S/T 76-1562 / NASA-TM-X-74335 "
              "(lower layers in closed form; 86-1000 km diffusion equations integrated once "
-             "and tabulated every 100 m)")
+             "and tabulated every 50 m)")
 _MSIS00_REF = ("Picone, Hedin, Drob, Aikin, NRLMSISE-00 empirical model of the atmosphere, "
                "J. Geophys. Res. 107(A12) 1468, 2002; via pymsis (version 0)")
 _MSIS21_REF = ("Emmert et al., NRLMSIS 2.0, Earth and Space Science 8, 2021, and the NRLMSIS "

@@ -8,7 +8,9 @@ temperature T_M in geopotential height H = r0 Z / (r0 + Z) (eq. 18, r0 = 6 356 7
 hydrostatic pressure in closed form (eqs. 33a, 33b), rho = P M0 / (R* T_M) (eq. 42), the kinetic
 temperature T = T_M M/M0 with the M/M0 ratio of table 8 between 80 and 86 km (linear between
 its 0.5 km entries), a = sqrt(gamma R* T_M / M0) (eq. 50) and Sutherland's viscosity (eq. 51).
-The composition is the sea-level one of table 3 (N2, O2, Ar, He; O and H are zero).
+The composition is the sea-level one of table 3 (N2, O2, Ar, He; O and H are zero), so the
+species step by 2.5e-4 (and O from 0 to 8.6e16 m^-3) at 86 km onto the document's 86 km values;
+T, P and rho join there to 1e-5.
 
 From 86 to 1000 km the kinetic temperature is the document's four segments (eqs. 25-31:
 isothermal, elliptical, linear, exponential towards T_inf = 1000 K) and the number densities of
@@ -17,8 +19,8 @@ tables 6 and 7 and the 86 km / 500 km boundary values. Those equations are integ
 altitude, so instead of integrating per point (as ``ussa1976`` does, on a coarse grid, which
 costs it 3-7 % at 200-500 km) they are integrated once, at first use, on a 25 m grid split at
 every breakpoint (86, 91, 95, 97, 100, 110, 115, 120, 150, 500 km) by the trapezoidal rule
-(converged to 1e-7 against a 5 m integration), and tabulated every 50 m as T, ln P, ln rho and
-ln n_i (18 281 nodes, 1.3 MB). A query is a linear interpolation in that table: its error is at
+(within 5e-7 of a 5 m integration), and tabulated every 50 m as T, ln P, ln rho and ln n_i
+(18 281 nodes, 2.6 MB with the per-cell differences). A query is a linear interpolation in that table: its error is at
 most 1.2e-5 relative (n_O near 91 km, every species near the end of the elliptical temperature
 segment at 110 km; 3e-6 elsewhere, measured against the 5 m integration), far inside the
 document's own 5 significant figures. P = sum(n_i) k T and rho = sum(n_i m_i) / N_A
