@@ -10,7 +10,9 @@ Points: latitude -90..90, longitude -180..180, height 0..850 km, one epoch (2026
   field twice inside), (b) ``forward_base()`` only (X, Y, Z). A fresh calculator per run.
 - pygeomag 1.1 (port of NOAA's C code, per point): 2 000 points, scaled.
 Like-for-like ratio: envcore (a) / wmm-calculator (a), envcore (b) / wmm-calculator (b);
-pygeomag against (a). Error column: max |B - B_envcore C| over X, Y, Z in nT.
+pygeomag against (a); from the best wall time and, as a second view on shared cores, from the
+best process (CPU) time. Error column: max |B - B_envcore| over X, Y, Z in nT (envcore's first
+path, C when built).
 
 A second table times the synthesis alone (geodetic NED field of one coefficient set, or two:
 field and secular variation), C against numpy, and the C kernel in two threads (it releases
@@ -22,6 +24,7 @@ shared cores are provisional.
 from __future__ import annotations
 
 import importlib
+import time
 import warnings
 from concurrent.futures import ThreadPoolExecutor
 
@@ -32,6 +35,17 @@ from bench._table import best_time, print_table
 N = 100_000
 N_PYGEOMAG = 2_000
 YEAR = 2026.5
+
+
+def _best(func, repeat):
+    """Best wall time and best process (CPU) time of ``repeat`` calls (s)."""
+    wall = cpu = float("inf")
+    for _ in range(repeat):
+        t0, c0 = time.perf_counter(), time.process_time()
+        func()
+        wall = min(wall, time.perf_counter() - t0)
+        cpu = min(cpu, time.process_time() - c0)
+    return wall, cpu
 
 
 def main():
@@ -110,26 +124,32 @@ def main():
         pb = np.array([[r.x, r.y, r.z] for r in res])
         runs.append((f"pygeomag per point ({k} points, scaled)", pyg,
                      np.abs(pb - b[:k]).max(), "all", k))
-    rates = []
+    wall, cpu = [], []
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         for run in runs:
-            rates.append(run[4] / best_time(run[1], repeat=5 if run[4] == N else 2))
-    peer = {r[3]: rate for r, rate in zip(runs, rates) if r[0].startswith("wmm-calculator")}
-    rows = [[r[0], rate, (rate / peer[r[3]]) if peer else float("nan"), r[2]]
-            for r, rate in zip(runs, rates)]
-    notes = []
+            tw, tc = _best(run[1], repeat=7 if run[4] == N else 2)
+            wall.append(run[4] / tw)
+            cpu.append(run[4] / tc)
+    rows, notes = [], []
+    peer = {r[3]: (w, c) for r, w, c in zip(runs, wall, cpu) if r[0].startswith("wmm-calc")}
+    for r, w, c in zip(runs, wall, cpu):
+        ratio = (w / peer[r[3]][0], c / peer[r[3]][1]) if peer else (float("nan"),) * 2
+        rows.append([r[0], w, ratio[0], c, ratio[1], r[2]])
     if peer:
         for be in backends:
             i = 2 * backends.index(be)
-            notes.append(f"{label[be]}: all outputs / get_all = {rates[i] / peer['all']:.1f}x, "
-                         f"no rates / forward_base = {rates[i + 1] / peer['lean']:.1f}x")
+            notes.append(f"{label[be]}: all outputs / get_all = {wall[i] / peer['all'][0]:.1f}x "
+                         f"(CPU {cpu[i] / peer['all'][1]:.1f}x), no rates / forward_base = "
+                         f"{wall[i + 1] / peer['lean'][0]:.1f}x (CPU "
+                         f"{cpu[i + 1] / peer['lean'][1]:.1f}x)")
         notes = ["Like for like vs wmm-calculator (target 10x): " + "; ".join(notes) + "."]
     if "c" not in backends:
         notes.append("envcore._ckernels is not built here: numpy fallback only.")
-    notes.append("Provisional: 2 shared cores, other sessions running.")
+    notes.append("Provisional: 2 shared cores, other sessions running. Wall: best of the runs; "
+                 "CPU: best process time per run (less sensitive to the other sessions).")
     print_table(f"WMM2025 at {N:,} points, one epoch",
-                ["implementation", "points/s", "x wmm-calculator (like for like)",
+                ["implementation", "points/s", "x wmm-calc", "points/CPU-s", "x wmm-calc (CPU)",
                  "max |dB| nT vs envcore"], rows, "\n".join(notes))
 
     # --- the synthesis alone -----------------------------------------------------------------
