@@ -194,7 +194,7 @@ class Dashboard:
         sc.configure_default_lights(enabled=False)
         sc.configure_environment_map(hdri=None)
         sc.set_background_image(np.full((4, 4, 3), 4, np.uint8))
-        self.server.initial_camera.position = (38.0, -26.0, 14.0)
+        self.server.initial_camera.position = (27.0, -19.0, 10.0)
         self.server.initial_camera.look_at = (0.0, 0.0, 0.0)
         self.server.initial_camera.up = (0.0, 0.0, 1.0)
         try:

@@ -1,0 +1,147 @@
+"""The dashboard and the plots page in a real browser: Debian's headless Chromium driven by
+playwright (never a downloaded browser), with the flags of shared/DESIGN.md section 7.
+
+Skipped only where /usr/bin/chromium is absent (``apt-get install -y chromium``; .ci/run
+installs it). Screenshots go to the test's temporary folder, or to $ENVCORE_SCREENSHOT_DIR.
+"""
+import json
+import os
+import shutil
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+CHROMIUM = "/usr/bin/chromium"
+ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+        "--disable-background-networking", "--disable-component-update", "--disable-sync",
+        "--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
+
+pytestmark = pytest.mark.skipif(
+    not os.path.exists(CHROMIUM),
+    reason="Debian's Chromium is not installed (/usr/bin/chromium): `apt-get install -y "
+           "chromium` (.ci/run does) to run the real-browser tests")
+
+
+@pytest.fixture(scope="module")
+def browser(tmp_path_factory):
+    from playwright.sync_api import sync_playwright
+    profile = tmp_path_factory.mktemp("chromium-profile")
+    with sync_playwright() as p:
+        ctx = p.chromium.launch_persistent_context(
+            str(profile), executable_path=CHROMIUM, args=ARGS, headless=True,
+            viewport={"width": 1280, "height": 800})
+        yield ctx
+        ctx.close()
+
+
+def _out(tmp_path, name) -> Path:
+    folder = Path(os.environ.get("ENVCORE_SCREENSHOT_DIR") or tmp_path)
+    folder.mkdir(parents=True, exist_ok=True)
+    return folder / name
+
+
+def _image(path):
+    from PIL import Image
+    return np.asarray(Image.open(path).convert("RGB")).astype(int)
+
+
+class _Publisher:
+    """A vehicle on the scene stream for the duration of a test (a 420 km circular orbit in
+    ECEF over the Atlantic, moving)."""
+
+    def __init__(self, ws_url, vid="browser-test"):
+        self.ws_url, self.vid = ws_url, vid
+        self.stop = threading.Event()
+        self.th = threading.Thread(target=self._run, daemon=True)
+
+    def _run(self):
+        from websockets.sync.client import connect
+        with connect(self.ws_url + "/v1/scene/default") as ws:
+            threading.Thread(target=lambda: [None for _ in ws], daemon=True).start()
+            k = 0
+            while not self.stop.is_set():
+                a = np.radians(-40.0 + 0.05 * k)
+                r = 6.8e6 * np.array([np.cos(a), np.sin(a) * 0.8, np.sin(a) * 0.6])
+                ws.send(json.dumps({"type": "state", "id": self.vid, "t": k * 0.1,
+                                    "r_ecef_m": r.tolist(), "v_ecef_m_s": [0.0, 7600.0, 0.0]}))
+                k += 1
+                self.stop.wait(0.1)
+
+    def __enter__(self):
+        self.th.start()
+        return self
+
+    def __exit__(self, *exc):
+        self.stop.set()
+        self.th.join(5)
+
+
+def test_dashboard_renders_the_scene(browser, live_dashboard, tmp_path):
+    page = browser.new_page()
+    errors = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    with _Publisher(live_dashboard.ws_url):
+        page.goto(live_dashboard.url + "/dashboard/")
+        # the GUI comes over the proxied websocket: it proves the connection
+        page.get_by_text("Time warp").first.wait_for(timeout=30000)
+        page.get_by_text("Jump to now").first.wait_for(timeout=10000)
+        page.wait_for_selector("canvas", timeout=30000)
+        # the vehicle reached the dashboard's follow list (over the scene stream)
+        page.locator("text=browser-test").first.wait_for(state="attached", timeout=30000)
+        time.sleep(8.0)   # the Earth's GLB decodes; software WebGL draws a few frames/s
+        # viser's "software WebGL" notice covers a corner of the scene: close it
+        for btn in page.locator(".mantine-Notification-closeButton").all():
+            try:
+                btn.click(timeout=2000, force=True)
+            except Exception:  # noqa: BLE001 - a notification that closed itself
+                pass
+        time.sleep(1.0)
+        shot = _out(tmp_path, "dashboard.png")
+        page.screenshot(path=str(shot))
+        body = page.inner_text("body")
+    page.close()
+    assert not errors, errors
+    for text in ("UTC", "Time warp", "Follow", "Jump to now", "TLE satellites", "Trails"):
+        assert text in body, text
+    img = _image(shot)
+    scene = img[:, : int(img.shape[1] * 0.7)]      # the canvas, left of the control panel
+    lum = scene.sum(axis=2)
+    # non-blank: a large lit globe and orbit lines on the dark background
+    lit = lum > 120
+    assert lit.mean() > 0.01, f"the canvas looks blank ({lit.mean():.4f} of pixels lit)"
+    assert scene.std() > 10
+    # the textured Earth: ocean-blue and land (sand/green) pixels, not a flat colour
+    r, g, b = scene[..., 0], scene[..., 1], scene[..., 2]
+    blueish = ((b > r + 15) & (lum > 60)).sum()
+    landish = ((r > b + 15) & (lum > 120)).sum()
+    assert blueish > 200 and landish > 200, (blueish, landish)
+
+
+def test_plots_page_draws_every_plot(browser, live_dashboard, tmp_path):
+    page = browser.new_page()
+    errors = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.goto(live_dashboard.url + "/plots/")
+    page.wait_for_function("window.envcorePlots && envcorePlots.done.atm && "
+                           "envcorePlots.done.grav && envcorePlots.done.mag && "
+                           "envcorePlots.done.fl", timeout=90000)
+    assert page.evaluate("envcorePlots.errors") == {}
+    assert not errors, errors
+    n_atm = page.evaluate("document.getElementById('atm-T').data.length")
+    n_grav = page.evaluate("document.getElementById('grav-mag').data.length")
+    assert n_atm >= 5 and n_grav >= 4, (n_atm, n_grav)
+    assert page.locator(".js-plotly-plot").count() >= 7
+    # the flight section says why it is empty (no flight in this test's store)
+    assert "no flight yet" in page.inner_text("#fl-status")
+    # the magnetic map redraws for another model
+    page.select_option("#mag-model", "wmm2015")
+    page.wait_for_function("document.getElementById('mag-map').layout.title.text"
+                           ".startsWith('wmm2015')", timeout=30000)
+    shot = _out(tmp_path, "plots.png")
+    page.screenshot(path=str(shot), full_page=True)
+    page.close()
+    img = _image(shot)
+    assert img.std() > 10
