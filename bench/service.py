@@ -86,6 +86,60 @@ def _ws_rate(ws_url, n, pipeline):
         return n / (time.perf_counter() - t0)
 
 
+def _ws_batched(ws_url, n_states, per_message):
+    """States sent as (n, 3) arrays, per_message states in each message (msgpack)."""
+    import msgpack
+    from websockets.sync.client import connect
+    r = np.tile([6378137.0 + 10e3, 0.0, 0.0], (per_message, 1))
+    v = np.tile([0.0, 300.0, 100.0], (per_message, 1))
+    enc = lambda a: {"dtype": "<f8", "shape": list(a.shape), "data": a.tobytes()}  # noqa
+    with connect(ws_url + "/v1/stream/default", compression=None, max_size=None) as ws:
+        t0 = time.perf_counter()
+        done = 0
+        k = 0
+        while done < n_states:
+            t = (k * per_message + np.arange(per_message)) * 0.01
+            ws.send(msgpack.packb({"seq": k, "t": enc(t), "r_ecef_m": enc(r),
+                                   "v_ecef_m_s": enc(v)}, use_bin_type=True))
+            m = msgpack.unpackb(ws.recv())
+            if m["type"] != "sample":
+                raise RuntimeError(m)
+            done += per_message
+            k += 1
+        return done / (time.perf_counter() - t0)
+
+
+def _profile_at():
+    """Environment.at for one point, by field (in process): where a step's time goes."""
+    from envcore import Environment
+    env = Environment()
+    r, v = [6378137.0 + 10e3, 0.0, 0.0], [0.0, 300.0, 100.0]
+    rows = []
+    for inc in (None, ("atmosphere", "wind", "gravity"), ("geodetic",), ("atmosphere",),
+                ("wind",), ("gravity",), ("magnetic",), ("ephemeris",), ("shadow",)):
+        k = [0]
+
+        def call():
+            k[0] += 1
+            env.at(k[0] * 0.01, r, v, include=inc)
+        for _ in range(50):
+            call()
+        n = 500
+        t0 = time.perf_counter()
+        for _ in range(n):
+            call()
+        rows.append(["all fields" if inc is None else "+".join(inc),
+                     (time.perf_counter() - t0) / n * 1e6])
+    s = env.at(1.0, r, v)
+    t0 = time.perf_counter()
+    for _ in range(500):
+        s.to_dict()
+    rows.append(["sample.to_dict()", (time.perf_counter() - t0) / 500 * 1e6])
+    print_table("Environment.at, one point (fast path), in process", ["fields", "us per call"],
+                rows, "geodetic is always included; fields other than it are the domains' own "
+                "cost for one point.")
+
+
 def main() -> None:
     import httpx
 
@@ -137,11 +191,15 @@ def main() -> None:
 
         seq = _ws_rate(srv.ws_url, N_WS, 1)
         pipe = _ws_rate(srv.ws_url, N_WS, 32)
+        batched = _ws_batched(srv.ws_url, 20 * N_WS, 100)
         print_table("WebSocket vehicle stream, one client, default environment", [
             "mode", "samples/s", "vs target 2000"],
-            [["sequential round trips", seq, seq / 2000], ["pipelined (32 in flight)", pipe,
-                                                            pipe / 2000]],
-            f"{N_WS} states, full sample (every field the build has) per message.")
+            [["sequential round trips (1 state per message)", seq, seq / 2000],
+             ["pipelined (32 messages in flight)", pipe, pipe / 2000],
+             ["100 states per message (msgpack arrays)", batched, batched / 2000]],
+            f"full sample (every field the build has) per state; {N_WS} messages for the "
+            "first two rows.")
+    _profile_at()
 
 
 if __name__ == "__main__":
