@@ -552,7 +552,10 @@ class Environment:
             self._wind_fields(out, epoch, lat, lon, v, to_ned, vehicle, fast)
         if "gravity" in want and self._grav is not None:
             mod, model, opts = self._grav
-            g = np.asarray(mod.acceleration(model, r, epoch, **opts))
+            # the Earth's fields are static (envcore.gravity): the epoch enters only with
+            # third bodies, and passing none skips its conversions
+            g = np.asarray(mod.acceleration(model, r, epoch if "third_bodies" in opts else None,
+                                            **opts))
             out["gravity_ecef_m_s2"] = g
             out["gravity_ned_m_s2"] = to_ned(g)
         if "magnetic" in want and self._mag is not None:
@@ -570,8 +573,8 @@ class Environment:
 
     def _wind_fields(self, out, epoch, lat, lon, v, to_ned, vehicle, fast):
         alt = out["alt_msl_m"]
-        if self._wind is None:          # no envcore.wind: the configuration says calm air
-            w = np.zeros(np.shape(alt) + (3,))
+        if self._wind is None or self._wind[1] == "none":
+            w = np.zeros(np.shape(alt) + (3,))   # calm air: what envcore.wind's "none" gives
         else:
             mod, model, opts = self._wind
             w = np.asarray(mod.evaluate(model, alt, lat, lon, epoch, **opts).wind_ned_m_s)
