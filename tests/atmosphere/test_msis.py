@@ -205,3 +205,16 @@ def test_arrays_equal_points():
         assert np.ndim(p.temperature_K) == 0
         assert p.temperature_K == s.temperature_K[i]
         assert p.number_density_NO_m3 == s.number_density_NO_m3[i]
+
+
+def test_utc_dates_for_msis():
+    # the fast TAI -> UTC table look-up equals Epoch.datetime64() (to 1 us) across the
+    # 2016-12-31 leap second, keeps whole seconds whole (MSIS truncates to seconds), and
+    # falls back to Epoch before 1972
+    from envcore import Epoch
+    from envcore.atmosphere.msis import _utc_dates
+    t = Epoch("2016-12-31T12:00:00Z") + np.linspace(0.0, 86400.0 * 2, 20001)
+    d = (_utc_dates(t) - t.datetime64()).astype(np.int64)
+    assert np.abs(d).max() <= 1000
+    s = ["2015-09-19T07:36:45Z", "2017-01-01T00:00:00Z", "1970-06-27T18:00:00Z"]
+    np.testing.assert_array_equal(_utc_dates(Epoch(s)), Epoch(s).datetime64())
