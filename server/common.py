@@ -30,6 +30,15 @@ def body_doc(model) -> dict:
     }}}
 
 
+# Documented (not enforced: the service's own message names the field) format of vector query
+# parameters, so that generated requests (schemathesis) reach the models.
+_NUM = r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?"
+VECTOR_PATTERN = rf"^\s*{_NUM}\s*,\s*{_NUM}\s*,\s*{_NUM}\s*$"
+VECTOR_DOC = {"pattern": VECTOR_PATTERN, "examples": ["7000000,0,0"]}
+MATRIX_PATTERN = rf"^\s*{_NUM}(\s*,\s*{_NUM}){{8}}\s*$"
+MATRIX_DOC = {"pattern": MATRIX_PATTERN, "examples": ["100,0,0,0,200,0,0,0,300"]}
+
+
 BINARY_RESPONSE = {"content": {"application/msgpack": {
     "schema": {"type": "string", "format": "binary"}}}}
 

@@ -11,7 +11,7 @@ from envcore.errors import InputError
 from envcore.timescales import SCALES
 
 from .. import schemas as S
-from ..common import (answer, as_array, body_doc, environment, match_length, parse_epoch,
+from ..common import (VECTOR_DOC, MATRIX_DOC, answer, as_array, body_doc, environment, match_length, parse_epoch,
                       query_vector, read_body)
 
 router = APIRouter()
@@ -108,8 +108,8 @@ def _transform(request, from_frame, to_frame, r, v, epoch, scale, model, env_nam
 async def transform_get(request: Request,
                         from_frame: str = Query(..., description="gcrs|eci or itrs|ecef"),
                         to_frame: str = Query(..., description="gcrs|eci or itrs|ecef"),
-                        r_m: str = Query(..., description="x,y,z in metres"),
-                        v_m_s: Optional[str] = Query(None, description="vx,vy,vz in m/s"),
+                        r_m: str = Query(..., description="x,y,z in metres", json_schema_extra=VECTOR_DOC),
+                        v_m_s: Optional[str] = Query(None, description="vx,vy,vz in m/s", json_schema_extra=VECTOR_DOC),
                         epoch: Optional[str] = Query(None, description=S.EPOCH_DOC),
                         scale: str = "utc", model: Optional[str] = None,
                         environment_: Optional[str] = Query(None, alias="environment")):
@@ -152,7 +152,7 @@ async def to_ecef_post(request: Request):
 @router.get("/v1/geodesy/ecef-to-geodetic", response_model=S.GeodeticResponse,
             responses=S.ERRORS, tags=["geodesy"])
 async def to_geodetic_get(request: Request,
-                          r_ecef_m: str = Query(..., description="x,y,z in metres"),
+                          r_ecef_m: str = Query(..., description="x,y,z in metres", json_schema_extra=VECTOR_DOC),
                           ellipsoid: str = "wgs84"):
     """ECEF (m) -> geodetic latitude, longitude (deg) and ellipsoidal height (m)."""
     lat, lon, h = geodesy.ecef_to_geodetic(query_vector(r_ecef_m, "r_ecef_m"), ellipsoid)

@@ -18,7 +18,7 @@ from envcore.registry import lookup
 
 from .. import schemas as S
 from ..catalogue import registry, require_domain
-from ..common import (answer, as_array, body_doc, environment, match_length, parse_epoch,
+from ..common import (VECTOR_DOC, MATRIX_DOC, answer, as_array, body_doc, environment, match_length, parse_epoch,
                       query_vector, read_body)
 
 router = APIRouter()
@@ -169,7 +169,7 @@ def _gravity(request, model, r, epoch, scale, env_name, options):
 @router.get("/v1/gravity", response_model=S.GravityResponse, responses=S.ERRORS,
             tags=["gravity"])
 async def gravity_get(request: Request,
-                      r_ecef_m: str = Query(..., description="x,y,z in metres (ECEF)"),
+                      r_ecef_m: str = Query(..., description="x,y,z in metres (ECEF)", json_schema_extra=VECTOR_DOC),
                       model: Optional[str] = Query(None, description="point, j2, zonal6, "
                                                    "spherical_harmonics, ... (see /v1/models)"),
                       epoch: Optional[str] = Query(None, description=S.EPOCH_DOC),

@@ -17,7 +17,7 @@ from envcore.errors import InputError
 
 from .. import schemas as S
 from ..catalogue import require_domain
-from ..common import (answer, as_array, body_doc, environment, match_length, parse_epoch,
+from ..common import (VECTOR_DOC, MATRIX_DOC, answer, as_array, body_doc, environment, match_length, parse_epoch,
                       query_list, query_vector, read_body)
 from .domains import _extra_query, _fields, _model_and_options, _wants_bin
 
@@ -118,7 +118,7 @@ def _shadow(request, r, epoch, scale, model, occulters, env_name):
 
 @router.get("/v1/effects/shadow", response_model=S.ShadowResponse, responses=S.ERRORS,
             tags=["effects"])
-async def shadow_get(request: Request, r_eci_m: str = Query(..., description="x,y,z (m, GCRS)"),
+async def shadow_get(request: Request, r_eci_m: str = Query(..., description="x,y,z (m, GCRS)", json_schema_extra=VECTOR_DOC),
                      epoch: Optional[str] = Query(None, description=S.EPOCH_DOC),
                      scale: str = "utc", model: str = "conical",
                      occulters: str = Query("earth,moon"),
@@ -158,10 +158,10 @@ def _srp(request, b: dict):
 
 @router.get("/v1/effects/srp", response_model=S.SrpResponse, responses=S.ERRORS,
             tags=["effects"])
-async def srp_get(request: Request, r_eci_m: str = Query(..., description="x,y,z (m, GCRS)"),
+async def srp_get(request: Request, r_eci_m: str = Query(..., description="x,y,z (m, GCRS)", json_schema_extra=VECTOR_DOC),
                   epoch: Optional[str] = Query(None, description=S.EPOCH_DOC),
                   scale: str = "utc", model: str = "cannonball", area_m2: float = 1.0,
-                  cr: float = 1.3, normal: Optional[str] = Query(None, description="x,y,z"),
+                  cr: float = 1.3, normal: Optional[str] = Query(None, description="x,y,z", json_schema_extra=VECTOR_DOC),
                   reflectivity: float = 0.3, two_sided: bool = True,
                   mass_kg: Optional[float] = None, shadow: Optional[str] = "conical",
                   environment_: Optional[str] = Query(None, alias="environment")):
@@ -210,8 +210,8 @@ def _drag(request, b: dict):
 
 @router.get("/v1/effects/drag", response_model=S.DragResponse, responses=S.ERRORS,
             tags=["effects"])
-async def drag_get(request: Request, r_m: str = Query(..., description="x,y,z (m)"),
-                   v_m_s: str = Query(..., description="vx,vy,vz (m/s)"),
+async def drag_get(request: Request, r_m: str = Query(..., description="x,y,z (m)", json_schema_extra=VECTOR_DOC),
+                   v_m_s: str = Query(..., description="vx,vy,vz (m/s)", json_schema_extra=VECTOR_DOC),
                    epoch: Optional[str] = Query(None, description=S.EPOCH_DOC),
                    scale: str = "utc", frame: str = "eci", cd: float = 2.2,
                    area_m2: float = 1.0, mass_kg: Optional[float] = None,
@@ -250,9 +250,9 @@ def _gg(request, b: dict):
 @router.get("/v1/effects/gravity-gradient", response_model=S.GravityGradientResponse,
             responses=S.ERRORS, tags=["effects"])
 async def gg_get(request: Request,
-                 inertia_kg_m2: str = Query(..., description="Ixx,Ixy,Ixz,Iyx,...,Izz"),
-                 r_m: str = Query(..., description="x,y,z (m)"),
-                 dcm_body_from_frame: Optional[str] = Query(None, description="nine numbers"),
+                 inertia_kg_m2: str = Query(..., description="Ixx,Ixy,Ixz,Iyx,...,Izz", json_schema_extra=MATRIX_DOC),
+                 r_m: str = Query(..., description="x,y,z (m)", json_schema_extra=VECTOR_DOC),
+                 dcm_body_from_frame: Optional[str] = Query(None, description="nine numbers", json_schema_extra=MATRIX_DOC),
                  model: str = "point",
                  epoch: Optional[str] = Query(None, description=S.EPOCH_DOC),
                  scale: str = "utc",

@@ -10,7 +10,7 @@ from envcore import geodesy
 from envcore.errors import InputError
 
 from .. import schemas as S
-from ..common import (answer, as_array, body_doc, match_length, parse_epoch, query_list,
+from ..common import (VECTOR_DOC, MATRIX_DOC, answer, as_array, body_doc, match_length, parse_epoch, query_list,
                       query_vector, read_body, require_key)
 from ..errors import ServiceError
 
@@ -113,8 +113,8 @@ async def sample_get(request: Request, name: str,
                      epoch: Optional[str] = Query(None, description="absolute epoch instead "
                                                   "of t"),
                      scale: str = "utc",
-                     r_ecef_m: Optional[str] = Query(None, description="x,y,z (m)"),
-                     v_ecef_m_s: Optional[str] = Query(None, description="vx,vy,vz (m/s)"),
+                     r_ecef_m: Optional[str] = Query(None, description="x,y,z (m)", json_schema_extra=VECTOR_DOC),
+                     v_ecef_m_s: Optional[str] = Query(None, description="vx,vy,vz (m/s)", json_schema_extra=VECTOR_DOC),
                      lat_deg: Optional[float] = None, lon_deg: Optional[float] = None,
                      alt_m: Optional[float] = None,
                      include: Optional[str] = Query(None, description="comma-separated "
