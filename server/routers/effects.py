@@ -39,6 +39,24 @@ def _result(request, model, res) -> dict:
     return {"model": model, **body} if model is not None else body
 
 
+_R_MIN_M = 6356752.314245 - 1000.0     # WGS84 polar radius less 1 km, as envcore.gravity
+
+
+def _outside_earth(name: str, r) -> None:
+    """Effects on a vehicle are undefined inside the Earth (the shadow and SRP at the
+    geocentre are 0/0): OutOfDomainError naming the first such point."""
+    from envcore._validate import first_index
+    from envcore.errors import OutOfDomainError
+    rr = np.linalg.norm(np.asarray(r, float), axis=-1)
+    if rr.size and rr.min() < _R_MIN_M:
+        idx = first_index(rr < _R_MIN_M)
+        got = float(rr[idx] if idx is not None else rr)
+        raise OutOfDomainError(f"{name} must lie outside the Earth (|r| >= {_R_MIN_M:.0f} m); "
+                               f"got |r| = {got:g} m" + (f" at index {idx}" if idx is not None
+                                                         else ""), field=name, index=idx,
+                               valid_range=[_R_MIN_M, None])
+
+
 def _matrix(text: Optional[str], field: str):
     if text is None:
         return None
@@ -108,6 +126,7 @@ def _shadow(request, r, epoch, scale, model, occulters, env_name):
     env = environment(request, env_name)
     mod = _effect("shadow")
     r = as_array("r_eci_m", r)
+    _outside_earth("r_eci_m", r)
     ep = parse_epoch(epoch, scale, env)
     if np.ndim(r) == 2:
         match_length(r_eci_m=r, epoch=ep)
@@ -142,6 +161,7 @@ def _srp(request, b: dict):
     env = environment(request, b.get("environment"))
     mod = _effect("srp")
     r = as_array("r_eci_m", b["r_eci_m"])
+    _outside_earth("r_eci_m", r)
     ep = parse_epoch(b.get("epoch"), b.get("scale", "utc"), env)
     if np.ndim(r) == 2:
         match_length(r_eci_m=r, epoch=ep)
@@ -188,6 +208,7 @@ def _drag(request, b: dict):
     env = environment(request, b.get("environment"))
     mod = _effect("drag")
     r, v = as_array("r_m", b["r_m"]), as_array("v_m_s", b["v_m_s"])
+    _outside_earth("r_m", r)
     ep = parse_epoch(b.get("epoch"), b.get("scale", "utc"), env)
     if np.ndim(r) == 2:
         match_length(r_m=r, v_m_s=v, epoch=ep)
@@ -239,6 +260,7 @@ def _gg(request, b: dict):
     mod = _effect("gravity_gradient")
     inertia = as_array("inertia_kg_m2", b["inertia_kg_m2"])
     r = as_array("r_m", b["r_m"])
+    _outside_earth("r_m", r)
     dcm = b.get("dcm_body_from_frame")
     dcm = None if dcm is None else as_array("dcm_body_from_frame", dcm)
     ep = parse_epoch(b.get("epoch"), b.get("scale", "utc"), env)

@@ -98,3 +98,14 @@ def test_tle(client, expect_error):
     body = expect_error(client.get("/v1/orbits/tle", params={"line1": bad, "line2": ISS[1],
                                                              "epoch": EPOCH}), 422, "InputError")
     assert "checksum" in body["detail"]
+
+
+@pytest.mark.parametrize("path,params", [
+    ("/v1/effects/shadow", {"r_eci_m": "0,0,0"}),
+    ("/v1/effects/srp", {"r_eci_m": "0,0,0"}),
+    ("/v1/effects/drag", {"r_m": "1000,0,0", "v_m_s": "0,0,0", "density_kg_m3": 1.0}),
+    ("/v1/effects/gravity-gradient", {"inertia_kg_m2": "1,0,0,0,1,0,0,0,1", "r_m": "0,0,0"}),
+])
+def test_effects_inside_the_earth_are_out_of_domain(client, expect_error, path, params):
+    _need("effects.srp")
+    expect_error(client.get(path, params=params), 422, "OutOfDomainError")
