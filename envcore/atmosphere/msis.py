@@ -62,6 +62,8 @@ def _index_option(name, value, default, shape, lo_hi):
     v = as_float_array(name, default if value is None else value)
     check_range(name, v, lo_hi[0], lo_hi[1], error=InputError, unit="")
     try:
+        if v.ndim == 0:                      # the usual case: a view, no copy
+            return np.broadcast_to(v, (int(np.prod(shape)),))
         return np.broadcast_to(v, shape).ravel()
     except ValueError:
         raise InputError(f"{name} of shape {v.shape} does not broadcast with the points "
@@ -125,7 +127,7 @@ def compute(version, alt_m, lat_deg, lon_deg, epoch, shape, *, f107=None, f107a=
                              field="ap")
     else:
         daily = _index_option("ap", ap, DEFAULT_AP, shape, AP_RANGE)
-        aps = np.repeat(daily[:, None], 7, axis=1)
+        aps = np.broadcast_to(daily[:, None], (n, 7))       # daily mode reads aps[:, 0]
     kwargs = {}
     if switches:
         if not isinstance(switches, dict):
@@ -147,33 +149,37 @@ def compute(version, alt_m, lat_deg, lon_deg, epoch, shape, *, f107=None, f107a=
             # the neutral temperature at 5000 km equals T_inf to < 1e-6 K (Bates profile)
             tex = pymsis.calculate(dates, lon_deg, lat_deg, np.full(n, 5000.0), f107s, f107as,
                                    aps, options=options, version=version)[:, _T]
-    out = np.asarray(out, dtype=np.float64).reshape(n, 11)
-    if not np.isfinite(out[:, [_RHO, _T]]).all():
-        bad = int(np.flatnonzero(~np.isfinite(out[:, [_RHO, _T]]).all(axis=1))[0])
+    # float32 (n, 11) -> float64 (11, n) in one pass: contiguous rows, no later copies
+    out = np.ascontiguousarray(np.asarray(out).reshape(n, 11).T, dtype=np.float64)
+    t = out[_T]
+    eff = out[_RHO]
+    if not (np.isfinite(eff.sum()) and np.isfinite(t.sum())):
+        bad = int(np.flatnonzero(~(np.isfinite(eff) & np.isfinite(t)))[0])
         raise InputError(f"MSIS {version} returned no value at index {bad} "
                          f"(alt_m {alt_m[bad]:g}); check the inputs", field="alt_m", index=bad)
-    dens = np.nan_to_num(out[:, :10], nan=0.0)
-    t = out[:, _T]
-    eff = out[:, _RHO]
+    dens = out[:10]
+    np.nan_to_num(dens, copy=False, nan=0.0)        # NO where MSIS does not compute it
     if version == 0:
-        rho = eff - 16.0 * _GTD7D_AMU_KG * dens[:, _AO]
+        rho = eff - 16.0 * _GTD7D_AMU_KG * dens[_AO]
     else:
-        rho = eff - 15.9994 * AMU_KG * dens[:, _AO]
+        rho = eff - 15.9994 * AMU_KG * dens[_AO]
     thermal = [_N2, _O2, _O, _HE, _H, _AR, _N] + ([_NO] if version != 0 else [])
-    ntot = dens[:, thermal].sum(axis=1)
+    ntot = dens[thermal[0]].copy()
+    for k in thermal[1:]:
+        ntot += dens[k]
     mm = rho * AVOGADRO_US76_PER_KMOL / ntot
     mu = sutherland_viscosity(t)
     res = {"temperature_K": t, "pressure_Pa": ntot * BOLTZMANN_J_K * t, "density_kg_m3": rho,
            "speed_of_sound_m_s": np.sqrt(GAMMA_AIR * R_STAR_J_KMOL_K * t / mm),
            "dynamic_viscosity_Pa_s": mu, "kinematic_viscosity_m2_s": mu / rho,
            "mean_molar_mass_kg_kmol": mm, "number_density_m3": ntot,
-           "number_density_N2_m3": dens[:, _N2], "number_density_O2_m3": dens[:, _O2],
-           "number_density_O_m3": dens[:, _O], "number_density_Ar_m3": dens[:, _AR],
-           "number_density_He_m3": dens[:, _HE], "number_density_H_m3": dens[:, _H],
-           "number_density_N_m3": dens[:, _N],
-           "number_density_anomalous_O_m3": dens[:, _AO], "effective_density_kg_m3": eff}
+           "number_density_N2_m3": dens[_N2], "number_density_O2_m3": dens[_O2],
+           "number_density_O_m3": dens[_O], "number_density_Ar_m3": dens[_AR],
+           "number_density_He_m3": dens[_HE], "number_density_H_m3": dens[_H],
+           "number_density_N_m3": dens[_N],
+           "number_density_anomalous_O_m3": dens[_AO], "effective_density_kg_m3": eff}
     if version != 0:
-        res["number_density_NO_m3"] = dens[:, _NO]
+        res["number_density_NO_m3"] = dens[_NO]
     if tex is not None:
         res["exospheric_temperature_K"] = np.asarray(tex, dtype=np.float64)
     return res
