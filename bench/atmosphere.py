@@ -40,10 +40,10 @@ def _rate(func, n, repeat=3):
     return n / best_time(func, repeat=repeat, min_time=0.3)
 
 
-def _pair(ours, peer, n, repeat):
-    """Rates of two functions measured alternately (so that load changes hit both)."""
+def _pair(ours, peer, n, repeat, rounds=2):
+    """Best rates of two functions measured alternately (so that load changes hit both)."""
     a = b = 0.0
-    for _ in range(2):
+    for _ in range(rounds):
         a = max(a, _rate(ours, n, repeat))
         b = max(b, _rate(peer, n, repeat))
     return a, b
@@ -162,7 +162,8 @@ def _msis_rows():
         rep = 3 if n < 1_000_000 else 1
         ours, direct = _pair(lambda: atmosphere.evaluate("nrlmsise00", alt, lat, lon, t),
                              lambda: pymsis.calculate(dates, lon, lat, alt / 1e3, f107, f107,
-                                                      aps, version=0), n, rep)
+                                                      aps, version=0), n, rep,
+                             rounds=2 if n < 1_000_000 else 3)
         rows.append(["nrlmsise00", n, ours, direct, ours / direct, ">= 0.8x"])
         if n <= 100_000:
             o21, d21 = _pair(lambda: atmosphere.evaluate("nrlmsis21", alt, lat, lon, t),
