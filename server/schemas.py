@@ -78,7 +78,9 @@ class GeodeticRequest(Strict):
     lat_deg: FloatOrList
     lon_deg: FloatOrList
     alt_m: FloatOrList = 0.0
-    ellipsoid: str = "wgs84"
+    ellipsoid: Optional[str] = Field(None, description="wgs84 or grs80 (default: the "
+                                     "environment's, else wgs84)")
+    environment: Optional[str] = None
 
 
 class EcefResponse(Open):
@@ -87,7 +89,9 @@ class EcefResponse(Open):
 
 class EcefRequest(Strict):
     r_ecef_m: Vectors
-    ellipsoid: str = "wgs84"
+    ellipsoid: Optional[str] = Field(None, description="wgs84 or grs80 (default: the "
+                                     "environment's, else wgs84)")
+    environment: Optional[str] = None
 
 
 class GeodeticResponse(Open):

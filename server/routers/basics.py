@@ -130,13 +130,25 @@ async def transform_post(request: Request):
 
 
 # ------------------------------------------------------------------------------ geodesy
+def _ell(request, ellipsoid, env_name):
+    """The ellipsoid: explicit, else the named environment's, else WGS84."""
+    if ellipsoid is not None:
+        return ellipsoid
+    if env_name is not None:
+        return environment(request, env_name).config["ellipsoid"]
+    return "wgs84"
+
+
+_ENV_Q = Query(None, alias="environment", description="take the ellipsoid from this "
+               "environment")
+
 @router.get("/v1/geodesy/geodetic-to-ecef", response_model=S.EcefResponse, responses=S.ERRORS,
             tags=["geodesy"])
 async def to_ecef_get(request: Request, lat_deg: float, lon_deg: float, alt_m: float = 0.0,
-                      ellipsoid: str = "wgs84"):
+                      ellipsoid: Optional[str] = None, environment_: Optional[str] = _ENV_Q):
     """Geodetic latitude, longitude (deg) and ellipsoidal height (m) -> ECEF (m)."""
-    return answer(request, {"r_ecef_m": geodesy.geodetic_to_ecef(lat_deg, lon_deg, alt_m,
-                                                                 ellipsoid)})
+    return answer(request, {"r_ecef_m": geodesy.geodetic_to_ecef(
+        lat_deg, lon_deg, alt_m, _ell(request, ellipsoid, environment_))})
 
 
 @router.post("/v1/geodesy/geodetic-to-ecef", response_model=S.EcefResponse, responses=S.ERRORS,
@@ -145,17 +157,19 @@ async def to_ecef_post(request: Request):
     b = await read_body(request, S.GeodeticRequest, ("lat_deg", "lon_deg", "alt_m"))
     lat, lon, h = (as_array(k, b.get(k, 0.0)) for k in ("lat_deg", "lon_deg", "alt_m"))
     match_length(lat_deg=lat, lon_deg=lon, alt_m=h)
-    return answer(request, {"r_ecef_m": geodesy.geodetic_to_ecef(lat, lon, h,
-                                                                 b.get("ellipsoid"))})
+    return answer(request, {"r_ecef_m": geodesy.geodetic_to_ecef(
+        lat, lon, h, _ell(request, b.get("ellipsoid"), b.get("environment")))})
 
 
 @router.get("/v1/geodesy/ecef-to-geodetic", response_model=S.GeodeticResponse,
             responses=S.ERRORS, tags=["geodesy"])
 async def to_geodetic_get(request: Request,
                           r_ecef_m: str = Query(..., description="x,y,z in metres", json_schema_extra=VECTOR_DOC),
-                          ellipsoid: str = "wgs84"):
+                          ellipsoid: Optional[str] = None,
+                          environment_: Optional[str] = _ENV_Q):
     """ECEF (m) -> geodetic latitude, longitude (deg) and ellipsoidal height (m)."""
-    lat, lon, h = geodesy.ecef_to_geodetic(query_vector(r_ecef_m, "r_ecef_m"), ellipsoid)
+    lat, lon, h = geodesy.ecef_to_geodetic(query_vector(r_ecef_m, "r_ecef_m"),
+                                           _ell(request, ellipsoid, environment_))
     return answer(request, {"lat_deg": lat, "lon_deg": lon, "alt_m": h})
 
 
@@ -164,7 +178,8 @@ async def to_geodetic_get(request: Request,
 async def to_geodetic_post(request: Request):
     b = await read_body(request, S.EcefRequest, ("r_ecef_m",))
     lat, lon, h = geodesy.ecef_to_geodetic(as_array("r_ecef_m", b["r_ecef_m"]),
-                                           b.get("ellipsoid"))
+                                           _ell(request, b.get("ellipsoid"),
+                                                b.get("environment")))
     return answer(request, {"lat_deg": lat, "lon_deg": lon, "alt_m": h})
 
 

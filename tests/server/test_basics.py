@@ -127,3 +127,16 @@ def test_docs_offline(client):
     assert "cdn" not in page.lower()
     js = client.get("/docs-static/swagger-ui-bundle.js")
     assert js.status_code == 200 and len(js.content) > 100_000
+
+
+def test_geodesy_takes_the_environments_ellipsoid(client):
+    assert client.post("/v1/environments", json={"name": "grs", "ellipsoid": "grs80"}
+                       ).status_code == 201
+    r = [4e6, 1e6, 4.8e6]
+    b = client.get("/v1/geodesy/ecef-to-geodetic", params={"r_ecef_m": "4000000,1000000,4800000",
+                                                          "environment": "grs"}).json()
+    assert b["alt_m"] == float(geodesy.ecef_to_geodetic(np.array(r), "grs80")[2])
+    b = client.post("/v1/geodesy/geodetic-to-ecef", json={"lat_deg": [45.0], "lon_deg": [7.0],
+                                                          "environment": "grs"}).json()
+    np.testing.assert_array_equal(b["r_ecef_m"], geodesy.geodetic_to_ecef([45.0], [7.0], 0.0,
+                                                                          "grs80"))

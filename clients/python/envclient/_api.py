@@ -111,20 +111,23 @@ class Api:
             binary=self._bin(binary, r_m)))
 
     # ------------------------------------------------------------------ geodesy
-    def geodetic_to_ecef(self, lat_deg, lon_deg, alt_m=0.0, ellipsoid="wgs84", binary=None):
+    def geodetic_to_ecef(self, lat_deg, lon_deg, alt_m=0.0, ellipsoid=None, binary=None,
+                         environment=None):
         if _scalar(lat_deg) and _scalar(lon_deg) and _scalar(alt_m):
             return self._call(Call("GET", "/v1/geodesy/geodetic-to-ecef", _q(
-                lat_deg=lat_deg, lon_deg=lon_deg, alt_m=alt_m, ellipsoid=ellipsoid)))
+                lat_deg=lat_deg, lon_deg=lon_deg, alt_m=alt_m, ellipsoid=ellipsoid,
+                environment=environment)))
         return self._call(Call("POST", "/v1/geodesy/geodetic-to-ecef", body=_b(
-            lat_deg=lat_deg, lon_deg=lon_deg, alt_m=alt_m, ellipsoid=ellipsoid),
-            binary=self._bin(binary, lat_deg, lon_deg, alt_m)))
+            lat_deg=lat_deg, lon_deg=lon_deg, alt_m=alt_m, ellipsoid=ellipsoid,
+            environment=environment), binary=self._bin(binary, lat_deg, lon_deg, alt_m)))
 
-    def ecef_to_geodetic(self, r_ecef_m, ellipsoid="wgs84", binary=None):
+    def ecef_to_geodetic(self, r_ecef_m, ellipsoid=None, binary=None, environment=None):
         if _one_vector(r_ecef_m):
             return self._call(Call("GET", "/v1/geodesy/ecef-to-geodetic", _q(
-                r_ecef_m=vec(r_ecef_m), ellipsoid=ellipsoid)))
+                r_ecef_m=vec(r_ecef_m), ellipsoid=ellipsoid, environment=environment)))
         return self._call(Call("POST", "/v1/geodesy/ecef-to-geodetic", body=_b(
-            r_ecef_m=r_ecef_m, ellipsoid=ellipsoid), binary=self._bin(binary, r_ecef_m)))
+            r_ecef_m=r_ecef_m, ellipsoid=ellipsoid, environment=environment),
+            binary=self._bin(binary, r_ecef_m)))
 
     def ned_basis(self, lat_deg, lon_deg, binary=None):
         if _scalar(lat_deg) and _scalar(lon_deg):

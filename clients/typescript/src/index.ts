@@ -112,7 +112,7 @@ export class EnvClient {
     });
   }
 
-  geodeticToEcef(lat_deg: Num, lon_deg: Num, alt_m: Num = 0, ellipsoid = "wgs84") {
+  geodeticToEcef(lat_deg: Num, lon_deg: Num, alt_m: Num = 0, ellipsoid?: string) {
     if (isArray(lat_deg) || isArray(lon_deg) || isArray(alt_m)) {
       return this.request<EcefResponse>("POST", "/v1/geodesy/geodetic-to-ecef", undefined,
         { lat_deg, lon_deg, alt_m, ellipsoid });
@@ -120,7 +120,7 @@ export class EnvClient {
     return this.request<EcefResponse>("GET", "/v1/geodesy/geodetic-to-ecef", { lat_deg, lon_deg, alt_m, ellipsoid });
   }
 
-  ecefToGeodetic(r_ecef_m: Vec3 | Vec3[], ellipsoid = "wgs84") {
+  ecefToGeodetic(r_ecef_m: Vec3 | Vec3[], ellipsoid?: string) {
     if (isArray(r_ecef_m[0])) {
       return this.request<GeodeticResponse>("POST", "/v1/geodesy/ecef-to-geodetic", undefined, { r_ecef_m, ellipsoid });
     }

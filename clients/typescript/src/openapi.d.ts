@@ -675,9 +675,15 @@ export interface components {
         EcefRequest: {
             /**
              * Ellipsoid
-             * @default wgs84
+             * @description wgs84 or grs80 (default: the environment's, else wgs84)
+             * @default null
              */
-            ellipsoid: string;
+            ellipsoid: string | null;
+            /**
+             * Environment
+             * @default null
+             */
+            environment: string | null;
             /** R Ecef M */
             r_ecef_m: number[] | number[][];
         };
@@ -824,9 +830,15 @@ export interface components {
             alt_m: number | number[];
             /**
              * Ellipsoid
-             * @default wgs84
+             * @description wgs84 or grs80 (default: the environment's, else wgs84)
+             * @default null
              */
-            ellipsoid: string;
+            ellipsoid: string | null;
+            /**
+             * Environment
+             * @default null
+             */
+            environment: string | null;
             /** Lat Deg */
             lat_deg: number | number[];
             /** Lon Deg */
@@ -3148,7 +3160,9 @@ export interface operations {
             query: {
                 /** @description x,y,z in metres */
                 r_ecef_m: string;
-                ellipsoid?: string;
+                ellipsoid?: string | null;
+                /** @description take the ellipsoid from this environment */
+                environment?: string | null;
             };
             header?: never;
             path?: never;
@@ -3306,7 +3320,9 @@ export interface operations {
                 lat_deg: number;
                 lon_deg: number;
                 alt_m?: number;
-                ellipsoid?: string;
+                ellipsoid?: string | null;
+                /** @description take the ellipsoid from this environment */
+                environment?: string | null;
             };
             header?: never;
             path?: never;
