@@ -464,6 +464,12 @@ class Environment:
                 self._turb(0, seed=wind["seed"], **self._turb_opts)
                 self._turb_streams: dict = {}   # vehicle id -> DrydenTurbulence of one stream
                 self._turb_last: dict = {}      # vehicle id -> (TT seconds, gust NED)
+        # plain-float kernels for one point (envcore._pointpath; None where not covered)
+        from . import _pointpath
+        self._atm_point = (_pointpath.atmosphere_kernel(self._atm[1], self._atm[2])
+                           if self._atm is not None else None)
+        self._grav_point = (_pointpath.gravity_kernel(self._grav[1], self._grav[2])
+                            if self._grav is not None else None)
         self._shadow = None
         if domain("effects") is not None and importlib.util.find_spec("envcore.effects.shadow"):
             if self._eph is not None:
@@ -482,7 +488,8 @@ class Environment:
         if t is None:
             return self.epoch
         if isinstance(t, (int, float, np.floating, np.integer)) and not isinstance(t, bool):
-            return self.epoch + float(t)
+            e = self.epoch     # = self.epoch + float(t), without the array conversions
+            return Epoch._from_tt(e._tt1, e._tt2 + float(t) / 86400.0, e)
         arr = np.asarray(t)
         if arr.dtype.kind in "fiu":
             return self.epoch + as_float_array("t", arr)
@@ -547,15 +554,20 @@ class Environment:
         if self.config["atmosphere"]["geoid"] and ("atmosphere" in want or "wind" in want):
             out["alt_msl_m"] = h - geodesy.geoid_undulation_m(lat, lon)
         if "atmosphere" in want and self._atm is not None:
-            out["atmosphere"] = self._atmosphere(out["alt_msl_m"], lat, lon, epoch)
+            state = (self._atm_point(out["alt_msl_m"]) if fast and self._atm_point is not None
+                     else None)
+            out["atmosphere"] = (state if state is not None
+                                 else self._atmosphere(out["alt_msl_m"], lat, lon, epoch))
         if "wind" in want:
             self._wind_fields(out, epoch, lat, lon, v, to_ned, vehicle, fast)
         if "gravity" in want and self._grav is not None:
             mod, model, opts = self._grav
             # the Earth's fields are static (envcore.gravity): the epoch enters only with
             # third bodies, and passing none skips its conversions
-            g = np.asarray(mod.acceleration(model, r, epoch if "third_bodies" in opts else None,
-                                            **opts))
+            g = self._grav_point(r) if fast and self._grav_point is not None else None
+            if g is None:
+                g = np.asarray(mod.acceleration(
+                    model, r, epoch if "third_bodies" in opts else None, **opts))
             out["gravity_ecef_m_s2"] = g
             out["gravity_ned_m_s2"] = to_ned(g)
         if "magnetic" in want and self._mag is not None:
