@@ -229,6 +229,8 @@ class SampleRequest(Strict):
     include: Optional[list[str]] = Field(None, description="fields to compute: geodetic, "
                                          "atmosphere, wind, gravity, magnetic, ephemeris, "
                                          "shadow (default all)")
+    vehicle: Optional[str] = Field(None, description="vehicle id: steps its turbulence "
+                                   "(stateful per vehicle, in the order of the points)")
 
 
 class SampleResponse(Open):

@@ -68,7 +68,7 @@ async def delete_environment(request: Request, name: str):
     return {"deleted": name}
 
 
-def _sample(request, name, t, epoch, scale, r, v, lat, lon, alt, include):
+def _sample(request, name, t, epoch, scale, r, v, lat, lon, alt, include, vehicle=None):
     env = request.app.state.store.get(name)
     if r is None:
         if lat is None or lon is None:
@@ -88,7 +88,9 @@ def _sample(request, name, t, epoch, scale, r, v, lat, lon, alt, include):
     when = env.epoch_at(as_array("t", t)) if t is not None else parse_epoch(epoch, scale, env)
     if np.ndim(r) == 2:
         match_length(r_ecef_m=r, v_ecef_m_s=v, t=when)
-    sample = env.at(when, r, v, include=include)
+    if vehicle is not None and (not isinstance(vehicle, str) or not 0 < len(vehicle) <= 128):
+        raise InputError("vehicle must be a string of 1-128 characters", field="vehicle")
+    sample = env.at(when, r, v, include=include, vehicle=vehicle)
     out = sample.to_dict()
     if request is not None and _bin(request):
         out = {**{k: getattr(sample, k) for k in out if k != "epoch"}, "epoch": out["epoch"]}
@@ -118,13 +120,15 @@ async def sample_get(request: Request, name: str,
                      lat_deg: Optional[float] = None, lon_deg: Optional[float] = None,
                      alt_m: Optional[float] = None,
                      include: Optional[str] = Query(None, description="comma-separated "
-                                                    "fields (default all)")):
+                                                    "fields (default all)"),
+                     vehicle: Optional[str] = Query(None, description="vehicle id: steps its "
+                                                    "turbulence (stateful per vehicle)")):
     """Everything a vehicle needs at one state: geodetic position, atmosphere, wind, gravity
     (ECEF, NED), magnetic field, Sun and Moon, shadow."""
     return answer(request, _sample(request, name, t, epoch, scale,
                                    query_vector(r_ecef_m, "r_ecef_m", required=False),
                                    query_vector(v_ecef_m_s, "v_ecef_m_s", required=False),
-                                   lat_deg, lon_deg, alt_m, query_list(include)))
+                                   lat_deg, lon_deg, alt_m, query_list(include), vehicle))
 
 
 @router.post("/v1/environments/{name}/sample", response_model=S.SampleResponse,
@@ -135,4 +139,4 @@ async def sample_post(request: Request, name: str):
     return answer(request, _sample(request, name, b.get("t"), b.get("epoch"),
                                    b.get("scale", "utc"), b.get("r_ecef_m"),
                                    b.get("v_ecef_m_s"), b.get("lat_deg"), b.get("lon_deg"),
-                                   b.get("alt_m"), b.get("include")))
+                                   b.get("alt_m"), b.get("include"), b.get("vehicle")))

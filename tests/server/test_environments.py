@@ -130,3 +130,22 @@ def test_sample_errors(client, expect_error):
         "t": [0, 1, 2], "r_ecef_m": [[7e6, 0, 0], [7e6, 0, 0]]}), 422, "InputError", "t")
     expect_error(client.get("/v1/environments/default/sample", params={
         "t": 0, "r_ecef_m": "7e6,0,0", "include": "colour"}), 422, "InputError", "include")
+
+
+def test_sample_steps_a_vehicles_turbulence(client):
+    import pytest
+
+    from envcore.environment import domain
+    if domain("wind") is None:
+        pytest.skip("needs envcore.wind")
+    cfg = {"name": "gusty", "wind": {"mean": "log-profile", "turbulence": "dryden", "seed": 3}}
+    assert client.post("/v1/environments", json=cfg).status_code == 201
+    env = Environment(cfg)
+    r, v = [6378637.0, 0, 0], [0, 50.0, 0]
+    for t in (0.0, 0.01, 0.02):
+        body = client.get("/v1/environments/gusty/sample", params={
+            "t": t, "r_ecef_m": "6378637,0,0", "v_ecef_m_s": "0,50,0", "vehicle": "a",
+            "include": "wind"}).json()
+        np.testing.assert_allclose(body["turbulence_ned_m_s"],
+                                   env.at(t, r, v, vehicle="a", include=["wind"]).turbulence_ned_m_s,
+                                   rtol=1e-12, atol=1e-12)

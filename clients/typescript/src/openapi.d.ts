@@ -1095,6 +1095,12 @@ export interface components {
              * @default null
              */
             v_ecef_m_s: number[] | number[][] | null;
+            /**
+             * Vehicle
+             * @description vehicle id: steps its turbulence (stateful per vehicle, in the order of the points)
+             * @default null
+             */
+            vehicle: string | null;
         };
         /** SampleResponse */
         SampleResponse: {
@@ -2671,6 +2677,8 @@ export interface operations {
                 alt_m?: number | null;
                 /** @description comma-separated fields (default all) */
                 include?: string | null;
+                /** @description vehicle id: steps its turbulence (stateful per vehicle) */
+                vehicle?: string | null;
             };
             header?: never;
             path: {
