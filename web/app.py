@@ -28,7 +28,7 @@ class DashboardOptions:
     sample_tles: bool = True
     numerical_demo: bool = True
     max_labels: int = 50
-    max_trails: int = 200
+    max_trails: int = 100
     flights_dir: str | None = None
     extra: dict = field(default_factory=dict)
 

@@ -60,7 +60,7 @@ class Track:
 
 class VehicleFeed:
     def __init__(self, ws_url: str | None = None, *, stale_after_s: float = 10.0,
-                 keep_ended_s: float = 120.0, trail_min_m: float = 2000.0,
+                 keep_ended_s: float = 120.0, trail_min_m: float = 5000.0,
                  trail_min_s: float = 1.0, trail_points: int = 400, clock=time.time):
         self.ws_url = ws_url
         self.stale_after_s = stale_after_s

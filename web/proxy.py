@@ -3,6 +3,7 @@
 - ``GET /dashboard/``: viser's own client page (``viser/client/build/index.html``, offline).
 - ``WS /dashboard`` (and ``/dashboard/``): proxied to viser's websocket on 127.0.0.1 with the
   subprotocol ``viser-v<version>``; viser itself never listens beyond loopback.
+- ``GET /dashboard/api/stats``: the scene's counters (ticks, tick time, vehicles, feed).
 - ``GET /plots/``: the plots page; ``/web-static/``: its script and the bundled plotly.js;
   ``/plots/api/*``: the data the page needs beside the /v1 API (:mod:`web.plots_api`).
 
@@ -154,6 +155,13 @@ def install(app: FastAPI, dashboard, *, flights_dir=None) -> None:
                 await ws.close()
             except Exception:  # noqa: BLE001 - the browser already left
                 pass
+
+    @app.get("/dashboard/api/stats", include_in_schema=False)
+    async def dashboard_stats(request: Request):
+        ok, status, reason = access(request, settings)
+        if not ok:
+            return PlainTextResponse(reason, status_code=status)
+        return dashboard.stats()
 
     app.add_api_websocket_route("/dashboard", proxy)
     app.add_api_websocket_route("/dashboard/", proxy)

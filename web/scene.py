@@ -72,7 +72,7 @@ class Dashboard:
     def __init__(self, service_url: str | None = None, environment: str = "default", *,
                  config: dict | None = None, clock: SceneClock | None = None,
                  rate_hz: float = 10.0, label_hz: float = 2.0, trail_hz: float = 1.0,
-                 max_labels: int = 50, max_trails: int = 200, tles=None,
+                 max_labels: int = 50, max_trails: int = 100, tles=None,
                  numerical_demo: bool = True, viser_port: int = 0, feed: VehicleFeed | None = None,
                  flights=None, plots_url: str = "/plots/"):
         self.service_url = service_url.rstrip("/") if service_url else None
@@ -103,6 +103,7 @@ class Dashboard:
         self.ticks = 0
         self.vehicle_updates = 0
         self.last_tick_s = 0.0
+        self.tick_time_s = 0.0
         self.vehicle_ids: list[str] = []
         self.vehicle_index: dict[str, int] = {}
         self.vehicle_markers = None
@@ -110,6 +111,7 @@ class Dashboard:
         self.labelled: list[str] = []
         self.trails = None
         self._trail_count = -1
+        self._trail_version = -1
         self._feed_version = -1
         self._colors_key = None
         self._last_label_t = 0.0
@@ -121,6 +123,14 @@ class Dashboard:
         self._thread: threading.Thread | None = None
         self._lock = threading.RLock()
         self._follow_offset: dict[int, np.ndarray] = {}
+
+    def stats(self) -> dict:
+        """Counters for monitoring and bench/scene.py (cumulative since start)."""
+        return {"ticks": self.ticks, "tick_time_s": self.tick_time_s,
+                "vehicle_updates": self.vehicle_updates, "vehicles": len(self.vehicle_ids),
+                "feed_messages": self.feed.messages, "feed_states": self.feed.states,
+                "feed_connected": self.feed.connected, "orbits": len(self.orbits),
+                "clients": len(self.server.get_clients()) if self.server else 0}
 
     # ------------------------------------------------------------------ life cycle
     @property
@@ -400,8 +410,14 @@ class Dashboard:
             self.labelled = []
 
     def _update_trails(self, now_unix: float) -> None:
+        """Every trail in one line-segments node, sent only when the feed changed; the
+        segment array is padded (zero-length segments) to a power-of-two capacity so that a
+        growing trail updates the node instead of re-creating it."""
+        if not self.layers["Trails"] or self.feed.version == self._trail_version:
+            return
+        self._trail_version = self.feed.version
         tracks = self.feed.snapshot()
-        tracks.sort(key=lambda tr: -tr.received_unix_s)
+        tracks.sort(key=lambda tr: (tr.id != self.follow, -tr.received_unix_s))
         segs, cols = [], []
         for tr in tracks[: self.max_trails]:
             pts = [p for _, p in tr.trail]
@@ -413,8 +429,7 @@ class Dashboard:
             s = np.stack([a[:-1], a[1:]], 1)
             segs.append(s)
             c = np.array(_STATUS_COLOR[self.feed.status(tr, now_unix)], np.uint8)
-            cols.append(np.broadcast_to(c, s.shape).copy())
-        sc = self.server.scene
+            cols.append(np.broadcast_to(c, s.shape))
         if not segs:
             if self.trails is not None:
                 self.trails.remove()
@@ -423,17 +438,22 @@ class Dashboard:
             return
         seg = np.concatenate(segs)
         col = np.concatenate(cols)
-        if self.trails is not None and len(seg) == self._trail_count:
-            with self.server.atomic():
-                self.trails.points = seg
-                self.trails.colors = col
+        cap = max(256, 1 << int(np.ceil(np.log2(len(seg)))))
+        pad = cap - len(seg)
+        if pad:
+            seg = np.concatenate([seg, np.broadcast_to(seg[-1:, 1:2], (pad, 2, 3))])
+            col = np.concatenate([col, np.broadcast_to(col[-1:], (pad, 2, 3))])
+        seg = np.ascontiguousarray(seg, np.float32)
+        col = np.ascontiguousarray(col, np.uint8)
+        if self.trails is not None and cap == self._trail_count:
+            self.trails.points = seg
+            self.trails.colors = col
         else:
             if self.trails is not None:
                 self.trails.remove()
-            self.trails = sc.add_line_segments("/ecef/trails/all", seg, colors=col,
-                                               thickness=2.0, thickness_units="screen",
-                                               visible=self.layers["Trails"])
-            self._trail_count = len(seg)
+            self.trails = self.server.scene.add_line_segments(
+                "/ecef/trails/all", seg, colors=col, thickness=2.0, thickness_units="screen")
+            self._trail_count = cap
 
     # ------------------------------------------------------------------ the tick
     def update(self, now_unix: float | None = None) -> dict:
@@ -460,6 +480,7 @@ class Dashboard:
                 self._last_label_t = mono
             self.ticks += 1
         self.last_tick_s = time.perf_counter() - t_start
+        self.tick_time_s += self.last_tick_s
         return {"tick_s": self.last_tick_s}
 
     def _update_sun_moon(self, sky) -> None:
