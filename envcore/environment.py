@@ -377,6 +377,28 @@ def _ned_rows_scalar(phi: float, lam: float):
     return ((-sp * cl, -sp * sl, cp), (-sl, cl, 0.0), (-cp * cl, -cp * sl, -sp))
 
 
+def _sunlit(shadow, r, sun, moon) -> bool:
+    """True when neither the Earth nor the Moon can cover any of the Sun's disk as seen from
+    the point r (the conical model's c >= a + b for both, with a 1e-9 rad margin): then
+    ``shadow.factor`` is exactly 1.0 and need not be called. Same quantities as
+    envcore.effects.shadow.conical (Montenbruck & Gill 2000, sec. 3.4.2)."""
+    from .constants import R_MOON_M, R_SUN_M
+    x, y, z = float(r[0]), float(r[1]), float(r[2])
+    sx, sy, sz = float(sun[0]) - x, float(sun[1]) - y, float(sun[2]) - z
+    d_sun = math.sqrt(sx * sx + sy * sy + sz * sz)
+    a = math.asin(min(R_SUN_M / d_sun, 1.0))
+    for cx, cy, cz, radius in ((0.0, 0.0, 0.0, shadow.R_EARTH_M),
+                               (float(moon[0]), float(moon[1]), float(moon[2]), R_MOON_M)):
+        bx, by, bz = cx - x, cy - y, cz - z
+        d_body = math.sqrt(bx * bx + by * by + bz * bz)
+        b = math.asin(min(radius / max(d_body, radius), 1.0))
+        cosc = (sx * bx + sy * by + sz * bz) / (d_sun * d_body)
+        c = math.acos(max(-1.0, min(1.0, cosc)))
+        if c < a + b + 1e-9:
+            return False
+    return True
+
+
 def _rot3(rows, v):
     return np.array([rows[0][0] * v[0] + rows[0][1] * v[1] + rows[0][2] * v[2],
                      rows[1][0] * v[0] + rows[1][1] * v[1] + rows[1][2] * v[2],
@@ -575,9 +597,14 @@ class Environment:
         if ("ephemeris" in want or "shadow" in want) and self._eph is not None:
             self._bodies(out, epoch, fast)
             if "shadow" in want and self._shadow is not None:
-                # conical umbra/penumbra, Earth and Moon occulting (all positions in ECEF)
-                out["shadow_factor"] = self._shadow.factor(
-                    r, model="conical", r_sun_m=out["sun_ecef_m"], r_moon_m=out["moon_ecef_m"])
+                # conical umbra/penumbra, Earth and Moon occulting (all positions in ECEF);
+                # one point in plain sight of the whole Sun needs no call (exactly 1.0)
+                if fast and _sunlit(self._shadow, r, out["sun_ecef_m"], out["moon_ecef_m"]):
+                    out["shadow_factor"] = 1.0
+                else:
+                    out["shadow_factor"] = self._shadow.factor(
+                        r, model="conical", r_sun_m=out["sun_ecef_m"],
+                        r_moon_m=out["moon_ecef_m"])
             if "ephemeris" not in want:
                 for k in ("sun_ecef_m", "moon_ecef_m", "sun_eci_m", "moon_eci_m"):
                     out.pop(k)

@@ -133,3 +133,21 @@ def test_shadow_factor_behind_and_before_the_earth():
     s = env.at(np.zeros(2), np.array([-7e6 * u, 7e6 * u]), include=["shadow"])
     np.testing.assert_array_equal(s.shadow_factor, [0.0, 1.0])   # umbra / full sunlight
     assert s.sun_ecef_m is None                                    # not asked for
+
+
+def test_sunlit_shortcut_equals_the_shadow_model():
+    """The fast path skips shadow.factor only where it is exactly 1.0."""
+    from envcore.environment import domain
+    if domain("ephemeris") is None or domain("effects") is None:
+        pytest.skip("needs envcore.ephemeris and envcore.effects")
+    from envcore.effects import shadow
+    env = Environment()
+    rng = np.random.default_rng(3)
+    dirs = rng.normal(size=(300, 3))
+    dirs /= np.linalg.norm(dirs, axis=1)[:, None]
+    radii = rng.uniform(6.38e6, 4.3e7, 300)
+    for k, (d, rad) in enumerate(zip(dirs, radii)):
+        r = d * rad
+        s = env.at(float(k) * 60.0, r, include=["shadow", "ephemeris"])
+        want = shadow.factor(r, model="conical", r_sun_m=s.sun_ecef_m, r_moon_m=s.moon_ecef_m)
+        assert s.shadow_factor == float(want), k
