@@ -99,3 +99,30 @@ def test_environment_single_point_equals_array(config):
         assert _same(one.gravity_ecef_m_s2, many.gravity_ecef_m_s2[i], 1e-15)
         g = np.linalg.norm(one.gravity_ecef_m_s2)
         assert np.abs(one.gravity_ned_m_s2 - many.gravity_ned_m_s2[i]).max() < 1e-14 * g
+
+
+@pytest.mark.parametrize("config", [
+    {}, {"gravity": "zonal6", "atmosphere": "isa3"},
+    {"wind": {"mean": "log-profile", "turbulence": "dryden", "seed": 3}},     # the full path
+    {"atmosphere": {"model": "us76", "geoid": True}, "gravity": {"model": "egm2008",
+                                                                 "degree": 4}},
+])
+def test_flight_values_are_the_samples(config):
+    """flight_values(env, t, r, v) = the atmosphere, wind (+ turbulence) and gravity of
+    env.at(t, r, v) for one point, exactly (the same kernels, or env.at itself)."""
+    from envcore import geodesy
+    cfg = dict(config, name="flightvalues")
+    env_a, env_b = Environment(cfg), Environment(cfg)     # turbulence: one history each
+    for i, alt in enumerate((10.0, 5000.0, 15000.0, 80500.0, 150e3, 400e3)):
+        if "isa3" in str(config) and alt > 25000:
+            continue
+        r = list(geodesy.geodetic_to_ecef(28.6, -80.6 + i, alt))
+        v = [10.0 * i, 200.0, -50.0]
+        got = _pointpath.flight_values(env_a, float(i), r, v, "J246")
+        s = env_b.at(float(i), r, v, vehicle="J246", include=("atmosphere", "wind", "gravity"))
+        atm = s.atmosphere
+        assert got[:4] == (atm.temperature_K, atm.pressure_Pa, atm.density_kg_m3,
+                           atm.speed_of_sound_m_s)
+        wind = np.asarray(s.wind_ned_m_s) + (0.0 if s.turbulence_ned_m_s is None
+                                             else np.asarray(s.turbulence_ned_m_s))
+        assert np.array_equal(got[4], wind) and np.array_equal(got[5], s.gravity_ecef_m_s2)

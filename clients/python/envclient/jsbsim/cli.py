@@ -68,7 +68,7 @@ def _common(p) -> None:
     p.add_argument("--end", type=float, default=None, metavar="S",
                    help="stop at this flight time (default: the script's end)")
     p.add_argument("--batch", type=int, default=None,
-                   help="steps per environment request (default: 8 local, 4 remote)")
+                   help="steps per environment request (default: 1 local, 4 remote)")
     p.add_argument("--lead", type=int, default=None,
                    help="requests kept in flight ahead of JSBSim (default: 0 local, 1 remote)")
     p.add_argument("--log-every", type=int, default=1, metavar="N",

@@ -1,8 +1,7 @@
 """The local source: an in-process ``envcore.Environment`` (fly without a server).
 
-The only part of the client that imports ``envcore`` (shared/DESIGN.md section 2). One point per
-request goes through ``Environment.at``'s single-point fast path; batches through its vectorised
-path.
+The only part of the client that imports ``envcore`` (shared/DESIGN.md section 2). Every point
+goes through ``Environment.at``'s single-point fast path.
 """
 from __future__ import annotations
 
@@ -48,9 +47,7 @@ class LocalSource(Source):
     """Environment values from an in-process ``envcore.Environment``."""
 
     kind = "local"
-    # 8 steps per vectorised call: prediction horizons of 1-8 steps (1/15 s on J2461), whose
-    # error keeps p and rho within 3e-7 of the environment at the flown state
-    schedule = (8, 0)
+    schedule = (1, 0)     # one step per request: the exact one-step prediction
 
     def __init__(self, environment=None, *, config=None, vehicle_id: str = "J246"):
         from envcore.environment import Environment
@@ -75,23 +72,21 @@ class LocalSource(Source):
                           description=env.config.get("description", ""), config=env.to_dict())
 
     def submit(self, t_s, r_ecef_m, v_ecef_m_s) -> None:
-        env = self.env
-        if len(t_s) == 1:
-            s = env.at(t_s[0], list(r_ecef_m[0]), list(v_ecef_m_s[0]), vehicle=self.vehicle_id,
-                       include=INCLUDE)
-            atm = s.atmosphere
-            w, turb, g = s.wind_ned_m_s, s.turbulence_ned_m_s, s.gravity_ecef_m_s2
-            wind = [0.0, 0.0, 0.0] if w is None else [float(c) for c in w]
-            if turb is not None:
-                wind = [wind[i] + float(turb[i]) for i in range(3)]
-            self._out.append(Batch([float(atm.temperature_K)], [float(atm.pressure_Pa)],
-                                   [float(atm.density_kg_m3)], [float(atm.speed_of_sound_m_s)],
-                                   [wind], [[float(c) for c in g]]))
-            return
-        import numpy as np
-        s = env.at(np.asarray(t_s, float), np.asarray(r_ecef_m, float),
-                   np.asarray(v_ecef_m_s, float), vehicle=self.vehicle_id, include=INCLUDE)
-        self._out.append(batch_from_sample(s, len(t_s)))
+        """One point at a time, in time order (a vehicle's turbulence advances step by step),
+        through ``envcore._pointpath.flight_values``: ``Environment.at``'s one-point values as
+        plain floats (~8 us for the common models; ``Environment.at`` itself otherwise)."""
+        from envcore._pointpath import flight_values
+        env, vid = self.env, self.vehicle_id
+        temp, pres, dens, sos, winds, gravs = [], [], [], [], [], []
+        for t, r, v in zip(t_s, r_ecef_m, v_ecef_m_s):
+            tk, p, rho, a, w, g = flight_values(env, t, r, v, vid)
+            temp.append(tk)
+            pres.append(p)
+            dens.append(rho)
+            sos.append(a)
+            winds.append(w)
+            gravs.append(g)
+        self._out.append(Batch(temp, pres, dens, sos, winds, gravs))
 
     def receive(self) -> Batch:
         return self._out.popleft()

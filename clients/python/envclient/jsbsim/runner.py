@@ -162,9 +162,9 @@ class Flight:
     :mod:`envclient.jsbsim.scene`) receives the state at its own rate. ``progress(t, t_end)`` is
     called about 200 times per flight. ``on_step(flight)`` is called after every step (tests).
     ``pace`` > 0 holds the flight to ``pace`` x real time (a live dashboard); None: full speed.
-    ``batch`` and ``lead``: see the module's notes (default: the source's ``schedule``, 8 steps
-    per call in-process, 4 per message with one more in flight remotely: horizons of at most 8
-    steps).
+    ``batch`` and ``lead``: see the module's notes (default: the source's ``schedule``: one
+    step per request in-process; 4 per message with one more in flight remotely, horizons of at
+    most 8 steps).
     """
 
     def __init__(self, source: Source | None = None, *, script: str = "scripts/J2461.xml",
