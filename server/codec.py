@@ -103,6 +103,24 @@ def _binary(value):
     return value
 
 
+def flat_dict(result) -> dict:
+    """A result dataclass as a JSON-able dict, fast for flat results (arrays and scalars);
+    fields that are None (not provided by the model) are left out."""
+    out = {}
+    for k, v in vars(result).items():
+        if v is None:
+            continue
+        if isinstance(v, np.ndarray):
+            out[k] = v.tolist()
+        elif isinstance(v, np.generic):
+            out[k] = v.item()
+        elif isinstance(v, (float, int, str, bool)):
+            out[k] = v
+        else:
+            out[k] = to_jsonable(v)
+    return out
+
+
 def pack(value) -> bytes:
     return msgpack.packb(_binary(value), use_bin_type=True)
 

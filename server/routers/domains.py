@@ -17,6 +17,7 @@ from envcore.errors import InputError
 from envcore.registry import lookup
 
 from .. import schemas as S
+from ..codec import flat_dict
 from ..catalogue import registry, require_domain
 from ..common import (VECTOR_DOC, MATRIX_DOC, answer, as_array, body_doc, environment, match_length, parse_epoch,
                       query_vector, read_body)
@@ -101,7 +102,7 @@ def _atmosphere(request, model, alt, lat, lon, epoch, scale, env_name, options):
     ep = parse_epoch(epoch, scale, env)
     match_length(alt_m=alt, lat_deg=lat, lon_deg=lon, epoch=ep)
     state = mod.evaluate(model, alt, lat, lon, ep, **opts)
-    return {"model": model, **state.to_dict()} if not _wants_bin(request) else \
+    return {"model": model, **flat_dict(state)} if not _wants_bin(request) else \
         {"model": model, **_fields(state)}
 
 
@@ -202,7 +203,7 @@ def _magnetic(request, model, lat, lon, alt, epoch, scale, env_name, options=Non
     ep = parse_epoch(epoch, scale, env)
     match_length(lat_deg=lat, lon_deg=lon, alt_m=alt, epoch=ep)
     f = mod.field(model, lat, lon, alt, ep, **opts)
-    return {"model": model, **(_fields(f) if _wants_bin(request) else f.to_dict())}
+    return {"model": model, **(_fields(f) if _wants_bin(request) else flat_dict(f))}
 
 
 @router.get("/v1/magnetic", response_model=S.MagneticResponse, responses=S.ERRORS,

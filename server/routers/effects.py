@@ -16,6 +16,7 @@ from fastapi import APIRouter, Query, Request
 from envcore.errors import InputError
 
 from .. import schemas as S
+from ..codec import flat_dict
 from ..catalogue import require_domain
 from ..common import (VECTOR_DOC, MATRIX_DOC, answer, as_array, body_doc, environment, match_length, parse_epoch,
                       query_list, query_vector, read_body)
@@ -35,7 +36,7 @@ def _effect(name: str):
 
 
 def _result(request, model, res) -> dict:
-    body = _fields(res) if _wants_bin(request) else res.to_dict()
+    body = _fields(res) if _wants_bin(request) else flat_dict(res)
     return {"model": model, **body} if model is not None else body
 
 
