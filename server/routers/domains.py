@@ -102,8 +102,8 @@ def _atmosphere(request, model, alt, lat, lon, epoch, scale, env_name, options):
     ep = parse_epoch(epoch, scale, env)
     match_length(alt_m=alt, lat_deg=lat, lon_deg=lon, epoch=ep)
     state = mod.evaluate(model, alt, lat, lon, ep, **opts)
-    return {"model": model, **flat_dict(state)} if not _wants_bin(request) else \
-        {"model": model, **_fields(state)}
+    return {**flat_dict(state), "model": model} if not _wants_bin(request) else \
+        {**_fields(state), "model": model}
 
 
 def _wants_bin(request):
@@ -203,7 +203,7 @@ def _magnetic(request, model, lat, lon, alt, epoch, scale, env_name, options=Non
     ep = parse_epoch(epoch, scale, env)
     match_length(lat_deg=lat, lon_deg=lon, alt_m=alt, epoch=ep)
     f = mod.field(model, lat, lon, alt, ep, **opts)
-    return {"model": model, **(_fields(f) if _wants_bin(request) else flat_dict(f))}
+    return {**(_fields(f) if _wants_bin(request) else flat_dict(f)), "model": model}
 
 
 @router.get("/v1/magnetic", response_model=S.MagneticResponse, responses=S.ERRORS,
