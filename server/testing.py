@@ -36,17 +36,18 @@ class LiveServer:
         env.update(self.extra_env)
         root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
         env["PYTHONPATH"] = root + os.pathsep + env.get("PYTHONPATH", "")
-        self.proc = subprocess.Popen(
+        import tempfile
+        self._log = tempfile.TemporaryFile()      # a file, not a pipe: a chatty server never
+        self.proc = subprocess.Popen(              # blocks on a full pipe
             [sys.executable, "-m", "uvicorn", self.app, "--factory", "--host", "127.0.0.1",
              "--port", str(self.port), "--log-level", "warning", "--no-access-log",
              "--ws-per-message-deflate", "false"],
-            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+            env=env, stdout=subprocess.DEVNULL, stderr=self._log)
         deadline = time.monotonic() + self.timeout_s
         import httpx
         while time.monotonic() < deadline:
             if self.proc.poll() is not None:
-                err = self.proc.stderr.read().decode(errors="replace")
-                raise RuntimeError(f"the service exited at start-up:\n{err[-2000:]}")
+                raise RuntimeError(f"the service exited at start-up:\n{self.log()[-2000:]}")
             try:
                 if httpx.get(self.url + "/healthz", timeout=1.0).status_code == 200:
                     return self
@@ -64,9 +65,12 @@ class LiveServer:
             except subprocess.TimeoutExpired:
                 self.proc.kill()
                 self.proc.wait(5)
-        if self.proc is not None and self.proc.stderr:
-            self.proc.stderr.close()
         self.proc = None
+
+    def log(self) -> str:
+        """What the server wrote to stderr so far."""
+        self._log.seek(0)
+        return self._log.read().decode(errors="replace")
 
     def kill(self) -> None:
         if self.proc is not None:
