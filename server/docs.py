@@ -31,4 +31,6 @@ def install(app: FastAPI) -> None:
         return get_swagger_ui_html(openapi_url=app.openapi_url, title=f"{app.title} - docs",
                                    swagger_js_url=f"{STATIC_URL}/swagger-ui-bundle.js",
                                    swagger_css_url=f"{STATIC_URL}/swagger-ui.css",
-                                   swagger_favicon_url=f"{STATIC_URL}/favicon.png")
+                                   swagger_favicon_url=f"{STATIC_URL}/favicon.png",
+                                   # no online spec validator badge (it loads from the web)
+                                   swagger_ui_parameters={"validatorUrl": None})

@@ -122,9 +122,11 @@ def test_catalogue_lists_registries(client):
 
 
 def test_docs_offline(client):
+    import re
     page = client.get("/docs").text
     assert "/docs-static/swagger-ui-bundle.js" in page
-    assert "cdn" not in page.lower()
+    assert re.findall(r"https?://", page) == []         # nothing loads from outside
+    assert '"validatorUrl": null' in page or "validatorUrl" in page
     js = client.get("/docs-static/swagger-ui-bundle.js")
     assert js.status_code == 200 and len(js.content) > 100_000
 
