@@ -518,10 +518,20 @@ class Dashboard:
             try:
                 offset = self._follow_offset.get(cid)
                 if offset is None:
-                    offset = np.asarray(cam.position) - np.asarray(cam.look_at)
-                    dist = 30.0 if self.follow == "Earth" else 3.0
-                    n = np.linalg.norm(offset)
-                    offset = offset / n * dist if n > 0 else np.array([dist, 0, 0])
+                    if self.follow == "Earth" or np.linalg.norm(p) == 0:
+                        offset = np.asarray(cam.position) - np.asarray(cam.look_at)
+                        n = np.linalg.norm(offset)
+                        offset = offset / n * 30.0 if n > 0 else np.array([30.0, 0, 0])
+                    else:
+                        # above the object, looking down past it at the limb: radial out,
+                        # tilted east and north so the ground track shows
+                        up = p / np.linalg.norm(p)
+                        east = np.cross([0.0, 0.0, 1.0], up)
+                        east = east / np.linalg.norm(east) if np.linalg.norm(east) else \
+                            np.array([1.0, 0, 0])
+                        north = np.cross(up, east)
+                        d = up + 0.6 * east + 0.4 * north
+                        offset = d / np.linalg.norm(d) * 5.0
                 else:
                     offset = np.asarray(cam.position) - self._follow_offset_target[cid]
                 with client.atomic():
