@@ -1,6 +1,7 @@
 """Helpers shared by the routers: environments, epochs, query vectors, bodies, answers."""
 from __future__ import annotations
 
+import copy
 import hmac
 from typing import Any
 
@@ -16,6 +17,12 @@ from .errors import ServiceError
 
 # What every batch endpoint accepts as its request body (the JSON schema comes from the
 # endpoint's pydantic model; the binary form carries the same fields).
+BINARY_RESPONSE = {"content": {"application/msgpack": {
+    "schema": {"type": "string", "format": "binary",
+               "description": "with Accept: application/msgpack: the same fields, arrays as "
+                              "{dtype, shape, data} maps"}}}}
+
+
 REQUEST_MODELS: dict = {}
 
 
@@ -27,7 +34,7 @@ def body_doc(model) -> dict:
         "application/msgpack": {"schema": {"type": "string", "format": "binary",
                                            "description": "the same fields in msgpack; arrays "
                                            "may be {dtype, shape, data} maps (see README)"}},
-    }}}
+    }}, "responses": {"200": copy.deepcopy(BINARY_RESPONSE)}}
 
 
 # Documented (not enforced: the service's own message names the field) format of vector query
@@ -38,9 +45,6 @@ VECTOR_DOC = {"pattern": VECTOR_PATTERN, "examples": ["7000000,0,0"]}
 MATRIX_PATTERN = rf"^\s*{_NUM}(\s*,\s*{_NUM}){{8}}\s*$"
 MATRIX_DOC = {"pattern": MATRIX_PATTERN, "examples": ["100,0,0,0,200,0,0,0,300"]}
 
-
-BINARY_RESPONSE = {"content": {"application/msgpack": {
-    "schema": {"type": "string", "format": "binary"}}}}
 
 
 def settings(request: Request):

@@ -1660,6 +1660,7 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["AtmosphereResponse"];
+                    "application/msgpack": string;
                 };
             };
             /** @description Unauthorized */
@@ -1828,6 +1829,7 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["DragResponse"];
+                    "application/msgpack": string;
                 };
             };
             /** @description Unauthorized */
@@ -1993,6 +1995,7 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["GravityGradientResponse"];
+                    "application/msgpack": string;
                 };
             };
             /** @description Unauthorized */
@@ -2155,6 +2158,7 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["ShadowResponse"];
+                    "application/msgpack": string;
                 };
             };
             /** @description Unauthorized */
@@ -2324,6 +2328,7 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["SrpResponse"];
+                    "application/msgpack": string;
                 };
             };
             /** @description Unauthorized */
@@ -2423,6 +2428,7 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["EnvironmentConfig"];
+                    "application/msgpack": string;
                 };
             };
             /** @description Successful Response */
@@ -2776,6 +2782,7 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["SampleResponse"];
+                    "application/msgpack": string;
                 };
             };
             /** @description Unauthorized */
@@ -2938,6 +2945,7 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["EphemerisResponse"];
+                    "application/msgpack": string;
                 };
             };
             /** @description Unauthorized */
@@ -3105,6 +3113,7 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["TransformResponse"];
+                    "application/msgpack": string;
                 };
             };
             /** @description Unauthorized */
@@ -3264,6 +3273,7 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["GeodeticResponse"];
+                    "application/msgpack": string;
                 };
             };
             /** @description Unauthorized */
@@ -3424,6 +3434,7 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["EcefResponse"];
+                    "application/msgpack": string;
                 };
             };
             /** @description Unauthorized */
@@ -3580,6 +3591,7 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["GeoidResponse"];
+                    "application/msgpack": string;
                 };
             };
             /** @description Unauthorized */
@@ -3736,6 +3748,7 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["NedBasisResponse"];
+                    "application/msgpack": string;
                 };
             };
             /** @description Unauthorized */
@@ -3898,6 +3911,7 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["GravityResponse"];
+                    "application/msgpack": string;
                 };
             };
             /** @description Unauthorized */
@@ -4061,6 +4075,7 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["MagneticResponse"];
+                    "application/msgpack": string;
                 };
             };
             /** @description Unauthorized */
@@ -4400,6 +4415,7 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["TleResponse"];
+                    "application/msgpack": string;
                 };
             };
             /** @description Unauthorized */
@@ -4558,6 +4574,7 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["TimeResponse"];
+                    "application/msgpack": string;
                 };
             };
             /** @description Unauthorized */
@@ -4721,6 +4738,7 @@ export interface operations {
                 };
                 content: {
                     "application/json": components["schemas"]["WindResponse"];
+                    "application/msgpack": string;
                 };
             };
             /** @description Unauthorized */
