@@ -370,7 +370,7 @@ async def _reader(ws, queue: asyncio.Queue) -> None:
     try:
         while True:
             await queue.put(await _receive(ws))
-    except (WebSocketDisconnect, RuntimeError):
+    except (WebSocketDisconnect, RuntimeError, OSError):
         pass
     finally:
         await queue.put(None)
@@ -402,7 +402,7 @@ async def vehicle_stream(ws: WebSocket, environment: str):
                     items.append(nxt)
                 jobs = [_prepare(ws, env, p, b, key_ok) for p, b in items]
                 await _run(ws, env, jobs, hub, published)
-        except (WebSocketDisconnect, RuntimeError):
+        except (WebSocketDisconnect, RuntimeError, OSError):
             pass
         finally:
             reader.cancel()
@@ -487,7 +487,7 @@ async def scene_stream(ws: WebSocket, environment: str):
                     published.add(vid)
                 except (EnvcoreError, ServiceError) as exc:
                     await _send_error(ws, None, exc, binary)
-        except WebSocketDisconnect:
+        except (WebSocketDisconnect, RuntimeError, OSError):
             pass
         finally:
             hub.unsubscribe(env.name, sub)
