@@ -127,6 +127,8 @@ def test_client_disconnects_leave_the_server_well(live):
     assert json.loads(ws.recv())["seq"] == 0
     ws.close()
     assert httpx.get(live.url + "/healthz").status_code == 200
+    time.sleep(0.3)
+    assert "Traceback" not in live.log()          # the server logged no exception
 
 
 def test_scene_receives_published_vehicles_and_gone(live):
