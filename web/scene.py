@@ -138,9 +138,16 @@ class Dashboard:
         return self.server.get_port() if self.server is not None else None
 
     def start(self, loop: bool = True) -> "Dashboard":
+        import contextlib
+        import io
+
         import viser
-        self.server = viser.ViserServer(host="127.0.0.1", port=self.viser_port_wanted,
-                                        label="envcore", verbose=False)
+        with contextlib.redirect_stdout(io.StringIO()):   # viser prints its own port's URLs
+            self.server = viser.ViserServer(host="127.0.0.1", port=self.viser_port_wanted,
+                                            label="envcore", verbose=False)
+        # viser can open a public "share" tunnel on a client's request: never (the scene is
+        # reached through the service's /dashboard proxy only, shared/notes/viser.md)
+        self.server.request_share_url = _refuse_share_url
         self._fetch_config()
         self._build_scene()
         self._build_gui()
@@ -704,6 +711,12 @@ class Dashboard:
         names = ["(choose)"] + [o.name for o in self.orbits if o.kind == "tle"]
         if tuple(names) != tuple(self.num_dd.options):
             self.num_dd.options = names
+
+
+def _refuse_share_url(*_args, **_kwargs):
+    log.warning("a dashboard client asked for a viser share URL: refused (the dashboard is "
+                "served through the service's /dashboard proxy only)")
+    return None
 
 
 def _polyline_segments(pts: np.ndarray) -> np.ndarray:

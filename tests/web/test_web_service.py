@@ -120,6 +120,11 @@ def test_viser_is_reached_through_the_service_proxy(live_dashboard):
         assert {"/ecef/earth", "/sun", "/moon", "/sunlight"} <= names
 
 
+def test_viser_share_tunnel_is_refused(live_dashboard):
+    # a client may ask viser for a public share URL (a tunnel beyond loopback): never
+    assert live_dashboard.dashboard.server.request_share_url() is None
+
+
 def test_dashboard_websocket_refuses_other_origins(live_dashboard):
     from websockets.exceptions import ConnectionClosed, InvalidStatus
     from websockets.sync.client import connect
