@@ -65,13 +65,13 @@ def main() -> None:
     vanilla = _vanilla_rate()
     rows.append(["vanilla JSBSim (no overrides)", "-", "-", vanilla, 1.0, ""])
     env = Environment()
-    for batch in (1, 8):
+    for batch in (1,):
         rate = _flight_rate(lambda: LocalSource(env), batch=batch)
         rows.append([f"local source (in-process Environment)", batch, 0, rate, rate / vanilla,
                      "1/4: " + ("met" if rate >= vanilla / 4 else "NOT met")])
     from server.testing import LiveServer
     with tempfile.TemporaryDirectory() as tmp, LiveServer(tmp) as srv:
-        for batch, lead in ((1, 0), (1, 4), (4, 1), (8, 1)):
+        for batch, lead in ((1, 0), (1, 4), (16, 0), (16, 1)):
             rate = _flight_rate(lambda: RemoteSource(srv.url, "default"), batch=batch, lead=lead)
             rows.append(["remote source (vehicle stream, msgpack)", batch, lead, rate,
                          rate / vanilla, "1/30: " + ("met" if rate >= vanilla / 30 else

@@ -112,3 +112,19 @@ def test_environment_errors_stop_the_flight_clearly():
     with pytest.raises(SourceError) as err:
         fly(LocalSource(Environment(cfg)), end_time_s=60.0, batch=8)
     assert "alt_m" in str(err.value)
+
+
+def test_long_horizons_are_refreshed_at_acceleration_jumps(real_env):
+    """16 steps per request with one more in flight (horizons 17-32 steps): at the hold-down
+    release the prediction would miss by centimetres; the refresh drops and re-asks, keeping
+    every step within ~1.5 mm of its evaluation point and p, rho within 1e-6 of the
+    environment at the flown state."""
+    res = fly(LocalSource(real_env), end_time_s=40.0, batch=16, lead=1, refresh_m=1e-3)
+    log = res.log
+    assert res.completed and res.refreshes > 0
+    assert np.nanmax(log["prediction_error_m"]) < 2.5e-3
+    s = real_env.at(log["t_s"], log.vector("r_ecef_"), log.vector("v_ecef_"),
+                    include=("atmosphere",)).atmosphere
+    assert np.abs(log["jsb_pressure_Pa"] / np.asarray(s.pressure_Pa) - 1).max() < 1e-6
+    unrefreshed = fly(LocalSource(real_env), end_time_s=40.0, batch=16, lead=1, refresh_m=None)
+    assert np.nanmax(unrefreshed.log["prediction_error_m"]) > 0.01

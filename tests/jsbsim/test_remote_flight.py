@@ -66,8 +66,9 @@ def test_service_killed_mid_flight_stops_the_flight(tmp_path):
     partial = err.value.result
     assert not partial.completed and partial.error
     t = partial.log["t_s"]
-    # every logged step had fresh values: nothing flown after the last answered request
-    assert killed["t"] <= t[-1] < killed["t"] + 0.05
+    # every flown step had its own answer: after the kill only the steps already answered (the
+    # rest of the current 16-step batch, < 16 dt) are flown, then the flight stops
+    assert killed["t"] <= t[-1] < killed["t"] + 16 / 120
     assert np.isfinite(partial.log["env_pressure_Pa"]).all()
 
 

@@ -68,9 +68,12 @@ def _common(p) -> None:
     p.add_argument("--end", type=float, default=None, metavar="S",
                    help="stop at this flight time (default: the script's end)")
     p.add_argument("--batch", type=int, default=None,
-                   help="steps per environment request (default: 1 local, 4 remote)")
+                   help="steps per environment request (default: 1 local, 16 remote)")
     p.add_argument("--lead", type=int, default=None,
-                   help="requests kept in flight ahead of JSBSim (default: 0 local, 1 remote)")
+                   help="requests kept in flight ahead of JSBSim (default 0)")
+    p.add_argument("--refresh", type=float, default=1e-3, metavar="M",
+                   help="ask again when a step was flown more than M metres from its predicted "
+                   "state (default 0.001)")
     p.add_argument("--log-every", type=int, default=1, metavar="N",
                    help="log every N-th step (default 1)")
     p.add_argument("--api-key", default=os.environ.get("ENVCORE_API_KEY"))
@@ -150,6 +153,7 @@ def cmd_fly(args) -> int:
     try:
         result = fly(source, script=args.script, end_time_s=args.end, batch=batch, lead=lead,
                      log_every=args.log_every, publisher=publisher, progress=progress,
+                     refresh_m=args.refresh,
                      quiet=not args.jsbsim_output, vehicle_id=vid, pace=args.realtime)
     except ServiceLostError as exc:
         done()
@@ -220,6 +224,7 @@ def cmd_compare(args) -> int:
             end_time_s=args.end, epoch=args.epoch,
             source_factory=lambda name, cfg: make_source(args, name, cfg),
             batch=batch, lead=lead, log_every=args.log_every, progress=not args.no_progress,
+            refresh_m=args.refresh,
             quiet=not args.jsbsim_output)
     except SourceError as exc:
         print(f"envcore fly-compare: {exc}", file=sys.stderr)

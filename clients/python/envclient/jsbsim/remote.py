@@ -5,7 +5,9 @@ Requests are msgpack messages ``{seq, t, r_ecef_m, v_ecef_m_s, id, include, publ
 server). Several requests may be in flight (the runner's ``lead``); the service answers in order,
 and each answer is matched to its request by ``seq``.
 
-**Fault policy** (never fly on stale values): every answer is awaited at most ``timeout_s``.
+**Fault policy** (never fly on stale values): a step is flown only with the answer to its own
+request; the steps already answered when the service goes (the rest of the current batch) are
+flown, the next one waits. Every answer is awaited at most ``timeout_s``.
 When the connection drops or an answer is late, the source reconnects and re-sends every
 unanswered request, retrying for at most ``retry_s`` in all (from the first failure, attempts
 every ``retry_interval_s``; the budget starts again after a successful recovery). If the service is not back by then, :class:`ServiceLostError` stops
@@ -34,8 +36,10 @@ class RemoteSource(Source):
     """Environment values from the service at ``url`` (``http://host:port``)."""
 
     kind = "remote"
-    # 4 steps per message and one more message in flight: horizons of 5-8 steps (as local)
-    schedule = (4, 1)
+    # 16 steps per message (one vectorised sample on the service), none ahead (on two cores a
+    # message in flight does not pay: measured); the runner's refresh keeps the prediction error
+    # of the longer horizons below 1 mm at acceleration jumps
+    schedule = (16, 0)
 
     def __init__(self, url: str = "http://127.0.0.1:8000", environment: str = "default", *,
                  config: dict | None = None, api_key: str | None = None,

@@ -28,7 +28,13 @@ point only by (grad g_env - grad g_jsbsim) times that error.
 the state at the start of the batch: horizons 1..N steps); ``lead = L`` keeps L further batches in
 flight while JSBSim runs (horizons L N + 1 .. (L+1) N), which hides the service's round trip. Every
 step is still overridden with values for its own predicted state; longer horizons only grow the
-prediction error (about jerk tau^3 / 6).
+prediction error (about jerk tau^3 / 6, micrometres) except at an acceleration jump (hold-down
+release, staging: 0.5 da tau^2). Hence the **refresh**: after every step the flown position is
+compared with the one its values were evaluated at; beyond ``refresh_m`` (1 mm) the remaining
+predictions are dropped and asked again from the current state, so no step is flown more than
+~1.5 mm from its evaluation point (p and rho within 2.5e-7 of the environment at the flown
+state on J2461, whatever the schedule; ``prediction_error_m`` in the log, ``refreshes`` in the
+result). Defaults: one step per request in-process (exact), 16 per message remotely.
 
 **Time and Earth rotation.** The flight's t = 0 is the environment's epoch (UTC); step k is at
 ``epoch + t_k``. JSBSim's Earth turns at the constant 7.292115e-5 rad/s with no date. At t = 0
@@ -145,6 +151,7 @@ class FlightResult:
     epa0_rad: float = 0.0
     notes: list = field(default_factory=list)
     loop_time_s: float = 0.0          # the stepping loop alone (no loading, no set-up)
+    refreshes: int = 0                # predictions dropped after an acceleration jump
 
     @property
     def steps_per_s(self) -> float:
@@ -162,9 +169,11 @@ class Flight:
     :mod:`envclient.jsbsim.scene`) receives the state at its own rate. ``progress(t, t_end)`` is
     called about 200 times per flight. ``on_step(flight)`` is called after every step (tests).
     ``pace`` > 0 holds the flight to ``pace`` x real time (a live dashboard); None: full speed.
+    ``refresh_m``: when a step was flown more than this far from the state its values were
+    evaluated at (an acceleration jump: hold-down release, staging), the values predicted for
+    the following steps are dropped and asked again from the current state (None: never).
     ``batch`` and ``lead``: see the module's notes (default: the source's ``schedule``: one
-    step per request in-process; 4 per message with one more in flight remotely, horizons of at
-    most 8 steps).
+    step per request in-process; 16 steps per message remotely).
     """
 
     def __init__(self, source: Source | None = None, *, script: str = "scripts/J2461.xml",
@@ -173,7 +182,7 @@ class Flight:
                  lead: int | None = None,
                  log_every: int = 1, publisher=None, progress=None, on_step=None,
                  align_earth: bool = True, quiet: bool = True, vehicle_id: str = "J246",
-                 pace: float | None = None):
+                 pace: float | None = None, refresh_m: float | None = 1e-3):
         default = source.schedule if source is not None else (1, 0)
         batch = default[0] if batch is None else batch
         lead = default[1] if lead is None else lead
@@ -194,6 +203,8 @@ class Flight:
         self.quiet = quiet
         self.vehicle_id = vehicle_id
         self.pace = pace
+        self.refresh_m = refresh_m
+        self.refreshes = 0
         self.fdm = None
         self.info: SourceInfo | None = None
         self.notes: list[str] = []
@@ -501,7 +512,7 @@ class Flight:
         return FlightResult(log=log, steps=k, sim_time_s=t,
                             wall_time_s=time.perf_counter() - wall0, completed=completed,
                             info=self.info, error=error, epa0_rad=getattr(self, "epa0", 0.0),
-                            notes=self.notes, loop_time_s=loop_s)
+                            notes=self.notes, loop_time_s=loop_s, refreshes=self.refreshes)
 
     def _loop(self, log, env_row, wall0) -> bool:
         fdm = self.fdm
@@ -535,6 +546,10 @@ class Flight:
         k = 0
         j = 0
         self._k = 0
+        # the refresh check (see refresh_m) matters only with horizons of more than one step
+        tol_ft = (self.refresh_m / FT_M if self.refresh_m is not None and write is not None
+                  and (n_batch > 1 or lead > 0) else None)
+        rx, ry, rz = (nd.get_double_value for nd in self._r_ecef)
         if log_every:
             rows.append(log_row(0, env_row))
         while True:
@@ -551,6 +566,11 @@ class Flight:
             k += 1
             t += dt            # for control only; the log has JSBSim's own clock
             self._k = k
+            if tol_ft is not None and (j or lead):
+                ex, ey, ez = rx() - env_row[19], ry() - env_row[20], rz() - env_row[21]
+                if ex * ex + ey * ey + ez * ez > tol_ft * tol_ft:
+                    j = 0
+                    self._refresh()
             if log_every and k % log_every == 0:
                 rows.append(log_row(k, env_row))
             if t >= next_pub:
@@ -566,6 +586,16 @@ class Flight:
                     time.sleep(ahead)
             if t >= stop or not going:
                 return True
+
+    def _refresh(self) -> None:
+        """Drop the values predicted from an older state: the answers in flight are received
+        and discarded (the source answers in order), and the pipeline is primed again from the
+        current state."""
+        self.refreshes += 1
+        while self._pending:
+            self._take()
+        for b in range(self.lead):
+            self._request(range(b * self.batch + 1, (b + 1) * self.batch + 1))
 
     def _publish(self, t: float) -> None:
         self._last_pub = t
