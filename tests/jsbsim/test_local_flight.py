@@ -128,3 +128,12 @@ def test_long_horizons_are_refreshed_at_acceleration_jumps(real_env):
     assert np.abs(log["jsb_pressure_Pa"] / np.asarray(s.pressure_Pa) - 1).max() < 1e-6
     unrefreshed = fly(LocalSource(real_env), end_time_s=40.0, batch=16, lead=1, refresh_m=None)
     assert np.nanmax(unrefreshed.log["prediction_error_m"]) > 0.01
+
+
+def test_one_step_loop_equals_the_general_loop(real_env):
+    """The inlined one-step loop of the local source (taken without callbacks) flies exactly
+    as the general loop (taken here because of the on_step callback)."""
+    fast = fly(LocalSource(real_env), end_time_s=20.0)
+    general = fly(LocalSource(real_env), end_time_s=20.0, on_step=lambda fl: None)
+    assert fast.steps == general.steps == 2400
+    np.testing.assert_array_equal(fast.log.array, general.log.array)

@@ -57,6 +57,8 @@ class LocalSource(Source):
             self.env = load_environment(environment or "default", config)
         self.vehicle_id = vehicle_id
         self._out: deque = deque()
+        from envcore._pointpath import flight_values
+        self._flight_values = flight_values
 
     def open(self) -> SourceInfo:
         from envcore import rotation
@@ -87,6 +89,11 @@ class LocalSource(Source):
             winds.append(w)
             gravs.append(g)
         self._out.append(Batch(temp, pres, dens, sos, winds, gravs))
+
+    def values_one(self, t, r, v):
+        """(T, p, rho, a, wind NED, gravity ECEF) at one point, plain floats (the runner's
+        one-step loop)."""
+        return self._flight_values(self.env, t, r, v, self.vehicle_id)
 
     def receive(self) -> Batch:
         return self._out.popleft()

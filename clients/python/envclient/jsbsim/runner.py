@@ -515,6 +515,9 @@ class Flight:
                             notes=self.notes, loop_time_s=loop_s, refreshes=self.refreshes)
 
     def _loop(self, log, env_row, wall0) -> bool:
+        if (self.batch == 1 and self.lead == 0 and self.source is not None
+                and hasattr(self.source, "values_one") and self.on_step is None):
+            return self._loop_one(log, env_row)
         fdm = self.fdm
         run = fdm.run
         src = self.source
@@ -578,6 +581,94 @@ class Flight:
                 self._publish(t)
             if on_step is not None:
                 on_step(self)
+            if prog_every and k % prog_every == 0:
+                progress(t, t_end)
+            if pace and k % 12 == 0:
+                ahead = t / pace - (time.perf_counter() - wall0)
+                if ahead > 0:
+                    time.sleep(ahead)
+            if t >= stop or not going:
+                return True
+
+    def _loop_one(self, log, env_row) -> bool:
+        """The loop for one step per request from a source with ``values_one(t, r, v) -> (T,
+        p, rho, a, wind, g)`` (the local source): the same prediction, conversion and writes as
+        :meth:`_predict`, :meth:`_convert` and :meth:`_writer`, inlined (the flight loop's
+        Python cost is what limits an in-process flight); an ``on_step`` callback takes the
+        general loop."""
+        fdm = self.fdm
+        run = fdm.run
+        one = self.source.values_one
+        write = self._writer()
+        gravity = earth.gravity_ecef_ft_s2
+        gm = self._gravity_model
+        gr = [nd.get_double_value for nd in (*self._r_eci, *self._v_eci, *self._a_eci,
+                                             self._epa)]
+        grx, gry, grz, gvx, gvy, gvz, gax, gay, gaz, gepa = gr
+        sim_time = fdm.get_sim_time
+        dt = self.dt
+        tau, ht2 = dt, 0.5 * dt * dt
+        om = _OMEGA
+        epa_step = _OMEGA * dt
+        cos, sin = math.cos, math.sin
+        k_a = 1.0 / (FT_M * FT_M * _GAMMA_R)
+        k_p, k_rho, k_l = 1.0 / PSF_PA, 1.0 / SLUG_FT3_KG_M3, 1.0 / FT_M
+        log_every = self.log_every
+        self._make_log_getters()
+        rows = self._raw = []
+        log_row = self._log_row
+        end = self.end_time_s
+        stop = (end - 0.5 * dt) if end is not None else float("inf")
+        t_end = end if end is not None else _script_end(self.script_path)
+        progress = self.progress
+        prog_every = max(1, int(round(min(t_end, 1e6) / dt / 200))) if progress else 0
+        pub = self.publisher
+        pub_dt = 1.0 / pub.rate_hz if pub is not None and pub.rate_hz else 0.0
+        next_pub = float("inf")
+        if pub is not None:
+            self._publish(sim_time())
+            next_pub = sim_time() + pub_dt - 1e-9
+        pace = self.pace
+        wall0 = time.perf_counter()
+        t = sim_time()
+        k = 0
+        self._k = 0
+        if log_every:
+            rows.append(log_row(0, env_row))
+        while True:
+            rx, ry, rz = grx(), gry(), grz()
+            vx, vy, vz = gvx(), gvy(), gvz()
+            ax, ay, az = gax(), gay(), gaz()
+            epa = gepa() + epa_step
+            px, py, pz = rx + vx * tau + ax * ht2, ry + vy * tau + ay * ht2, rz + vz * tau + az * ht2
+            qx, qy, qz = vx + ax * tau, vy + ay * tau, vz + az * tau
+            c, s = cos(epa), sin(epa)
+            ex, ey = c * px + s * py, -s * px + c * py
+            ux, uy = c * qx + s * qy + om * ey, -s * qx + c * qy - om * ex
+            try:
+                tk, p, rho, a, w, g = one(sim_time() + tau, (ex * FT_M, ey * FT_M, pz * FT_M),
+                                          (ux * FT_M, uy * FT_M, qz * FT_M))
+            except SourceError:
+                raise
+            except Exception as exc:  # noqa: BLE001
+                raise self._source_failed(exc, t + tau, (ex * FT_M, ey * FT_M, pz * FT_M)) from exc
+            wn, we, wd = w
+            gx, gy, gz = g
+            jx, jy, jz = gravity(ex, ey, pz, gm)
+            dx, dy = gx * k_l - jx, gy * k_l - jy
+            env_row = (a * a * k_a, p * k_p, rho * k_rho, wn * k_l, we * k_l, wd * k_l,
+                       c * dx - s * dy, s * dx + c * dy, gz * k_l - jz,
+                       tk, p, rho, a, wn, we, wd, gx, gy, gz, ex, ey, pz)
+            write(env_row)
+            going = run()
+            k += 1
+            t += dt
+            self._k = k
+            if log_every and k % log_every == 0:
+                rows.append(log_row(k, env_row))
+            if t >= next_pub:
+                next_pub = t + pub_dt - 1e-9
+                self._publish(t)
             if prog_every and k % prog_every == 0:
                 progress(t, t_end)
             if pace and k % 12 == 0:
