@@ -196,7 +196,8 @@ def _write_outputs(result, out: Path, args, plots: bool, summary=None) -> Path:
     log = result.log
     info = result.info
     log.meta.update({"script": args.script, "environment": info.environment if info else "",
-                     "epoch": info.epoch if info else "", "rotation": info.rotation if info else "",
+                     "epoch": info.epoch if info else "",
+                     "rotation": info.rotation if info else "",
                      "jsbsim_earth_angle_at_t0_rad": repr(result.epa0_rad),
                      "completed": result.completed, "error": result.error or ""})
     path = log.write_csv(out / "flight.csv")

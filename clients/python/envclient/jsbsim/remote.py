@@ -10,13 +10,14 @@ request; the steps already answered when the service goes (the rest of the curre
 flown, the next one waits. Every answer is awaited at most ``timeout_s``.
 When the connection drops or an answer is late, the source reconnects and re-sends every
 unanswered request, retrying for at most ``retry_s`` in all (from the first failure, attempts
-every ``retry_interval_s``; the budget starts again after a successful recovery). If the service is not back by then, :class:`ServiceLostError` stops
-the flight, naming the service, the time and step of the last answered request and how long it
-tried; the runner keeps the partial log. An error answer of the service (e.g. a position outside
-a model's domain) is not retried: it raises :class:`SourceError` with the service's message at
-once. The answer to a re-sent request is the same as the lost one for every deterministic model;
-turbulence (a history per vehicle on the server) restarts after a reconnect, under a new stream
-id ``<vehicle>~<n>``, since a re-sent request would go back in that history.
+every ``retry_interval_s``; the budget starts again after a successful recovery). If the
+service is not back by then, :class:`ServiceLostError` stops the flight, naming the service,
+the time of the last answered request and how long it tried; the runner keeps the partial
+log. An error answer of the service (e.g. a position outside a model's domain) is not retried:
+it raises :class:`SourceError` with the service's message at once. The answer to a re-sent
+request is the same as the lost one for every deterministic model; turbulence (a history per
+vehicle on the server) restarts after a reconnect, under a new stream id ``<vehicle>~<n>``,
+since a re-sent request would go back in that history.
 """
 from __future__ import annotations
 

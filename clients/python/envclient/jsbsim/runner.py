@@ -20,9 +20,10 @@ first, then runs its models). So the values of step k+h are evaluated at the sta
 step k: ``r + v tau + a tau^2 / 2`` and ``v + a tau`` in JSBSim's ECI frame (``a`` =
 ``accelerations/{u,v,w}idot-ft_sec2``, JSBSim's inertial acceleration at step k), rotated to ECEF
 with the Earth angle at ``t + tau``. With ``h = 1`` the position error is third order (jerk
-dt^3 / 6: micrometres for J246), far inside every tolerance. The gravity correction uses
-``g_jsbsim`` at the same predicted point, so the felt gravity differs from ``g_env`` at the true
-point only by (grad g_env - grad g_jsbsim) times that error.
+dt^3 / 6: micrometres for J246), except at an acceleration jump da (hold-down release, SRB
+jettison, MECO: 0.5 da dt^2, below 1 mm on J2461), far inside every tolerance. The gravity
+correction uses ``g_jsbsim`` at the same predicted point, so the felt gravity differs from
+``g_env`` at the true point only by (grad g_env - grad g_jsbsim) times that error.
 
 **Batching and pipelining.** ``batch = N`` asks the source for N consecutive steps at once (from
 the state at the start of the batch: horizons 1..N steps); ``lead = L`` keeps L further batches in
@@ -41,12 +42,13 @@ result). Defaults: one step per request in-process (exact), 16 per message remot
 the adapter sets JSBSim's Earth position angle to the environment's Earth rotation angle
 ERA(t0) (IERS Conventions 2010 eq. 5.15; a version-2.0 initial-conditions file rebuilt from the
 script's initial state), so JSBSim's ECI axes are the celestial intermediate frame (CIRS) of t0:
-they differ from GCRS by the precession-nutation matrix at t0 (about 0.35 deg in 2026) and ignore
-polar motion (< 2e-6 rad). JSBSim's ECEF, where the vehicle's position is integrated, is the
-environment's ITRS to that level; the rate difference ERA - JSBSim (1.5e-13 rad/s) leaves 6e-11
-rad after 420 s (0.4 mm at the vehicle). All environment values are asked in ECEF at ``epoch +
-t_k``, so they are unaffected by the choice of ECI axes; the rotation model enters only through
-the environment's own Earth-fixed quantities (Sun/Moon for third bodies, local time for MSIS).
+they differ from GCRS by the precession-nutation matrix at t0 (a 0.145 deg rotation at
+2026-01-01, measured with ERFA c2i06a) and ignore polar motion (< 2e-6 rad). JSBSim's ECEF,
+where the vehicle's position is integrated, is the environment's ITRS to that level; the rate
+difference ERA - JSBSim (1.5e-13 rad/s) leaves 6e-11 rad after 420 s (0.4 mm at the
+vehicle). All environment values are asked in ECEF at ``epoch + t_k``, so they are unaffected
+by the choice of ECI axes; the rotation model enters only through the environment's own
+Earth-fixed quantities (Sun/Moon for third bodies, local time for MSIS).
 """
 from __future__ import annotations
 
@@ -316,7 +318,9 @@ class Flight:
         for h in horizons:
             tau = h * dt
             ht2 = 0.5 * tau * tau
-            px, py, pz = rx + vx * tau + ax * ht2, ry + vy * tau + ay * ht2, rz + vz * tau + az * ht2
+            px = rx + vx * tau + ax * ht2
+            py = ry + vy * tau + ay * ht2
+            pz = rz + vz * tau + az * ht2
             qx, qy, qz = vx + ax * tau, vy + ay * tau, vz + az * tau
             epa = epa0 + _OMEGA * tau
             c, s = math.cos(epa), math.sin(epa)
@@ -640,7 +644,9 @@ class Flight:
             vx, vy, vz = gvx(), gvy(), gvz()
             ax, ay, az = gax(), gay(), gaz()
             epa = gepa() + epa_step
-            px, py, pz = rx + vx * tau + ax * ht2, ry + vy * tau + ay * ht2, rz + vz * tau + az * ht2
+            px = rx + vx * tau + ax * ht2
+            py = ry + vy * tau + ay * ht2
+            pz = rz + vz * tau + az * ht2
             qx, qy, qz = vx + ax * tau, vy + ay * tau, vz + az * tau
             c, s = cos(epa), sin(epa)
             ex, ey = c * px + s * py, -s * px + c * py

@@ -101,7 +101,7 @@ def _kepler_apogee_alt(log) -> float:
     """Apogee radius of the final osculating orbit (point mass, JSBSim's GM) minus the final
     geocentric radius plus the final altitude (a rough height; for a vehicle still climbing)."""
     r = log.vector("r_ecef_")[-1]
-    v = log.vector("v_ecef_")[-1] + np.cross([0.0, 0.0, JSB_OMEGA_RAD_S], log.vector("r_ecef_")[-1])
+    v = log.vector("v_ecef_")[-1] + np.cross([0.0, 0.0, JSB_OMEGA_RAD_S], r)
     rn, vn = np.linalg.norm(r), np.linalg.norm(v)
     energy = vn * vn / 2 - JSB_GM_M3_S2 / rn
     h = np.linalg.norm(np.cross(r, v))
