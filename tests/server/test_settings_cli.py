@@ -67,3 +67,34 @@ def test_envcore_serve(tmp_path):
         proc.terminate()
         out, _ = proc.communicate(timeout=10)
     assert f"http://127.0.0.1:{port}" in out
+
+
+def test_two_workers_share_the_store(tmp_path):
+    """envcore serve --workers 2: each worker reads the other's writes (one JSON store)."""
+    port = free_port()
+    env = dict(os.environ, ENVCORE_DATA_DIR=str(tmp_path))
+    proc = subprocess.Popen([sys.executable, "-m", "envcore.cli", "serve", "--port", str(port),
+                             "--workers", "2", "--log-level", "warning"], env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    url = f"http://127.0.0.1:{port}"
+    try:
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline:
+            try:
+                if httpx.get(url + "/healthz", timeout=1).status_code == 200:
+                    break
+            except httpx.HTTPError:
+                time.sleep(0.2)
+        else:
+            pytest.fail("envcore serve --workers 2 did not answer")
+        with httpx.Client(base_url=url, timeout=10) as c:
+            for i in range(12):
+                assert c.post("/v1/environments", json={"name": f"w{i}"}).status_code == 201
+        for _ in range(3):      # new connections: the kernel spreads them over the workers
+            for i in range(12):
+                assert httpx.get(f"{url}/v1/environments/w{i}", timeout=10).status_code == 200
+        names = [e["name"] for e in httpx.get(url + "/v1/environments").json()["environments"]]
+        assert names == ["default"] + sorted(f"w{i}" for i in range(12))
+    finally:
+        proc.terminate()
+        proc.wait(20)
