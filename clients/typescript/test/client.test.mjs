@@ -77,3 +77,20 @@ test("scene stream: snapshot, then published states", async () => {
   assert.equal(m.states[0].id, "ts-sat");
   sc.close();
 });
+
+test("wind, effects and TLE methods", async () => {
+  const w = await c.wind(100, { model: "log-profile", options: { speed_ref_m_s: 8 } });
+  assert.equal(w.wind_ned_m_s.length, 3);
+  assert.ok(w.speed_m_s > 8);                 // above the 10 m reference height
+  const iss = ["1 25544U 98067A   08264.51782528 -.00002182  00000-0 -11606-4 0  2927",
+               "2 25544  51.6416 247.4627 0006703 130.5360 325.0288 15.72125391563537"];
+  const t = await c.tle({ line1: iss[0], line2: iss[1], epoch: "2008-09-20T13:00:00Z" });
+  const radius = Math.hypot(...t.r_m);
+  assert.ok(radius > 6.6e6 && radius < 6.8e6, `ISS radius ${radius}`);
+  const g = await c.gravityGradient({ inertia_kg_m2: [[1, 0, 0], [0, 2, 0], [0, 0, 3]], r_m: [7e6, 1e6, 0] });
+  assert.equal(g.torque_N_m.length, 3);
+  const s = await c.shadow([-7e6, 0, 0], { epoch: "2026-12-12T12:00:00Z" });
+  assert.ok(s.shadow_factor >= 0 && s.shadow_factor <= 1);
+  await assert.rejects(c.tle({ line1: iss[0].slice(0, -1) + "0", line2: iss[1] }),
+    (e) => e instanceof ServiceError && e.status === 422 && /checksum/.test(e.body.detail));
+});
