@@ -32,24 +32,29 @@ def real_env():
 
 def test_identity_with_vanilla_jsbsim(identity_env):
     """JSBSim's own standard atmosphere (a table sampled from JSBSim) and its WGS84-J2 gravity
-    (JSBSim's GM, J2, a) from the environment: the ascent flies as vanilla JSBSim does.
-    Tolerance 0.05 m in position to 120 s (altitude 50 km): JSBSim looks its atmosphere up at
-    h-sl (0.2 m from the geodetic height at 50 km, i.e. 3e-5 in p and rho) and the table is
-    interpolated; measured 7.5 mm. The Earth angle is aligned to the environment's ERA
-    (1.75 rad here), which must not change the ECEF trajectory either."""
-    vanilla = fly(None, end_time_s=120.0)
-    res = fly(LocalSource(identity_env), end_time_s=120.0, batch=8)
-    assert res.completed and res.steps == vanilla.steps == 14400
+    (JSBSim's GM, J2, a) from the environment: the whole J2461 ascent flies as vanilla JSBSim
+    does. Tolerance 0.05 m in position to 120 s (altitude 50 km) and 0.15 m at 420 s: JSBSim
+    looks its atmosphere up at h-sl, 0.2 m from the geodetic height at 50 km (3e-5 in p and
+    rho), and the table is interpolated; measured 7.5 mm at 120 s, 6 cm at 420 s. The Earth
+    angle is aligned to the environment's ERA (1.75 rad here), which must not change the ECEF
+    trajectory either."""
+    vanilla = fly(None)
+    res = fly(LocalSource(identity_env))
+    assert res.completed and res.steps == vanilla.steps == 50401
     assert abs(res.epa0_rad - 1.75) < 0.01
+    t = res.log["t_s"]
     dr = np.linalg.norm(res.log.vector("r_ecef_") - vanilla.log.vector("r_ecef_"), axis=1)
-    assert dr.max() < 0.05
-    assert abs(res.log["alt_m"][-1] - vanilla.log["alt_m"][-1]) < 0.05
-    assert 49e3 < res.log["alt_m"][-1] < 51e3
-    # JSBSim's own atmosphere values, as the overrides reproduce them: T to the table's 2e-6,
-    # p and rho to the h-sl/geodetic offset (3e-5), speed of sound to 1e-6
+    assert dr[t <= 120.0].max() < 0.05 and dr.max() < 0.15
+    i120 = int(np.argmin(np.abs(t - 120.0)))
+    assert abs(res.log["alt_m"][i120] - vanilla.log["alt_m"][i120]) < 0.05
+    assert 49e3 < res.log["alt_m"][i120] < 51e3
+    # JSBSim's own atmosphere values, as the overrides reproduce them (to 120 s: T to the
+    # table's 2e-6, p and rho to the h-sl/geodetic offset, 3e-5; speed of sound to 1e-6)
+    first = t <= 120.0
+    first[0] = False
     for name, tol in (("temperature_K", 1e-5), ("speed_of_sound_m_s", 1e-5),
                       ("pressure_Pa", 5e-5), ("density_kg_m3", 5e-5)):
-        ratio = res.log[f"jsb_{name}"][1:] / vanilla.log[f"jsb_{name}"][1:]
+        ratio = res.log[f"jsb_{name}"][first] / vanilla.log[f"jsb_{name}"][first]
         assert np.abs(ratio - 1).max() < tol, name
 
 
