@@ -15,5 +15,5 @@ from envclient.jsbsim.compare import compare_atmospheres
 if __name__ == "__main__":
     out = sys.argv[1] if len(sys.argv) > 1 else "out/fly-compare"
     for path in compare_atmospheres(["isa2", "isa3", "us76", "nrlmsise00"], reference="us76",
-                                    out_dir=out, batch=8, progress=True):
+                                    out_dir=out, progress=True):
         print(path)
