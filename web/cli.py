@@ -30,7 +30,7 @@ def register(subparsers) -> None:
     p.add_argument("--tle", action="append", default=[], metavar="FILE",
                    help="more satellites: a file of TLEs (2- or 3-line format); repeatable")
     p.add_argument("--no-sample-tles", action="store_true",
-                   help="do not draw the shipped sample (ISS, AMC-4)")
+                   help="do not draw the shipped sample (ISS, GOES 16)")
     p.add_argument("--rate", type=float, default=10.0, help="scene updates per second")
     p.add_argument("--viser-port", type=int, default=0,
                    help="viser's own port on 127.0.0.1 (default: any free one; reached "
@@ -62,7 +62,7 @@ def cmd_dashboard(args) -> int:
     print(f"  API docs              {base}/docs", flush=True)
     print(f"  service               {base}/v1/models", flush=True)
     if opts.demo:
-        print(f"  demo: ISS and AMC-4 (GEO), a J246 ascent every {opts.flight_every_s:g} s "
+        print(f"  demo: ISS and GOES 16 (GEO), a J246 ascent every {opts.flight_every_s:g} s "
               f"at {opts.flight_pace:g}x real time (or 'Fly J246 now' on the dashboard)",
               flush=True)
     if not settings.is_loopback:

@@ -116,13 +116,13 @@ def test_tle_markers_are_at_their_sgp4_positions(scene):
         d = np.linalg.norm(line.reshape(-1, 3) - want, axis=1).min()
         assert d < 1e-4
     names = [o.name for o in scene.orbits]
-    assert "ISS (ZARYA)" in names and "AMC-4" in names
+    assert "ISS (ZARYA)" in names and "GOES 16" in names
     assert any(o.kind == "numerical" for o in scene.orbits)
 
 
 def test_geo_satellite_is_geostationary_distance(scene):
     scene.update()
-    geo = next(o for o in scene.orbits if o.name == "AMC-4")
+    geo = next(o for o in scene.orbits if o.name == "GOES 16")
     assert np.linalg.norm(geo.extra["marker"].position) == pytest.approx(42.16, abs=0.1)
 
 

@@ -168,8 +168,9 @@ def test_plots_page_and_its_data(live_dashboard):
     assert js.status_code == 200 and js.content.startswith(b"/**\n* plotly.js")
     track = httpx.get(url + "/plots/api/iss-track?revolutions=1&step_s=60").json()
     alt = np.array(track["alt_m"])
-    # the ISS near its TLE epoch (2020-01-01) flew at 408-430 km (SGP4 of the element set)
-    assert 390e3 < alt.min() and alt.max() < 440e3
+    # the ISS near its TLE epoch (2026-08-25) flew at 415-441 km above the ellipsoid (SGP4 of
+    # the element set: mean altitude ~425 km, e = 0.00077 and the Earth's oblateness add +-13 km)
+    assert 400e3 < alt.min() and alt.max() < 450e3
     assert max(abs(x) for x in track["lat_deg"]) == pytest.approx(51.6, abs=0.7)
     # the page's gravity request works with these positions
     g = httpx.post(url + "/v1/gravity", json={"model": "j2", "r_ecef_m": track["r_ecef_m"],
