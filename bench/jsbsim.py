@@ -3,9 +3,10 @@
 Every adapter row overrides every step (atmosphere, wind, gravity correction) with the default
 environment's values (US76, J2); the remote rows go through a live service (uvicorn, the
 vehicle stream) started here. ``batch`` = steps per environment request, ``lead`` = requests in
-flight ahead of JSBSim (see envclient.jsbsim.runner). Rates are of the stepping loop (set-up
-excluded); vanilla is JSBSim's own ``while fdm.run()`` loop. Targets (issue 7): local at least
-1/4 of vanilla, remote at least 1/30.
+flight ahead of JSBSim (see envclient.jsbsim.runner); "default" marks each source's default
+schedule, the other remote rows show what one step per message costs. Rates are of the stepping
+loop (set-up excluded); vanilla is JSBSim's own ``while fdm.run()`` loop. Targets (issue 7):
+local at least 1/4 of vanilla, remote at least 1/30.
 """
 from __future__ import annotations
 
@@ -67,15 +68,17 @@ def main() -> None:
     env = Environment()
     for batch in (1,):
         rate = _flight_rate(lambda: LocalSource(env), batch=batch)
-        rows.append([f"local source (in-process Environment)", batch, 0, rate, rate / vanilla,
-                     "1/4: " + ("met" if rate >= vanilla / 4 else "NOT met")])
+        rows.append(["local source (in-process Environment), default", batch, 0, rate,
+                     rate / vanilla, "1/4: " + ("met" if rate >= vanilla / 4 else "NOT met")])
     from server.testing import LiveServer
     with tempfile.TemporaryDirectory() as tmp, LiveServer(tmp) as srv:
         for batch, lead in ((1, 0), (1, 4), (16, 0), (16, 1)):
             rate = _flight_rate(lambda: RemoteSource(srv.url, "default"), batch=batch, lead=lead)
-            rows.append(["remote source (vehicle stream, msgpack)", batch, lead, rate,
-                         rate / vanilla, "1/30: " + ("met" if rate >= vanilla / 30 else
-                                                     "NOT met")])
+            name = "remote source (vehicle stream, msgpack)"
+            if (batch, lead) == RemoteSource.schedule:
+                name += ", default"
+            rows.append([name, batch, lead, rate, rate / vanilla,
+                         "1/30: " + ("met" if rate >= vanilla / 30 else "NOT met")])
     for r in rows:
         r[4] = f"1/{1 / r[4]:.1f}" if r[4] < 1 else "1"
     print_table("JSBSim J2461 ascent, steps/s (every step overridden)",
