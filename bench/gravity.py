@@ -6,6 +6,10 @@ Peers (the ``bench`` extra): gravitas (EGM96 ``earth_acceleration``, C++), brahe
 (``GravityModel.compute_spherical_harmonics``: one point per call, so it is timed on fewer
 points), jplephem called directly on the DE405 kernel (the ``de405`` extra). A missing peer is
 reported and skipped. Figures from a shared 2-core machine are provisional.
+
+Spherical harmonics run on both kernels of ``envcore.gravity._harmonics``: the compiled one
+(``envcore._ckernels``, the default when built) and the numpy fallback (what
+``ENVCORE_NO_CKERNELS=1`` runs), each through the public ``gravity.acceleration``.
 """
 from __future__ import annotations
 
@@ -65,27 +69,32 @@ def _gravity_rows():
         brahe = None
     pts_km = pts / 1e3
     notes = []
+    from envcore.gravity import _harmonics
+    label = {"c": "C kernel", "numpy": "numpy kernel"}
     for deg in (8, 70, 120):
-        ours = _rate(lambda: gravity.acceleration("spherical_harmonics", pts, degree=deg),
-                     N_POINTS, repeat=2 if deg > 8 else 3)
-        ours96 = _rate(lambda: gravity.acceleration("egm96", pts, degree=deg), N_POINTS,
-                       repeat=2 if deg > 8 else 3)
+        peer = None
         if gravitas is not None:
             n_peer = N_POINTS if deg == 8 else 20_000
             sub = np.ascontiguousarray(pts_km[:n_peer])
-            peer = peer_grav = _rate(lambda: gravitas.earth_acceleration(sub, deg), n_peer,
-                                     repeat=2)
-            target = ">= 10x" if deg == 70 else ""
-            rows.append([f"spherical_harmonics egm96 n=m={deg}", ours96, "gravitas", peer,
-                         ours96 / peer, target])
+            peer = _rate(lambda: gravitas.earth_acceleration(sub, deg), n_peer, repeat=2)
             a_peer = gravitas.earth_acceleration(sub[:2000], deg) * 1e3
             a_ours = gravity.acceleration("egm96", pts[:2000], degree=deg)
             diff = np.max(np.linalg.norm(a_ours - a_peer, axis=1)
                           / np.linalg.norm(a_peer, axis=1))
             notes.append(f"egm96 n={deg}: max |envcore - gravitas|/|a| = {diff:.1e}")
-        else:
-            rows.append([f"spherical_harmonics egm96 n=m={deg}", ours96, "gravitas missing",
-                         "", "", ""])
+        for backend in _harmonics.BACKENDS:
+            # the public call (validation, domain check) on the chosen kernel
+            def run(backend=backend):
+                _harmonics.BACKEND = backend
+                try:
+                    gravity.acceleration("egm96", pts, degree=deg)
+                finally:
+                    _harmonics.BACKEND = _harmonics.BACKENDS[0]
+            ours = _rate(run, N_POINTS, repeat=2 if deg > 8 else 3)
+            target = ">= 10x" if deg == 70 and backend == _harmonics.BACKENDS[0] else ""
+            rows.append([f"spherical_harmonics egm96 n=m={deg}, {label[backend]}", ours,
+                         "gravitas" if peer else "gravitas missing", peer or "",
+                         ours / peer if peer else "", target])
         if brahe is not None:
             n_b = 2000
             sub = pts[:n_b]
@@ -93,25 +102,19 @@ def _gravity_rows():
             def run_brahe():
                 for p in sub:
                     bmodel.compute_spherical_harmonics(p, deg, deg)
-            peer = _rate(run_brahe, n_b, repeat=2)
-            rows.append([f"spherical_harmonics egm2008 n=m={deg}", ours, "brahe (per point)",
-                         peer, ours / peer, ""])
+            ours = _rate(lambda: gravity.acceleration("spherical_harmonics", pts, degree=deg),
+                         N_POINTS, repeat=2 if deg > 8 else 3)
+            peer_b = _rate(run_brahe, n_b, repeat=2)
+            rows.append([f"spherical_harmonics egm2008 n=m={deg}, "
+                         f"{label[_harmonics.BACKENDS[0]]}", ours, "brahe (per point)", peer_b,
+                         ours / peer_b, ""])
             a_b = np.array([bmodel.compute_spherical_harmonics(p, deg, deg) for p in sub[:200]])
             a_o = gravity.acceleration("spherical_harmonics", sub[:200], degree=deg)
             diff = np.max(np.linalg.norm(a_o - a_b, axis=1) / np.linalg.norm(a_b, axis=1))
             notes.append(f"egm2008 n={deg}: max |envcore - brahe|/|a| = {diff:.1e}")
         else:
-            rows.append([f"spherical_harmonics egm2008 n=m={deg}", ours, "brahe missing", "",
+            rows.append([f"spherical_harmonics egm2008 n=m={deg}", "", "brahe missing", "",
                          "", ""])
-        from envcore.gravity import _harmonics
-        if _harmonics._compiled() is not None:
-            f96 = gravity.get_field("egm96")
-            ours_np = _rate(lambda: _harmonics.evaluate(f96, pts, deg, deg, use_compiled=False),
-                            N_POINTS, repeat=2)
-            peer_txt = "gravitas" if gravitas is not None else ""
-            rows.append([f"spherical_harmonics egm96 n=m={deg}, numpy kernel", ours_np,
-                         peer_txt, peer_grav if gravitas is not None else "",
-                         ours_np / peer_grav if gravitas is not None else "", ""])
     return rows, notes
 
 
@@ -164,9 +167,10 @@ def main():
     t0 = time.perf_counter()
     rows, notes = _gravity_rows()
     from envcore.gravity import _harmonics
-    kernel = "numba" if _harmonics._compiled() is not None else "numpy"
+    kernel = ("C, envcore._ckernels" if _harmonics.BACKEND == "c"
+              else "numpy (envcore._ckernels not built or disabled)")
     print_table(f"Gravity acceleration, 1e5 ECEF points (LEO to GEO), points/s "
-                f"(spherical-harmonic kernel: {kernel})",
+                f"(default spherical-harmonic kernel: {kernel})",
                 ["case", "envcore /s", "peer", "peer /s", "ratio", "target"], rows,
                 "Peers: gravitas on 2e4 points (1e5 at n=8), brahe on 2000 points (one point "
                 "per call). " + "; ".join(notes) + ".\nProvisional: shared 2-core machine.")

@@ -1,10 +1,11 @@
 """Magnetic benchmark: WMM2025 at 100 000 random points against NOAA's wmm-calculator and pygeomag.
 
 Points: latitude -90..90, longitude -180..180, height 0..850 km, one epoch (2026.5).
-- envcore ``magnetic.field`` on both synthesis paths, the compiled one (``envcore._ckernels``,
-  the default when built) and the numpy fallback (``ENVCORE_NO_CKERNELS=1``): (a) everything it
-  returns (X, Y, Z, H, F, I, D, grid variation, the seven secular-variation rates,
-  b_ned/b_ecef/b_eci), (b) without rates and ECI vector.
+- envcore ``magnetic.field`` on both paths, the compiled one (``envcore._ckernels``: synthesis
+  and derived elements; the default when built) and the numpy fallback
+  (``ENVCORE_NO_CKERNELS=1``): (a) everything it returns (X, Y, Z, H, F, I, D, grid
+  variation, the seven secular-variation rates, b_ned/b_ecef/b_eci), (b) without rates and
+  ECI vector.
 - wmm-calculator 1.4 (NOAA's vectorised Python package, geomaglib): (a) ``get_all()`` after
   ``setup_time``/``setup_env`` (field, elements and secular variation; it computes the base
   field twice inside), (b) ``forward_base()`` only (X, Y, Z). A fresh calculator per run.

@@ -11,7 +11,11 @@
  *
  * Kernels:
  *   wmm_synthesis  spherical-harmonic synthesis of an internal field of degree <= 16 in the
- *                  geodetic north/east/down frame (the World Magnetic Model), see below.
+ *                  geodetic north/east/down frame (the World Magnetic Model), see below;
+ *   wmm_elements   the WMM's derived elements (H, F, I, D, grid variation, their rates) and
+ *                  the field vector in NED, ECEF and (one rotation) ECI;
+ *   sh_gravity     acceleration and potential of a fully normalised spherical-harmonic
+ *                  gravity field (normalised Cunningham recursion), any degree.
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
@@ -117,13 +121,19 @@ typedef struct {
 #define LANES 8
 #define LANE for (int j = 0; j < LANES; j++)
 
-/* On x86-64 with GCC and glibc the block is also compiled for AVX2 and the loader picks the
- * version the CPU runs (target_clones, an ifunc): 1.4-1.5x faster here. AVX2 without FMA:
- * the same IEEE operations lane by lane, so both versions give bit-identical results.
- * Build with -DENVCORE_NO_CLONES to compile the baseline version only. */
+/* On x86-64 with GCC and glibc the blocks are also compiled for AVX2 and AVX-512 and the loader
+ * picks the version the CPU runs (target_clones, an ifunc): AVX2 1.4-1.5x faster than the
+ * baseline here, AVX-512 another 1.1-1.2x. No FMA (setup.py builds with -ffp-contract=off;
+ * AVX-512 would otherwise contract a * b + c): the same IEEE operations lane by lane, so all
+ * versions give bit-identical results (tested). Build with -DENVCORE_NO_CLONES to compile the
+ * baseline version only, or set ENVCORE_CLONE_TARGETS. */
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__GLIBC__) \
     && !defined(ENVCORE_NO_CLONES)
-#define ENVCORE_CLONES __attribute__((target_clones("avx2", "default")))
+#ifndef ENVCORE_CLONE_TARGETS
+#define ENVCORE_CLONE_TARGETS "avx512f", "avx2", "default"
+#endif
+#define ENVCORE_CLONES __attribute__((target_clones(ENVCORE_CLONE_TARGETS)))
+#define ENVCORE_CLONES_ON 1
 #else
 #define ENVCORE_CLONES
 #endif
@@ -380,10 +390,619 @@ done:
     return result;
 }
 
+/* --------------------------------------------------------------------- WMM derived elements
+ *
+ * Reference: the WMM report (Chulliat et al. 2020/2025), section 1.2, eqs. 19 (H, F, I, D)
+ * and 22 (their secular variation), and NOAA's MAG_CalculateGridVariation for the grid
+ * variation; the same formulas, in the same order, as envcore/magnetic/__init__.py
+ * (_elements, _grid_variation: its docstring gives the meridian-convergence series):
+ *
+ *   H = sqrt(X^2 + Y^2), F = sqrt(H^2 + Z^2), I = atan2(Z, H), D = atan2(Y, X),
+ *   dH = (X dX + Y dY) / H, dF = (X dX + Y dY + Z dZ) / F,
+ *   dI = (H dZ - Z dH) / F^2, dD = (X dY - Y dX) / H^2,
+ *   GV = D - lambda north of 55 N, D + lambda south of 55 S, else D - gamma (UTM zone),
+ *
+ * and the field vector in ECEF from the geodetic NED basis, N = (-sin phi cos lambda,
+ * -sin phi sin lambda, cos phi), E = (-sin lambda, cos lambda, 0), D = (-cos phi cos lambda,
+ * -cos phi sin lambda, -sin phi). With per-point epochs the field is B(t0) + (t - t0) dB/dt
+ * (report eq. 9; the synthesis is linear in the coefficients).
+ */
+
+#define WMM_RAD (3.141592653589793 / 180.0)   /* numpy's radians/degrees use these factors */
+#define WMM_DEG (180.0 / 3.141592653589793)
+#define WMM_POLAR_LAT 55.0
+#define WMM_NSCAL 15                           /* X Y Z H F I D GV, 7 rates */
+
+/* atan2 by the method of the Cephes Math Library (S. L. Moshier, atan.c and atan2): the
+ * octant symmetries reduce it to atan(t), t = min(|x|, |y|) / max(|x|, |y|) in [0, 1];
+ * t > 0.66 maps to pi/4 + atan((t - 1)/(t + 1)); then atan(t) = t + t^3 P(t^2)/Q(t^2), a
+ * degree 4/5 rational (Cephes' coefficients, peak relative error 2.6e-18 on [0, 0.66]); the
+ * low parts of pi/4, pi/2 and pi (MOREBITS) keep the additions exact to rounding. Written
+ * with selects, no branches, so that a loop over lanes vectorises (libm's atan2 does not);
+ * within 2 ulp of the correctly rounded value (tested against numpy). */
+#define ATAN_MOREBITS 6.123233995736765886130E-17      /* pi/2 - (double)(pi/2) */
+
+static inline double
+wmm_atan2(double y, double x)
+{
+    const double ax = fabs(x), ay = fabs(y);
+    const int swap = ay > ax;
+    const double hi = swap ? ay : ax, lo = swap ? ax : ay;
+    const double t0 = lo / (hi > 0.0 ? hi : 1.0);     /* atan2(0, 0) = 0, as libm */
+    const double t1 = (t0 - 1.0) / (t0 + 1.0);        /* (every arm computed: selects) */
+    const int mid = t0 > 0.66;
+    const double t = mid ? t1 : t0;
+    const double z = t * t;
+    const double p = ((((-8.750608600031904122785E-1 * z - 1.615753718733365076637E1) * z
+                        - 7.500855792314704667340E1) * z - 1.228866684490136173410E2) * z
+                      - 6.485021904942025371773E1) * z;
+    const double q = ((((z + 2.485846490142306297962E1) * z + 1.650270098316988542046E2) * z
+                       + 4.328810604912902668951E2) * z + 4.853903996359136964868E2) * z
+                     + 1.945506571482613964425E2;
+    const double r0 = t + t * (p / q);
+    const double r0m = 7.853981633974483096157E-1 + (r0 + 0.5 * ATAN_MOREBITS);
+    const double r1 = mid ? r0m : r0;
+    const double r1s = (1.570796326794896619231 - r1) + ATAN_MOREBITS;
+    const double r2 = swap ? r1s : r1;
+    const double r2n = (3.141592653589793238463 - r2) + 2.0 * ATAN_MOREBITS;
+    return copysign(copysign(1.0, x) < 0.0 ? r2n : r2, y);    /* x = -0 counts as negative */
+}
+
+/* x mod 360 in [0, 360) (the sign of the divisor, as numpy's remainder); exact, and the
+ * identity, for x in [0, 360) */
+static inline double
+wmm_mod360(double x)
+{
+    const double r = x - 360.0 * floor(x / 360.0), rp = r + 360.0, rm = r - 360.0;
+    return (r < 0.0 ? rp : r >= 360.0 ? rm : r) + 0.0;  /* + 0.0: -0 -> +0, as numpy */
+}
+
+typedef struct {
+    Py_ssize_t m, n, first;
+    int rates;
+    double e2;
+    const double *b, *dt, *sphi, *cphi, *slam, *clam, *lat, *lon, *rot;
+    double *scal, *ned, *ecef, *eci;
+} wmm_el_job;
+
+/* One block of EL_LANES points (the last one padded with its last point): every step is a
+ * loop over the lanes, with selects instead of branches, so the compiler vectorises it. */
+#define EL_LANES 32
+#define EL_LANE for (int j = 0; j < EL_LANES; j++)
+ENVCORE_CLONES static void
+wmm_el_block(const wmm_el_job *job, Py_ssize_t first, int count)
+{
+    const Py_ssize_t m = job->m, n = job->n;
+    const double e2p = job->e2 / (1.0 - job->e2);
+    double x[EL_LANES], y[EL_LANES], z[EL_LANES], dx[EL_LANES], dy[EL_LANES], dz[EL_LANES];
+    double dt[EL_LANES];
+    double sp[EL_LANES], cp[EL_LANES], sl[EL_LANES], cl[EL_LANES], lat[EL_LANES], lon[EL_LANES];
+    double o[WMM_NSCAL][EL_LANES], v[6][EL_LANES];
+
+    const int with_sv = job->rates || job->dt != NULL;
+    const double *b = job->b;
+    if (count == EL_LANES) {                            /* load (vectorised) */
+        const Py_ssize_t f = first;
+        EL_LANE {
+            x[j] = b[f + j];
+            y[j] = b[m + f + j];
+            z[j] = b[2 * m + f + j];
+            sp[j] = job->sphi[f + j];
+            cp[j] = job->cphi[f + j];
+            sl[j] = job->slam[f + j];
+            cl[j] = job->clam[f + j];
+            lat[j] = job->lat[f + j];
+            lon[j] = job->lon[f + j];
+        }
+        if (with_sv)
+            EL_LANE {
+                dx[j] = b[3 * m + f + j];
+                dy[j] = b[4 * m + f + j];
+                dz[j] = b[5 * m + f + j];
+            }
+        if (job->dt)
+            EL_LANE dt[j] = job->dt[f + j];
+    } else {                                            /* the last block: pad */
+        for (int j = 0; j < EL_LANES; j++) {
+            const Py_ssize_t i = first + (j < count ? j : count - 1);
+            x[j] = b[i];
+            y[j] = b[m + i];
+            z[j] = b[2 * m + i];
+            dx[j] = with_sv ? b[3 * m + i] : 0.0;
+            dy[j] = with_sv ? b[4 * m + i] : 0.0;
+            dz[j] = with_sv ? b[5 * m + i] : 0.0;
+            dt[j] = job->dt ? job->dt[i] : 0.0;
+            sp[j] = job->sphi[i];
+            cp[j] = job->cphi[i];
+            sl[j] = job->slam[i];
+            cl[j] = job->clam[i];
+            lat[j] = job->lat[i];
+            lon[j] = job->lon[i];
+        }
+    }
+    if (job->dt)                                        /* B(t0) + (t - t0) dB/dt */
+        EL_LANE {
+            x[j] = x[j] + dt[j] * dx[j];
+            y[j] = y[j] + dt[j] * dy[j];
+            z[j] = z[j] + dt[j] * dz[j];
+        }
+    EL_LANE {
+        const double h2 = x[j] * x[j] + y[j] * y[j], hor = sqrt(h2);
+        o[3][j] = hor;
+        o[4][j] = sqrt(h2 + z[j] * z[j]);
+        o[5][j] = wmm_atan2(z[j], hor) * WMM_DEG;
+        o[6][j] = wmm_atan2(y[j], x[j]) * WMM_DEG;
+    }
+    /* grid variation (NOAA MAG_CalculateGridVariation; the series: magnetic/__init__.py,
+     * _grid_variation) */
+    EL_LANE {
+        const double decl = o[6][j];
+        const double lo = wmm_mod360(lon[j] + 180.0) - 180.0;
+        const double zone = floor((lo + 180.0) / 6.0) + 1.0;
+        const double dl = (lo - (6.0 * zone - 183.0)) * WMM_RAD;
+        const double c2 = cp[j] * cp[j];
+        const double eta2 = e2p * c2;
+        const double t2 = sp[j] * sp[j] / (c2 > 1e-30 ? c2 : 1e-30);
+        const double x2 = dl * dl * c2;
+        const double gamma = dl * sp[j] * (1.0 + x2 / 3.0 * (1.0 + 3.0 * eta2
+                                                             + 2.0 * eta2 * eta2)
+                                           + x2 * x2 / 15.0 * (2.0 - t2)) * WMM_DEG;
+        const double gv_n = decl - lo, gv_s = decl + lo, gv_utm = decl - gamma;
+        const double gv = lat[j] >= WMM_POLAR_LAT ? gv_n
+                          : lat[j] <= -WMM_POLAR_LAT ? gv_s : gv_utm;
+        o[7][j] = 180.0 - wmm_mod360(180.0 - gv);
+    }
+    EL_LANE {                                           /* ECEF = N x + E y + D z */
+        const double u = sp[j] * x[j] + cp[j] * z[j];
+        v[0][j] = -u * cl[j] - sl[j] * y[j];
+        v[1][j] = -u * sl[j] + cl[j] * y[j];
+        v[2][j] = cp[j] * x[j] - sp[j] * z[j];
+    }
+    if (job->rates)
+        EL_LANE {
+            const double hor = o[3][j], tot = o[4][j];
+            const double dh = (x[j] * dx[j] + y[j] * dy[j]) / hor;
+            o[8][j] = dx[j];
+            o[9][j] = dy[j];
+            o[10][j] = dz[j];
+            o[11][j] = dh;
+            o[12][j] = (x[j] * dx[j] + y[j] * dy[j] + z[j] * dz[j]) / tot;
+            o[13][j] = (hor * dz[j] - z[j] * dh) / (tot * tot) * WMM_DEG;
+            o[14][j] = (x[j] * dy[j] - y[j] * dx[j]) / (x[j] * x[j] + y[j] * y[j]) * WMM_DEG;
+        }
+    if (job->rot) {
+        const double *r = job->rot;
+        EL_LANE {
+            v[3][j] = r[0] * v[0][j] + r[1] * v[1][j] + r[2] * v[2][j];
+            v[4][j] = r[3] * v[0][j] + r[4] * v[1][j] + r[5] * v[2][j];
+            v[5][j] = r[6] * v[0][j] + r[7] * v[1][j] + r[8] * v[2][j];
+        }
+    }
+    const int k = job->rates ? WMM_NSCAL : 8;
+    double *out = job->scal + job->first + first;
+    for (int j = 0; j < count; j++) {
+        out[j] = x[j];
+        out[n + j] = y[j];
+        out[2 * n + j] = z[j];
+    }
+    for (int row = 3; row < k; row++)
+        for (int j = 0; j < count; j++)
+            out[row * n + j] = o[row][j];
+    double *ned = job->ned + 3 * (job->first + first);
+    double *ecef = job->ecef + 3 * (job->first + first);
+    for (int j = 0; j < count; j++) {
+        ned[3 * j] = x[j];
+        ned[3 * j + 1] = y[j];
+        ned[3 * j + 2] = z[j];
+        ecef[3 * j] = v[0][j];
+        ecef[3 * j + 1] = v[1][j];
+        ecef[3 * j + 2] = v[2][j];
+    }
+    if (job->rot) {
+        double *eci = job->eci + 3 * (job->first + first);
+        for (int j = 0; j < count; j++) {
+            eci[3 * j] = v[3][j];
+            eci[3 * j + 1] = v[4][j];
+            eci[3 * j + 2] = v[5][j];
+        }
+    }
+}
+
+PyDoc_STRVAR(wmm_elements_doc,
+"wmm_elements(b, dt, sphi, cphi, slam, clam, lat_deg, lon_deg, e2, rates, first, scal, ned,\n"
+"             ecef, rot, eci)\n"
+"--\n\n"
+"Derived elements of the WMM field at m points (one chunk), written at points\n"
+"first..first+m-1 of the outputs.\n\n"
+"b: float64 buffer (nsets, 3, m): the north/east/down field (nT) and, with nsets = 2, its\n"
+"secular variation (nT/yr). dt: None, or m values t - t0 (yr): the field is then\n"
+"b[0] + dt b[1] (per-point epochs; needs nsets = 2). sphi, cphi, slam, clam, lat_deg,\n"
+"lon_deg: m values each (geodetic latitude and longitude); e2: the ellipsoid's first\n"
+"eccentricity squared (grid variation). rates: 0 or 1 (needs nsets = 2). scal: writable\n"
+"buffer (k, n), n >= first + m, rows X, Y, Z, H, F, I, D, GV (k = 8) and with the rates dX,\n"
+"dY, dZ, dH, dF, dI, dD (k = 15); nT, nT/yr, degrees, degrees/yr. ned, ecef: writable\n"
+"buffers (n, 3): the field vector in the NED frame and in ECEF. rot, eci: None, or a 3 x 3\n"
+"rotation matrix (row-major) and a writable buffer (n, 3) for rot @ (ECEF vector), e.g. the\n"
+"vector in ECI at one epoch. The GIL is released while it runs.");
+
+static PyObject *
+wmm_elements(PyObject *self, PyObject *args)
+{
+    (void)self;
+    PyObject *objs[13];
+    double e2;
+    int rates;
+    Py_ssize_t first;
+    static const char *names[13] = {"b", "dt", "sphi", "cphi", "slam", "clam", "lat_deg",
+                                    "lon_deg", "scal", "ned", "ecef", "rot", "eci"};
+    if (!PyArg_ParseTuple(args, "OOOOOOOOdpnOOOOO:wmm_elements", &objs[0], &objs[1],
+                          &objs[2], &objs[3], &objs[4], &objs[5], &objs[6], &objs[7], &e2,
+                          &rates, &first, &objs[8], &objs[9], &objs[10], &objs[11], &objs[12]))
+        return NULL;
+    Py_buffer v[13];
+    int got[13] = {0};
+    PyObject *result = NULL;
+    const int with_dt = objs[1] != Py_None, with_rot = objs[11] != Py_None;
+    if (with_rot != (objs[12] != Py_None)) {
+        PyErr_SetString(PyExc_ValueError, "give both rot and eci, or neither");
+        return NULL;
+    }
+    for (int j = 0; j < 13; j++) {
+        if ((j == 1 && !with_dt) || (j >= 11 && !with_rot))
+            continue;
+        if (get_f64(objs[j], &v[j], j >= 8 && j != 11, names[j]) < 0)
+            goto done;
+        got[j] = 1;
+    }
+    const Py_ssize_t m = v[2].len / 8;
+    for (int j = 3; j < 8; j++)
+        if (v[j].len != v[2].len) {
+            PyErr_Format(PyExc_ValueError, "%s has %zd values, sphi has %zd", names[j],
+                         v[j].len / 8, m);
+            goto done;
+        }
+    if (with_dt && v[1].len != v[2].len) {
+        PyErr_Format(PyExc_ValueError, "dt has %zd values, sphi has %zd", v[1].len / 8, m);
+        goto done;
+    }
+    const Py_ssize_t nb = v[0].len / 8;
+    if (!(nb == 3 * m || nb == 6 * m) || ((with_dt || rates) && nb != 6 * m)) {
+        PyErr_Format(PyExc_ValueError, "b must hold 3 m (field) or 6 m (field and secular "
+                     "variation; needed with dt or rates) values for m = %zd points; got %zd",
+                     m, nb);
+        goto done;
+    }
+    const int k = rates ? WMM_NSCAL : 8;
+    const Py_ssize_t n = v[9].len / 8 / 3;
+    if (v[9].len / 8 != 3 * n || v[10].len != v[9].len) {
+        PyErr_Format(PyExc_ValueError, "ned and ecef must each hold 3 n values; got %zd and %zd",
+                     v[9].len / 8, v[10].len / 8);
+        goto done;
+    }
+    if (v[8].len / 8 != (Py_ssize_t)k * n) {
+        PyErr_Format(PyExc_ValueError, "scal must hold %d x n = %zd values (%s rates); got %zd",
+                     k, (Py_ssize_t)k * n, rates ? "with" : "no", v[8].len / 8);
+        goto done;
+    }
+    if (with_rot && (v[11].len != 9 * 8 || v[12].len != v[9].len)) {
+        PyErr_Format(PyExc_ValueError, "rot must hold 9 values and eci 3 n = %zd; got %zd and "
+                     "%zd", 3 * n, v[11].len / 8, v[12].len / 8);
+        goto done;
+    }
+    if (first < 0 || first + m > n) {
+        PyErr_Format(PyExc_ValueError, "points first..first+m-1 = %zd..%zd are outside the "
+                     "outputs' n = %zd", first, first + m - 1, n);
+        goto done;
+    }
+    wmm_el_job job = {m, n, first, rates, e2, v[0].buf, with_dt ? v[1].buf : NULL, v[2].buf,
+                      v[3].buf, v[4].buf, v[5].buf, v[6].buf, v[7].buf,
+                      with_rot ? v[11].buf : NULL, v[8].buf, v[9].buf, v[10].buf,
+                      with_rot ? v[12].buf : NULL};
+    Py_BEGIN_ALLOW_THREADS
+    for (Py_ssize_t i = 0; i < m; i += EL_LANES)
+        wmm_el_block(&job, i, m - i < EL_LANES ? (int)(m - i) : EL_LANES);
+    Py_END_ALLOW_THREADS
+    result = Py_NewRef(Py_None);
+done:
+    for (int j = 0; j < 13; j++)
+        if (got[j])
+            PyBuffer_Release(&v[j]);
+    return result;
+}
+
+/* -------------------------------------------------------------- spherical-harmonic gravity
+ *
+ * Reference: the V/W recursion of Cunningham (1970) as given by Montenbruck & Gill, Satellite
+ * Orbits (2000), sec. 3.2.4-3.2.5, eqs. 3.29-3.33, for fully normalised coefficients (the
+ * normalised recursion coefficients are those of the standard forward-column recursion,
+ * Holmes & Featherstone 2002, eqs. 11-12). The derivation, the coefficient tables and the
+ * numpy implementation (the fallback) are in envcore/gravity/_harmonics.py; this kernel
+ * evaluates the same sums in the same order. With the positions divided by the reference
+ * radius R and rho = 1/r^2:
+ *
+ *   Z(0, 0) = 1/r,  Z(m, m) = c_m (x + i y) rho Z(m-1, m-1)       (sectoral, complex)
+ *   Z(n, m) = Z(m, m) L(n, m),  L(m, m) = 1,  L(m+1, m) = a(m+1, m) z rho,
+ *   L(n, m) = a(n, m) z rho L(n-1, m) - b(n, m) rho L(n-2, m)      (real, per column m)
+ *
+ * Per column k the kernel sums fixed coefficients times L(j, k) over the rows j (the real and
+ * imaginary parts of A, B, Cz and optionally U of M&G eq. 3.33, with the normalisation ratios
+ * folded in), multiplies the sums by Z(k, k) and accumulates them. Only x, y, z and r appear
+ * (no latitude, no 1/cos(phi)): no singularity at the poles or on the axis. The acceleration
+ * is GM/R^2 (Re(A + B), Im(A - B), Re(Cz)), the potential GM/R Re(U).
+ *
+ * Points go in blocks of `lanes`: every step is a short loop over the lanes, which the
+ * compiler vectorises; the column recursion and its sums are fused in one loop, so a block's
+ * rows stay in registers or L1 while the coefficient table streams once per block. 16 lanes
+ * by default (the accumulators in L1: the loop is bound by its stores); on x86-64 with
+ * AVX-512, 8 lanes in one 512-bit register each, which keeps the accumulators in registers
+ * (1.2-1.3x faster here). No FMA (-ffp-contract=off): every version gives the same bits.
+ */
+
+#define SH_NSUM_MAX 8                 /* A, B, Cz (real, imaginary) and U */
+#define SH_MAX_LANES 16
+#define SH_LANES 16                   /* baseline and AVX2 */
+#define SH_LANES_WIDE 8               /* AVX-512 */
+#define SH_LANE for (int i = 0; i < lanes; i++)
+#if defined(__GNUC__)
+#define SH_INLINE static inline __attribute__((always_inline))
+#define SH_UNROLL _Pragma("GCC unroll 8")
+#else
+#define SH_INLINE static inline
+#define SH_UNROLL
+#endif
+#if defined(ENVCORE_CLONES_ON)
+#define SH_WIDE 1
+#define SH_WIDE_TARGET __attribute__((target("avx512f")))
+#else
+#define SH_WIDE 0
+#endif
+
+typedef struct {
+    int kcols;
+    Py_ssize_t npts;
+    const double *tab;        /* per column k, rows j = k..jrows-1: a(j,k), b(j,k), nsum sums */
+    const Py_ssize_t *coff;   /* first row of column k in tab */
+    const int *jend;          /* rows j >= jend[k] of column k have only zero sum coefficients */
+    const double *sect;       /* sectoral factors c_k */
+    double radius, gm_r2, gm_r;
+    const double *r;          /* [point][3], metres */
+    double *acc, *pot;        /* [point][3] m/s^2; [point] m^2/s^2 or NULL */
+} sh_job;
+
+SH_INLINE void
+sh_block(const sh_job *job, Py_ssize_t first, int count, const int nsum, const int lanes)
+{
+    const int half = nsum / 2, w = 2 + nsum;
+    double zr[SH_MAX_LANES], q[SH_MAX_LANES], xr[SH_MAX_LANES], yr[SH_MAX_LANES];
+    double zre[SH_MAX_LANES], zim[SH_MAX_LANES], l0[SH_MAX_LANES], l1[SH_MAX_LANES];
+    double t[SH_NSUM_MAX][SH_MAX_LANES];
+    double sre[SH_NSUM_MAX / 2][SH_MAX_LANES], sim[SH_NSUM_MAX / 2][SH_MAX_LANES];
+
+    SH_LANE {                                         /* the last block repeats its last point */
+        const Py_ssize_t p = first + (i < count ? i : count - 1);
+        const double x = job->r[3 * p] / job->radius, y = job->r[3 * p + 1] / job->radius;
+        const double z = job->r[3 * p + 2] / job->radius;
+        const double rho = 1.0 / (x * x + y * y + z * z);
+        zr[i] = z * rho;
+        q[i] = rho;
+        xr[i] = x * rho;
+        yr[i] = y * rho;
+        zre[i] = sqrt(rho);                           /* Z(0, 0) = 1/r */
+        zim[i] = 0.0;
+        l0[i] = l1[i] = 0.0;
+    }
+    for (int s = 0; s < half; s++)
+        SH_LANE sre[s][i] = sim[s][i] = 0.0;
+    for (int k = 0; k < job->kcols; k++) {
+        const double *row = job->tab + (size_t)job->coff[k] * w;       /* row j = k */
+        const int je = job->jend[k];
+        if (k > 0) {                                  /* Z(k, k) = c_k (x + i y) rho Z(k-1, k-1) */
+            const double c = job->sect[k];
+            SH_LANE {
+                const double re = zre[i] * xr[i] - zim[i] * yr[i];
+                const double im = zre[i] * yr[i] + zim[i] * xr[i];
+                zre[i] = c * re;
+                zim[i] = c * im;
+            }
+        }
+        for (int s = 0; s < nsum; s++)                /* L(k, k) = 1 */
+            SH_LANE t[s][i] = row[2 + s];
+        if (k + 1 < je) {                             /* L(k+1, k) = a z rho */
+            row += w;
+            const double a1 = row[0];
+            SH_LANE {
+                l0[i] = 1.0;
+                l1[i] = a1 * zr[i];
+            }
+            for (int s = 0; s < nsum; s++) {
+                const double cs = row[2 + s];
+                SH_LANE t[s][i] += cs * l1[i];
+            }
+        }
+        for (int j = k + 2; j < je; j++) {            /* L(j, k), fused with the sums */
+            row += w;
+            const double aj = row[0], bj = row[1];
+            SH_LANE {
+                const double l2 = aj * zr[i] * l1[i] - bj * q[i] * l0[i];
+                l0[i] = l1[i];
+                l1[i] = l2;
+                SH_UNROLL
+                for (int s = 0; s < nsum; s++)
+                    t[s][i] += row[2 + s] * l2;
+            }
+        }
+        for (int s = 0; s < half; s++)                /* (sums) x Z(k, k) */
+            SH_LANE {
+                sre[s][i] += t[s][i] * zre[i] - t[s + half][i] * zim[i];
+                sim[s][i] += t[s][i] * zim[i] + t[s + half][i] * zre[i];
+            }
+    }
+    for (int i = 0; i < count; i++) {
+        const Py_ssize_t p = first + i;
+        job->acc[3 * p] = job->gm_r2 * (sre[0][i] + sre[1][i]);
+        job->acc[3 * p + 1] = job->gm_r2 * (sim[0][i] - sim[1][i]);
+        job->acc[3 * p + 2] = job->gm_r2 * sre[2][i];
+        if (nsum == 8)
+            job->pot[p] = job->gm_r * sre[3][i];
+    }
+}
+
+typedef void (*sh_block_fn)(const sh_job *, Py_ssize_t, int);
+
+ENVCORE_CLONES static void
+sh_block_acc(const sh_job *job, Py_ssize_t first, int count)
+{
+    sh_block(job, first, count, 6, SH_LANES);
+}
+
+ENVCORE_CLONES static void
+sh_block_pot(const sh_job *job, Py_ssize_t first, int count)
+{
+    sh_block(job, first, count, 8, SH_LANES);
+}
+
+#if SH_WIDE
+SH_WIDE_TARGET static void
+sh_block_acc_wide(const sh_job *job, Py_ssize_t first, int count)
+{
+    sh_block(job, first, count, 6, SH_LANES_WIDE);
+}
+
+SH_WIDE_TARGET static void
+sh_block_pot_wide(const sh_job *job, Py_ssize_t first, int count)
+{
+    sh_block(job, first, count, 8, SH_LANES_WIDE);
+}
+#endif
+
+#if SH_WIDE
+static int sh_use_wide;               /* set at import: the CPU and the OS support AVX-512 */
+#endif
+
+static void
+sh_run(const sh_job *job)
+{
+    sh_block_fn block = job->pot ? sh_block_pot : sh_block_acc;
+    int lanes = SH_LANES;
+#if SH_WIDE
+    if (sh_use_wide) {
+        block = job->pot ? sh_block_pot_wide : sh_block_acc_wide;
+        lanes = SH_LANES_WIDE;
+    }
+#endif
+    for (Py_ssize_t i = 0; i < job->npts; i += lanes)
+        block(job, i, job->npts - i < lanes ? (int)(job->npts - i) : lanes);
+}
+
+PyDoc_STRVAR(sh_gravity_doc,
+"sh_gravity(table, sect, jrows, kcols, radius_m, gm_m3_s2, r_m, acc, pot)\n"
+"--\n\n"
+"Gravitational acceleration (and potential) of a fully normalised spherical-harmonic field\n"
+"at points, by the normalised Cunningham recursion (see envcore/gravity/_harmonics.py).\n\n"
+"table: float64 buffer holding, for each column k = 0..kcols-1 and row j = k..jrows-1 in\n"
+"that order, the recursion coefficients a(j, k), b(j, k) and the nsum sum coefficients (6:\n"
+"A, B, Cz real then imaginary parts; 8: A, B, Cz, U real then imaginary parts): kcols *\n"
+"(2 jrows - kcols + 1) / 2 rows of 2 + nsum values. sect: the kcols sectoral factors.\n"
+"r_m: float64 buffer of 3 n ECEF coordinates (m); acc: writable float64 buffer of 3 n\n"
+"values (m/s^2, ECEF); pot: writable float64 buffer of n values (m^2/s^2; nsum = 8) or None\n"
+"(nsum = 6). The GIL is released while it runs.");
+
+static PyObject *
+sh_gravity(PyObject *self, PyObject *args)
+{
+    (void)self;
+    PyObject *objs[5];
+    int jrows, kcols;
+    double radius, gm;
+    static const char *names[5] = {"table", "sect", "r_m", "acc", "pot"};
+    if (!PyArg_ParseTuple(args, "OOiiddOOO:sh_gravity", &objs[0], &objs[1], &jrows, &kcols,
+                          &radius, &gm, &objs[2], &objs[3], &objs[4]))
+        return NULL;
+    if (kcols < 1 || jrows < kcols) {
+        PyErr_Format(PyExc_ValueError, "need 1 <= kcols <= jrows; got kcols = %d, jrows = %d",
+                     kcols, jrows);
+        return NULL;
+    }
+    if (!(radius > 0.0) || !isfinite(radius) || !isfinite(gm)) {
+        PyErr_SetString(PyExc_ValueError, "radius_m must be positive and gm_m3_s2 finite");
+        return NULL;
+    }
+    const int with_pot = objs[4] != Py_None, nbuf = with_pot ? 5 : 4;
+    const int nsum = with_pot ? 8 : 6, w = 2 + nsum;
+    Py_buffer v[5];
+    int got = 0;
+    PyObject *result = NULL;
+    Py_ssize_t *coff = NULL;
+    int *jend = NULL;
+    for (; got < nbuf; got++)
+        if (get_f64(objs[got], &v[got], got >= 3, names[got]) < 0)
+            goto done;
+    const Py_ssize_t nrows = (Py_ssize_t)kcols * (2 * (Py_ssize_t)jrows - kcols + 1) / 2;
+    if (v[0].len / 8 != nrows * w) {
+        PyErr_Format(PyExc_ValueError, "table must hold %zd rows of %d values (jrows = %d, "
+                     "kcols = %d, %s); got %zd values", nrows, w, jrows, kcols,
+                     with_pot ? "with pot" : "pot = None", v[0].len / 8);
+        goto done;
+    }
+    if (v[1].len / 8 != kcols) {
+        PyErr_Format(PyExc_ValueError, "sect must hold kcols = %d values; got %zd", kcols,
+                     v[1].len / 8);
+        goto done;
+    }
+    const Py_ssize_t npts = v[2].len / 8 / 3;
+    if (v[2].len / 8 != 3 * npts) {
+        PyErr_Format(PyExc_ValueError, "r_m must hold 3 n values; got %zd", v[2].len / 8);
+        goto done;
+    }
+    if (v[3].len != v[2].len) {
+        PyErr_Format(PyExc_ValueError, "acc must hold 3 n = %zd values; got %zd", 3 * npts,
+                     v[3].len / 8);
+        goto done;
+    }
+    if (with_pot && v[4].len / 8 != npts) {
+        PyErr_Format(PyExc_ValueError, "pot must hold n = %zd values; got %zd", npts,
+                     v[4].len / 8);
+        goto done;
+    }
+    coff = PyMem_Malloc(sizeof(Py_ssize_t) * (size_t)kcols);
+    jend = PyMem_Malloc(sizeof(int) * (size_t)kcols);
+    if (coff == NULL || jend == NULL) {
+        PyErr_NoMemory();
+        goto done;
+    }
+    /* Column offsets, and per column the row after its last non-zero sum coefficient: the
+     * rows past it add exact zeros (e.g. the high columns of an order-truncated field). */
+    const double *tab = v[0].buf;
+    Py_ssize_t off = 0;
+    for (int k = 0; k < kcols; k++) {
+        coff[k] = off;
+        jend[k] = k + 1;
+        for (int j = k; j < jrows; j++)
+            for (int s = 0; s < nsum; s++)
+                if (tab[(size_t)(off + j - k) * w + 2 + s] != 0.0)
+                    jend[k] = j + 1;
+        off += jrows - k;
+    }
+    sh_job job = {kcols, npts, tab, coff, jend, v[1].buf, radius, gm / (radius * radius),
+                  gm / radius, v[2].buf, v[3].buf, with_pot ? v[4].buf : NULL};
+    Py_BEGIN_ALLOW_THREADS
+    sh_run(&job);
+    Py_END_ALLOW_THREADS
+    result = Py_NewRef(Py_None);
+done:
+    PyMem_Free(coff);
+    PyMem_Free(jend);
+    for (int j = 0; j < got; j++)
+        PyBuffer_Release(&v[j]);
+    return result;
+}
+
 /* --------------------------------------------------------------------------------- module */
 
 static PyMethodDef methods[] = {
     {"wmm_synthesis", wmm_synthesis, METH_VARARGS, wmm_synthesis_doc},
+    {"wmm_elements", wmm_elements, METH_VARARGS, wmm_elements_doc},
+    {"sh_gravity", sh_gravity, METH_VARARGS, sh_gravity_doc},
     {NULL, NULL, 0, NULL},
 };
 
@@ -398,5 +1017,9 @@ PyMODINIT_FUNC
 PyInit__ckernels(void)
 {
     wmm_tables();
+#if SH_WIDE
+    __builtin_cpu_init();
+    sh_use_wide = __builtin_cpu_supports("avx512f");
+#endif
     return PyModule_Create(&module);
 }

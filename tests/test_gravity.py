@@ -2,9 +2,14 @@
 gradient, WGS84 normal gravity (Somigliana), poles and axis, third bodies, the registry, the
 ICGEM reader and bad input.
 
+Every test runs on both spherical-harmonic kernels, the compiled one (``envcore._ckernels``)
+and the numpy fallback (the ``sh_backend`` fixture); tests/test_gravity_kernels.py compares
+the two directly.
+
 Published values: tests/reference/gravity_ephemeris_reference.md.
 """
 import gzip
+import importlib
 import math
 
 import numpy as np
@@ -13,6 +18,29 @@ import pytest
 from envcore import Epoch, InputError, OutOfDomainError, UnknownModelError, geodesy, gravity
 from envcore.constants import EGM96_C20_NORMALIZED, EGM96_GM_M3_S2
 from envcore.gravity import third_body
+
+harmonics = importlib.import_module("envcore.gravity._harmonics")
+
+
+def ckernels():
+    """The extension; a build without it fails here (the numpy path still works) unless the
+    compiled kernels are disabled on purpose with ENVCORE_NO_CKERNELS=1."""
+    from envcore import _compiled
+    if _compiled.disabled():
+        pytest.skip("ENVCORE_NO_CKERNELS is set")
+    try:
+        return importlib.import_module("envcore._ckernels")
+    except ImportError as exc:
+        pytest.fail(f"envcore._ckernels is not built ({exc}); reinstall with `pip install -e .` "
+                    "(needs a C compiler) or set ENVCORE_NO_CKERNELS=1 to test without it")
+
+
+@pytest.fixture(autouse=True, params=["c", "numpy"])
+def sh_backend(request, monkeypatch):
+    if request.param == "c":
+        ckernels()
+    monkeypatch.setattr(harmonics, "BACKEND", request.param)
+    return request.param
 
 # WGS84 normal gravity, NIMA TR8350.2 eq. 4-1 and table 3.4 (reference file).
 GAMMA_E = 9.7803253359
@@ -182,7 +210,7 @@ def test_centrifugal_term_is_off_by_default_and_exact():
 # ------------------------------------------------------------------------- poles, axis, shapes
 @pytest.mark.parametrize("model,opts", [("j2", {}), ("zonal6", {}), ("point", {}),
                                         ("spherical_harmonics", {"degree": 120}),
-                                        ("egm96", {"degree": 60})])
+                                        ("egm96", {"degree": 60}), ("egm96", {"degree": 360})])
 def test_no_nan_on_the_axis(model, opts):
     z = geodesy.ellipsoid().b_m
     r = np.array([[0.0, 0.0, z], [0.0, 0.0, -z], [0.0, 0.0, 4e7], [1e-300, 0.0, z],
@@ -367,17 +395,3 @@ def test_bad_input_messages():
     except OutOfDomainError as exc:
         err = exc.to_dict()
     assert err["field"] == "r_ecef_m" and err["index"] == 1 and err["valid_range"][0] == -1000.0
-
-
-def test_compiled_and_numpy_kernels_agree():
-    pytest.importorskip("numba")
-    from envcore.gravity._harmonics import evaluate
-    field = gravity.get_field("egm2008")
-    r = np.concatenate([_random_points(700, 6.36e6, 4.3e7),
-                        [[0.0, 0.0, 6.4e6], [0.0, 0.0, -6.4e6], [1e-9, 0.0, 7e6]]])
-    for n, m in ((0, 0), (2, 0), (9, 4), (120, 120)):
-        a_np, u_np = evaluate(field, r, n, m, potential=True, use_compiled=False)
-        a_nb, u_nb = evaluate(field, r, n, m, potential=True, use_compiled=True)
-        # the same sums in another order: agreement to a few ulp of |a| (~1e-15 relative)
-        assert np.max(np.abs(a_nb - a_np)) < 1e-13
-        assert np.max(np.abs(u_nb - u_np)) < 1e-14 * np.max(np.abs(u_np))

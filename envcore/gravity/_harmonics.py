@@ -27,6 +27,17 @@ Accelerations (M&G eq. 3.33), with Chat = C - i S and the normalisation ratios f
 and the potential U = GM/R Re(sum Chat(n, m) Z(n, m)). Values underflow gracefully (to 0)
 only for terms far below double precision; the recursion is stable to degree ~1000 outside
 the polar caps and to well beyond the shipped degrees everywhere.
+
+Two backends evaluate these sums (``evaluate(..., backend=)``; ``BACKEND`` is the default):
+
+- ``"c"``: ``sh_gravity`` in ``envcore._ckernels`` (envcore/_ckernels.c), used whenever the
+  extension is built: per block of points, column by column, the recursion fused with the
+  six (or eight) sums, GIL released. It reads the table of :func:`_ctable`.
+- ``"numpy"`` (the fallback, or with ``ENVCORE_NO_CKERNELS=1``): :func:`_kernel` below, the
+  column recursion on arrays of points and the sums over degree as matrix products.
+
+Both compute the same sums from the same coefficients (:func:`_recursion`) and agree to a
+few ulp (tests/test_gravity.py runs every test on both).
 """
 from __future__ import annotations
 
@@ -34,14 +45,22 @@ import functools
 
 import numpy as np
 
-from ._fields import SphericalHarmonicField, normalisation
+from .. import _compiled
+from ._fields import SphericalHarmonicField
 
 CHUNK = 4096      # points per pass: the L table (degree x CHUNK) stays in L2/L3 cache
 
+_CK = _compiled.load()
+_ACC_ROWS = [0, 1, 2, 4, 5, 6]      # A, B, Cz real parts, then imaginary parts (no U)
+BACKENDS = ("c", "numpy") if _CK is not None else ("numpy",)
+BACKEND = BACKENDS[0]
+
 
 @functools.lru_cache(maxsize=16)
-def _tables(field: SphericalHarmonicField, n_max: int, m_max: int):
-    """Recursion coefficients and the summation matrix for one field truncated at (n, m)."""
+def _recursion(field: SphericalHarmonicField, n_max: int, m_max: int):
+    """Recursion coefficients a, b (jrows, kcols), the sectoral factors (kcols) and the
+    summation matrix (kcols, 8, jrows): rows (A, B, Cz, U) real parts, then imaginary parts,
+    for one field truncated at (n, m)."""
     nn, mm = n_max, m_max
     chat = np.zeros((nn + 1, mm + 1), complex)
     chat[:, :] = (field.c[:nn + 1, :mm + 1] - 1j * field.s[:nn + 1, :mm + 1])
@@ -53,18 +72,22 @@ def _tables(field: SphericalHarmonicField, n_max: int, m_max: int):
     k_u = np.zeros_like(k_a)
     n_idx, m_idx = np.nonzero(np.tril(np.ones((nn + 1, mm + 1), bool)))
     c = chat[n_idx, m_idx]
-    log_n = np.log(normalisation(n_idx, m_idx))
     k_u[n_idx, m_idx] = c
-    f3 = (n_idx - m_idx + 1) * np.exp(log_n - np.log(normalisation(n_idx + 1, m_idx)))
+    # Ratios of the normalising factors N(n, m) = sqrt((2 - delta_m0)(2n + 1)(n - m)!/(n + m)!)
+    # in closed form: the factorials cancel, so nothing overflows or underflows at any degree
+    # (N itself underflows beyond n + m ~ 340).
+    nf, mf = n_idx.astype(float), m_idx.astype(float)
+    g = (2 * nf + 1) / (2 * nf + 3)
+    f3 = (nf - mf + 1) * np.sqrt(g * (nf + mf + 1) / (nf - mf + 1))      # N(n,m)/N(n+1,m)
     k_c[n_idx + 1, m_idx] = -f3 * c
-    f1 = np.exp(log_n - np.log(normalisation(n_idx + 1, m_idx + 1)))
-    f1 = np.where(m_idx == 0, f1, 0.5 * f1)
+    f1 = np.sqrt(np.where(m_idx == 0, 0.5, 1.0) * g * (nf + mf + 1) * (nf + mf + 2))
+    f1 = np.where(m_idx == 0, f1, 0.5 * f1)                              # N(n,m)/N(n+1,m+1)
     k_a[n_idx + 1, m_idx + 1] = -f1 * c
     sel = m_idx >= 1
-    n1, m1 = n_idx[sel], m_idx[sel]
-    f2 = (0.5 * (n1 - m1 + 2) * (n1 - m1 + 1)
-          * np.exp(log_n[sel] - np.log(normalisation(n1 + 1, m1 - 1))))
-    k_b[n1 + 1, m1 - 1] = f2 * c[sel]
+    n1, m1, g1 = nf[sel], mf[sel], g[sel]
+    f2 = (0.5 * (n1 - m1 + 2) * (n1 - m1 + 1)                            # N(n,m)/N(n+1,m-1)
+          * np.sqrt(np.where(m1 == 1, 2.0, 1.0) * g1 / ((n1 - m1 + 1) * (n1 - m1 + 2))))
+    k_b[n_idx[sel] + 1, m_idx[sel] - 1] = f2 * c[sel]
     # Rows (A, B, Cz, U), real parts then imaginary parts: (8, jrows, kcols).
     kmat = np.stack([k_a, k_b, k_c, k_u])
     kmat = np.ascontiguousarray(np.concatenate([kmat.real, kmat.imag]).transpose(2, 0, 1))
@@ -80,6 +103,14 @@ def _tables(field: SphericalHarmonicField, n_max: int, m_max: int):
         sect[1] = np.sqrt(3.0)
     ks = np.arange(2, kcols)
     sect[2:] = np.sqrt((2 * ks + 1) / (2 * ks))
+    return a, b, sect, kmat
+
+
+@functools.lru_cache(maxsize=16)
+def _tables(field: SphericalHarmonicField, n_max: int, m_max: int):
+    """The numpy kernel's per-column tables."""
+    a, b, sect, kmat = _recursion(field, n_max, m_max)
+    kcols, _, jrows = kmat.shape
     # Per column: the a, b coefficients of its rows (contiguous), and its summation blocks
     # (all 8 rows, and the 6 acceleration rows: A, B, Cz real then imaginary).
     cols = []
@@ -87,10 +118,20 @@ def _tables(field: SphericalHarmonicField, n_max: int, m_max: int):
         block = kmat[kk][:, kk:]
         cols.append((np.ascontiguousarray(a[kk + 2:, kk]), np.ascontiguousarray(b[kk + 2:, kk]),
                      float(a[kk + 1, kk]) if kk + 1 < jrows else 0.0,
-                     np.ascontiguousarray(block), np.ascontiguousarray(block[[0, 1, 2, 4, 5, 6]])))
-    dense = (a, b, sect, np.ascontiguousarray(kmat),
-             np.ascontiguousarray(kmat[:, [0, 1, 2, 4, 5, 6], :]))
-    return cols, sect, jrows, dense
+                     np.ascontiguousarray(block), np.ascontiguousarray(block[_ACC_ROWS])))
+    return cols, sect, jrows
+
+
+@functools.lru_cache(maxsize=16)
+def _ctable(field: SphericalHarmonicField, n_max: int, m_max: int, potential: bool):
+    """The C kernel's table: per column k and row j = k..jrows-1 (lower triangle, column by
+    column), a(j, k), b(j, k) and the 6 (or with the potential 8) summation coefficients."""
+    a, b, sect, kmat = _recursion(field, n_max, m_max)
+    kcols, _, jrows = kmat.shape
+    sums = kmat if potential else kmat[:, _ACC_ROWS, :]
+    full = np.concatenate([a.T[:, :, None], b.T[:, :, None], sums.transpose(0, 2, 1)], axis=2)
+    lower = np.arange(jrows)[None, :] >= np.arange(kcols)[:, None]
+    return np.ascontiguousarray(full[lower]), np.ascontiguousarray(sect), jrows, kcols
 
 
 # OpenBLAS runs a matrix product on several threads once m*n*k exceeds 65536 * 4; on a loaded
@@ -150,53 +191,35 @@ def _kernel(x, y, z, cols, sect, jrows, potential: bool):
     return acc
 
 
-_COMPILED = []
-
-
-def _compiled():
-    """The numba kernel (``_harmonics_numba``) if numba is installed and not disabled by
-    ``ENVCORE_NO_NUMBA=1``; else None (numpy kernel)."""
-    if not _COMPILED:
-        import os
-        kern = None
-        if os.environ.get("ENVCORE_NO_NUMBA", "") not in ("1", "true", "yes"):
-            try:
-                from ._harmonics_numba import kernel as kern
-            except ImportError:
-                kern = None
-        _COMPILED.append(kern)
-    return _COMPILED[0]
-
-
 def evaluate(field: SphericalHarmonicField, r_ecef_m: np.ndarray, n_max: int, m_max: int,
-             potential: bool = False, chunk: int = CHUNK, use_compiled: bool | None = None):
+             potential: bool = False, chunk: int = CHUNK, backend: str | None = None):
     """Acceleration (..., 3) m/s^2 (ECEF, gravitation only) and, if asked, potential (...)
     m^2/s^2 of ``field`` truncated to degree ``n_max`` and order ``m_max``.
 
-    ``use_compiled``: None = the numba kernel when available, True/False to choose (False =
-    numpy; True falls back to numpy when numba is missing)."""
+    ``backend``: "c" (``envcore._ckernels``), "numpy", or None for ``BACKEND`` (the C kernel
+    when the extension is built and not disabled by ``ENVCORE_NO_CKERNELS=1``)."""
+    backend = BACKEND if backend is None else backend
+    if backend not in BACKENDS:
+        raise ValueError(f"backend must be one of {', '.join(BACKENDS)}; got {backend!r}"
+                         + (" (envcore._ckernels is not built or is disabled)"
+                            if backend == "c" else ""))
     shape = r_ecef_m.shape[:-1]
+    n_max, m_max = int(n_max), int(m_max)
+    if backend == "c":
+        table, sect, jrows, kcols = _ctable(field, n_max, m_max, bool(potential))
+        r = np.ascontiguousarray(r_ecef_m, dtype=float).reshape(-1, 3)
+        acc_out = np.empty(r.shape)
+        pot_out = np.empty(r.shape[0]) if potential else None
+        _CK.sh_gravity(table, sect, jrows, kcols, field.radius_m, field.gm_m3_s2, r, acc_out,
+                       pot_out)
+        acc_out = acc_out.reshape(shape + (3,))
+        return (acc_out, pot_out.reshape(shape)) if potential else acc_out
     flat = r_ecef_m.reshape(-1, 3) / field.radius_m     # unit radius: R = 1 in the recursion
-    cols, sect, jrows, dense = _tables(field, int(n_max), int(m_max))
+    cols, sect, jrows = _tables(field, n_max, m_max)
     n = flat.shape[0]
     acc_out = np.empty((n, 3))
     pot_out = np.empty(n) if potential else None
     gm_r2 = field.gm_m3_s2 / field.radius_m ** 2
-    compiled = _compiled() if use_compiled is None else (_compiled() if use_compiled else None)
-    if compiled is not None and n:
-        a, b, sect_, k8, k6 = dense
-        nsum = 8 if potential else 6
-        acc_re = np.zeros((nsum // 2, n))
-        acc_im = np.zeros((nsum // 2, n))
-        x, y, z = (np.ascontiguousarray(flat[:, i]) for i in range(3))
-        compiled(x, y, z, a, b, sect_, k8 if potential else k6, nsum, acc_re, acc_im)
-        acc_out[:, 0] = gm_r2 * (acc_re[0] + acc_re[1])
-        acc_out[:, 1] = gm_r2 * (acc_im[0] - acc_im[1])
-        acc_out[:, 2] = gm_r2 * acc_re[2]
-        acc_out = acc_out.reshape(shape + (3,))
-        if potential:
-            return acc_out, (field.gm_m3_s2 / field.radius_m * acc_re[3]).reshape(shape)
-        return acc_out
     for start in range(0, max(n, 1), chunk):
         stop = min(start + chunk, n)
         if stop <= start:

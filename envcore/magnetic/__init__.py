@@ -1,8 +1,8 @@
 """The geomagnetic main field: the World Magnetic Model (WMM2010, 2015, 2020, 2025).
 
 ``field(model, lat_deg, lon_deg, alt_m, epoch)`` evaluates the WMM at arrays of points (our own
-degree-12 synthesis with secular variation, see ``_synthesis.py``: compiled, from
-``envcore._ckernels``, when it is built, else the numpy fallback) and returns a
+degree-12 synthesis with secular variation, see ``_synthesis.py``, and the derived elements:
+compiled, from ``envcore._ckernels``, when it is built, else the numpy fallback) and returns a
 :class:`MagneticField` with the north/east/down components, the derived elements (horizontal
 and total intensity, inclination, declination, grid variation), their secular-variation rates
 (per year, as the WMM defines them) and the field vector in ECEF (ITRS) and ECI (GCRS).
@@ -182,11 +182,7 @@ def field(model: str = "wmm", lat_deg=0.0, lon_deg=0.0, alt_m=0.0, epoch=None, *
     # one named model: no per-point array of names (it cost ~10% of a 1e5-point call)
     names = None if model != "wmm" else model_for_year(yrs, allow_extrapolation)
     flat = [np.ascontiguousarray(a, dtype=float).ravel() for a in (lat, lon, alt, yrs)]
-    res = _evaluate(model if names is None else names.ravel(), *flat,
-                    scalar_year=years.ndim == 0, with_rates=secular_variation)
-    out = {k: _scalar(res[k].reshape(shape)) if k in res else None for k in _ELEMENTS + _RATES}
-    b_ecef = res["b_ecef_nT"].reshape(shape + (3,))
-    b_eci = None
+    m = None
     if rotation is not None:
         from ..rotation import itrs_to_gcrs_matrix
         tt = t if t is not None else _epoch_from_years(years)
@@ -196,6 +192,15 @@ def field(model: str = "wmm", lat_deg=0.0, lon_deg=0.0, alt_m=0.0, epoch=None, *
             raise DataUnavailableError(f"{exc.message} (the magnetic field itself needs no "
                                        "Earth-orientation data: rotation=None skips b_eci_nT)",
                                        field="epoch", index=exc.index) from None
+    res = _evaluate(model if names is None else names.ravel(), *flat,
+                    scalar_year=years.ndim == 0, with_rates=secular_variation,
+                    rot=m if m is not None and m.ndim == 2 else None)
+    out = {k: _scalar(res[k].reshape(shape)) if k in res else None for k in _ELEMENTS + _RATES}
+    b_ecef = res["b_ecef_nT"].reshape(shape + (3,))
+    b_eci = None
+    if "b_eci_nT" in res:                      # one epoch, rotated by the compiled kernel
+        b_eci = res["b_eci_nT"].reshape(shape + (3,))
+    elif m is not None:
         b_eci = np.einsum("...ij,...j->...i", m, b_ecef)
     if names is None:
         model_out = model
@@ -217,17 +222,32 @@ _RATES = ("north_rate_nT_yr", "east_rate_nT_yr", "down_rate_nT_yr", "horizontal_
           "total_rate_nT_yr", "inclination_rate_deg_yr", "declination_rate_deg_yr")
 
 
-def _evaluate(names, lat, lon, alt, years, scalar_year: bool, with_rates: bool) -> dict:
+def _evaluate(names, lat, lon, alt, years, scalar_year: bool, with_rates: bool,
+              rot=None) -> dict:
     """Every output for flat arrays of points, evaluated model group by model group and chunk
     by chunk (the derived elements are computed while the chunk is in cache). ``names``: one
-    model name for all points, or an array of names (one per point)."""
+    model name for all points, or an array of names (one per point). ``rot``: one ECEF -> ECI
+    matrix (3, 3) or None; the compiled path then also returns ``b_eci_nT``.
+
+    With the compiled kernels (``_synth.BACKEND == "c"``) the derived elements and the vectors
+    come from ``envcore._ckernels.wmm_elements``, written straight into the outputs; else from
+    :func:`_elements` (numpy), the same formulas."""
     from ..geodesy import _sincos_deg
     n = lat.size
     sphi, cphi = _sincos_deg(lat)
     slam, clam = _sincos_deg(lon)
-    res = {k: np.empty(n) for k in _ELEMENTS + (_RATES if with_rates else ())}
+    keys = _ELEMENTS + (_RATES if with_rates else ())
+    block = np.empty((len(keys), n))          # one contiguous row per scalar output
+    res = dict(zip(keys, block))
     res["b_ned_nT"] = np.empty((n, 3))
     res["b_ecef_nT"] = np.empty((n, 3))
+    compiled = _synth.BACKEND == "c"
+    if compiled and rot is not None:
+        rot = np.ascontiguousarray(rot, dtype=float)
+        res["b_eci_nT"] = np.empty((n, 3))
+    else:
+        rot = None
+    vectors = (res["b_ned_nT"], res["b_ecef_nT"], rot, res.get("b_eci_nT"))
     if isinstance(names, str):
         groups = [names]
     else:
@@ -245,6 +265,12 @@ def _evaluate(names, lat, lon, alt, years, scalar_year: bool, with_rates: bool) 
 
         def post(start, stop, chunk, args=args, sel=sel, t0=t0):
             part = slice(start, stop)
+            if compiled:
+                dt = None if scalar_year else args[7][part] - t0
+                pts = [a[part] for a in args[:4]] + [args[5][part], args[6][part]]
+                _compiled_elements(chunk, dt, pts, with_rates, block, vectors,
+                                   part if sel is None else sel[part])
+                return
             b, db = chunk[0], (chunk[1] if chunk.shape[0] > 1 else None)
             if not scalar_year:
                 b = b + (args[7][part] - t0) * db
@@ -254,6 +280,25 @@ def _evaluate(names, lat, lon, alt, years, scalar_year: bool, with_rates: bool) 
 
         kern.evaluate(*args[:5], post=post)
     return res
+
+
+def _compiled_elements(chunk, dt, pts, with_rates, block, vectors, where):
+    """``envcore._ckernels.wmm_elements`` on one chunk: straight into the outputs for a run of
+    points (``where`` a slice), through a scratch block for a gathered group (index array)."""
+    ned, ecef, rot, eci = vectors
+    if isinstance(where, slice):
+        _synth._CK.wmm_elements(chunk, dt, *pts, WGS84_E2, with_rates, where.start, block,
+                                ned, ecef, rot, eci)
+        return
+    m = where.size
+    parts = (np.empty((block.shape[0], m)), np.empty((m, 3)), np.empty((m, 3)),
+             None if rot is None else np.empty((m, 3)))
+    _synth._CK.wmm_elements(chunk, dt, *pts, WGS84_E2, with_rates, 0, parts[0], parts[1],
+                            parts[2], rot, parts[3])
+    block[:, where] = parts[0]
+    for full, part in ((ned, parts[1]), (ecef, parts[2]), (eci, parts[3])):
+        if part is not None:
+            full[where] = part
 
 
 def _elements(b, db, sphi, cphi, slam, clam, lat, lon, res, where):

@@ -45,12 +45,12 @@ proper limits at the geographic poles without special cases.
 """
 from __future__ import annotations
 
-import os
 from fractions import Fraction
 from math import comb, factorial, sqrt
 
 import numpy as np
 
+from .. import _compiled
 from ..constants import WGS84_A_M, WGS84_E2
 
 NMAX = 12
@@ -269,18 +269,8 @@ class NumpySynthesis:
 
 
 # ----------------------------------------------------------------------------- C backend
-def _load_ckernels():
-    if os.environ.get("ENVCORE_NO_CKERNELS", "").strip() not in ("", "0"):
-        return None
-    try:
-        from .. import _ckernels
-    except ImportError:
-        return None
-    return _ckernels
-
-
-_CK = _load_ckernels()
-C_CHUNK = 8192          # points per call of ``post`` (the derived elements, numpy, in cache)
+_CK = _compiled.load()
+C_CHUNK = 8192          # points per call of ``post`` (the derived elements, while in cache)
 
 
 class CSynthesis:

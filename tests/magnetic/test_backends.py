@@ -68,25 +68,74 @@ def test_noaa_test_values(backend, model, rows, check_gv):
         assert err.max() < DEG_TOL, (backend, model, attr, int(np.argmax(err)), err.max())
 
 
+_NT = ("north_nT", "east_nT", "down_nT", "horizontal_nT", "total_nT", "north_rate_nT_yr",
+       "east_rate_nT_yr", "down_rate_nT_yr", "horizontal_rate_nT_yr", "total_rate_nT_yr",
+       "b_ned_nT", "b_ecef_nT", "b_eci_nT")
+_DEG = ("inclination_deg", "declination_deg", "grid_variation_deg", "inclination_rate_deg_yr",
+        "declination_rate_deg_yr")
+
+
 def test_c_and_numpy_agree(monkeypatch):
-    # Two float64 evaluations of the same sums in different orders: they agree to ~1e-10 nT
-    # (1e-15 of a 6e4 nT field); 1e-7 nT, 1e-7 nT/yr and 1e-9 deg leave room for the rounding.
+    # Two float64 evaluations of the same sums in different orders, and the same element
+    # formulas (C's atan2 vs numpy's, the ECI rotation as einsum vs in C): they agree to
+    # ~1e-10 nT (1e-15 of a 6e4 nT field); 1e-7 nT, 1e-7 nT/yr and 1e-9 deg (deg/yr) leave
+    # room for the rounding. Every output, on one epoch, per-point epochs and the model chosen
+    # per point ("wmm": several models gathered by index).
     _ckernels()
     rng = np.random.default_rng(11)
     n = 20_000
     lat, lon = rng.uniform(-90, 90, n), rng.uniform(-180, 180, n)
     lat[:4] = [90.0, -90.0, 89.9999999, -89.9999999]
+    lat[4:8], lon[4:8] = [55.0, -55.0, 54.999, -54.999], [180.0, -180.0, 3.0, -177.0]
     alt, year = rng.uniform(-1000, 850e3, n), rng.uniform(2025.0, 2029.99, n)
+    t = 2015.0 + (np.arange(n) % 30) * 0.5                    # WMM2015, 2020 and 2025
     out = {}
     for b in ("c", "numpy"):
         monkeypatch.setattr(synth, "BACKEND", b)
         out[b] = (magnetic.field("wmm2025", lat, lon, alt, decimal_year=year, rotation=None),
-                  magnetic.field("wmm2025", lat, lon, alt, decimal_year=2027.25, rotation=None))
+                  magnetic.field("wmm2025", lat, lon, alt, decimal_year=2027.25),
+                  magnetic.field("wmm2025", lat, lon, alt, decimal_year=2027.25,
+                                 secular_variation=False, rotation="era"),
+                  magnetic.field("wmm", lat, lon, alt, decimal_year=t, rotation=None),
+                  magnetic.field("wmm", lat[:50], lon[:50], alt[:50], decimal_year=2021.5))
     for fc, fn in zip(out["c"], out["numpy"]):
-        np.testing.assert_allclose(fc.b_ned_nT, fn.b_ned_nT, rtol=0, atol=1e-7)
-        for name in ("north_rate_nT_yr", "east_rate_nT_yr", "down_rate_nT_yr"):
-            np.testing.assert_allclose(getattr(fc, name), getattr(fn, name), rtol=0, atol=1e-7)
-        np.testing.assert_allclose(fc.declination_deg, fn.declination_deg, rtol=0, atol=1e-9)
+        for name in _NT + _DEG:
+            vc, vn = getattr(fc, name), getattr(fn, name)
+            if vn is None:
+                assert vc is None, name
+                continue
+            assert np.shape(vc) == np.shape(vn), name
+            tol = 1e-7 if name in _NT else 1e-9
+            if name.startswith(("declination", "grid")):   # angles: compare modulo 360 deg
+                vc = (np.asarray(vc) - vn + 180.0) % 360.0 - 180.0 + vn
+            np.testing.assert_allclose(vc, vn, rtol=0, atol=tol, err_msg=name)
+        assert np.all(np.asarray(fc.model) == np.asarray(fn.model))
+
+
+def test_elements_kernel_input_checks():
+    ck = _ckernels()
+    m, n = 4, 6
+    pts = [np.full(m, 0.5)] * 6
+    b1, b2 = np.ones((1, 3, m)), np.ones((2, 3, m))
+    outs = (np.empty((8, n)), np.empty((n, 3)), np.empty((n, 3)))
+    ck.wmm_elements(b1, None, *pts, WGS84_E2, False, 2, *outs, None, None)
+    np.testing.assert_array_equal(outs[1][2:], 1.0)            # NED = the field, at 2..5
+    np.testing.assert_allclose(outs[0][3, 2:], np.sqrt(2.0))   # H
+    with pytest.raises(ValueError, match=r"b must hold 3 m .* needed with dt or rates"):
+        ck.wmm_elements(b1, np.zeros(m), *pts, WGS84_E2, False, 0, *outs, None, None)
+    with pytest.raises(ValueError, match=r"scal must hold 15 x n = 90 values \(with rates\)"):
+        ck.wmm_elements(b2, None, *pts, WGS84_E2, True, 0, *outs, None, None)
+    with pytest.raises(ValueError, match=r"points first\.\.first\+m-1 = 3\.\.6 are outside"):
+        ck.wmm_elements(b1, None, *pts, WGS84_E2, False, 3, *outs, None, None)
+    with pytest.raises(ValueError, match="lon_deg has 3 values, sphi has 4"):
+        ck.wmm_elements(b1, None, *pts[:5], np.zeros(3), WGS84_E2, False, 0, *outs, None, None)
+    with pytest.raises(ValueError, match="give both rot and eci, or neither"):
+        ck.wmm_elements(b1, None, *pts, WGS84_E2, False, 0, *outs, np.eye(3), None)
+    with pytest.raises(ValueError, match="rot must hold 9 values"):
+        ck.wmm_elements(b1, None, *pts, WGS84_E2, False, 0, *outs, np.eye(2), np.empty((n, 3)))
+    with pytest.raises(TypeError, match="ned must be a C-contiguous, writable float64"):
+        ck.wmm_elements(b1, None, *pts, WGS84_E2, False, 0, outs[0], np.empty((n, 6))[:, ::2],
+                        outs[2], None, None)
 
 
 def _kernel_at(ck, g, h, lat_deg, lon_deg, alt_m, *, nmax=12, a_ref=6371200.0,
