@@ -237,16 +237,18 @@ def _evaluate(names, lat, lon, alt, years, scalar_year: bool, with_rates: bool,
     sphi, cphi = _sincos_deg(lat)
     slam, clam = _sincos_deg(lon)
     keys = _ELEMENTS + (_RATES if with_rates else ())
-    block = np.empty((len(keys), n))          # one contiguous row per scalar output
-    res = dict(zip(keys, block))
-    res["b_ned_nT"] = np.empty((n, 3))
-    res["b_ecef_nT"] = np.empty((n, 3))
     compiled = _synth.BACKEND == "c"
-    if compiled and rot is not None:
-        rot = np.ascontiguousarray(rot, dtype=float)
-        res["b_eci_nT"] = np.empty((n, 3))
-    else:
-        rot = None
+    rot = np.ascontiguousarray(rot, dtype=float) if compiled and rot is not None else None
+    # Every output in one allocation (contiguous views): one large block is mapped with few
+    # (huge) pages; separate arrays paid their own page faults (8% of a 1e5-point call here).
+    nvec = 2 if rot is None else 3
+    buf = np.empty((len(keys) + 3 * nvec) * n)
+    block = buf[:len(keys) * n].reshape(len(keys), n)   # one contiguous row per scalar
+    res = dict(zip(keys, block))
+    vec = buf[len(keys) * n:].reshape(nvec, n, 3)
+    res["b_ned_nT"], res["b_ecef_nT"] = vec[0], vec[1]
+    if rot is not None:
+        res["b_eci_nT"] = vec[2]
     vectors = (res["b_ned_nT"], res["b_ecef_nT"], rot, res.get("b_eci_nT"))
     if isinstance(names, str):
         groups = [names]
