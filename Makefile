@@ -6,7 +6,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 EXTRAS ?= dev,de405,server,web
 
-.PHONY: setup test serve bench clean
+.PHONY: setup test serve bench fuzz clean
 
 $(STAMP): pyproject.toml setup.py envcore/_ckernels.c clients/python/pyproject.toml \
           clients/typescript/package-lock.json
@@ -27,6 +27,11 @@ serve: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) -m bench
+
+# The long fuzz (bench/fuzz.py: schemathesis with 1000 examples per operation, 40k
+# WebSocket messages); `make test` runs the short, seeded versions (tests/reliability).
+fuzz: $(STAMP)
+	$(PY) -m bench fuzz
 
 clean:
 	rm -rf $(VENV) .pytest_cache

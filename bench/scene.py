@@ -55,14 +55,16 @@ def _cpu_s(pid: int) -> float:
 
 
 def _publisher(ws_url: str, n: int, rate_hz: float, stop, ready) -> None:
-    """n vehicles on ceil(n/100) sockets, each state at rate_hz, on circular-ish tracks."""
+    """n vehicles on ceil(n/100) publish-only sockets (``?mode=publish``: nothing is sent
+    back), each state at rate_hz on circular-ish tracks, one ``states`` message per socket and
+    tick."""
     import math
 
     from websockets.sync.client import connect
     per = 100
     socks = []
     for k in range(0, n, per):
-        ws = connect(ws_url, max_size=None, compression=None)
+        ws = connect(ws_url + "?mode=publish", max_size=None, compression=None)
         threading.Thread(target=lambda w=ws: [None for _ in w], daemon=True).start()
         socks.append((ws, range(k, min(n, k + per))))
     ready.set()
@@ -70,12 +72,14 @@ def _publisher(ws_url: str, n: int, rate_hz: float, stop, ready) -> None:
     t_next = time.monotonic()
     while not stop.is_set():
         for ws, ids in socks:
+            states = []
             for i in ids:
                 # 7.6 km/s at 6900 km: 1.1e-3 rad/s
                 a = 1.1e-3 * step / rate_hz + 2 * math.pi * i / max(n, 1)
                 r = [6.9e6 * math.cos(a), 6.9e6 * math.sin(a), 1.0e6 * math.sin(3 * a)]
-                ws.send(json.dumps({"type": "state", "id": f"v{i:04d}", "t": step / rate_hz,
-                                    "r_ecef_m": r, "v_ecef_m_s": [0.0, 7600.0, 0.0]}))
+                states.append({"id": f"v{i:04d}", "t": step / rate_hz, "r_ecef_m": r,
+                               "v_ecef_m_s": [0.0, 7600.0, 0.0]})
+            ws.send(json.dumps({"type": "states", "states": states}))
         step += 1
         t_next += 1.0 / rate_hz
         delay = t_next - time.monotonic()

@@ -703,6 +703,8 @@ class Environment:
         mod, model, opts = self._atm
         info = self._atm_info
         top = info.validity.get("alt_m", (None, None))[1] if info is not None else None
+        if isinstance(top, str):        # "table": the table's own top, handled by the model
+            top = None
         if (self.config["atmosphere"]["above_top"] == "vacuum" and top is not None
                 and np.max(alt) > top):
             return self._atmosphere_vacuum(alt, lat, lon, epoch, top)

@@ -72,8 +72,16 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         app.add_middleware(CORSMiddleware, allow_origins=list(settings.cors_origins),
                            allow_methods=["GET", "POST", "DELETE"],
                            allow_headers=["content-type", "accept", "x-api-key"])
-    if not settings.is_loopback and settings.api_key is None:
-        log.warning("envcore service bound to %s without ENVCORE_API_KEY: anyone who reaches "
-                    "it can create and delete environments and publish vehicles",
-                    settings.host)
+    warning = exposure_warning(settings)
+    if warning:
+        log.warning("%s", warning)
     return app
+
+
+def exposure_warning(settings: Settings) -> str | None:
+    """The start-up warning of a service bound beyond loopback without an API key."""
+    if settings.is_loopback or settings.api_key is not None:
+        return None
+    return (f"WARNING: envcore service bound to {settings.host} without ENVCORE_API_KEY: "
+            "anyone who reaches it can create and delete environments and publish vehicles. "
+            "Set ENVCORE_API_KEY (writes then need X-API-Key), or bind 127.0.0.1.")

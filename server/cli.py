@@ -24,6 +24,12 @@ def serve(args) -> int:
     # Workers re-create the app from the environment: pass the overrides on through it.
     for k, v in overrides.items():
         os.environ["ENVCORE_" + k.upper()] = str(v)
+    from .app import exposure_warning
+    warning = exposure_warning(settings)
+    if warning:
+        import sys
+        bar = "!" * 78
+        print(f"{bar}\n{warning}\n{bar}", file=sys.stderr, flush=True)
     print(f"envcore service on http://{settings.host}:{settings.port}  "
           f"(docs: http://{settings.host}:{settings.port}/docs)", flush=True)
     uvicorn.run("server.app:create_app", factory=True, host=settings.host, port=settings.port,

@@ -77,6 +77,8 @@ def loads_json(raw: bytes):
         return json.loads(raw)
     except (ValueError, UnicodeDecodeError) as exc:
         raise InputError(f"body is not valid JSON: {exc}", field="body") from None
+    except RecursionError:
+        raise InputError("body is nested too deeply", field="body") from None
 
 
 def _binary(value):

@@ -5,6 +5,7 @@ import copy
 import hmac
 from typing import Any
 
+import erfa
 import numpy as np
 from fastapi import Request
 from fastapi.responses import Response
@@ -29,7 +30,9 @@ REQUEST_MODELS: dict = {}
 def body_doc(model) -> dict:
     REQUEST_MODELS[model.__name__] = model
     ref = {"$ref": f"#/components/schemas/{model.__name__}"}
-    return {"requestBody": {"required": True, "content": {
+    # Required only when the model has a required field: an empty body means "all defaults".
+    required = any(f.is_required() for f in model.model_fields.values())
+    return {"requestBody": {"required": required, "content": {
         "application/json": {"schema": ref},
         "application/msgpack": {"schema": {"type": "string", "format": "binary",
                                            "description": "the same fields in msgpack; arrays "
@@ -99,6 +102,9 @@ def parse_epoch(value, scale: str = "utc", env=None, field: str = "epoch") -> Ep
     except InputError as exc:
         raise InputError(exc.message, field=field, index=exc.index,
                          valid_range=exc.valid_range) from None
+    except erfa.ErfaError as exc:      # a Julian date outside ERFA's calendar
+        raise InputError(f"{field} is outside the range of dates the time scales accept "
+                         f"({exc})", field=field) from None
 
 
 def query_vector(text: str | None, field: str, required: bool = True):
@@ -173,6 +179,8 @@ async def read_body(request: Request, model, array_fields: tuple = ()) -> dict:
             b = from_validation(errs)
             raise InputError(b["detail"], field=b["field"], index=b["index"]) from None
         out = obj.model_dump(exclude_unset=True)
+    if isinstance(out.get("options"), dict):
+        check_table_sizes(out["options"], request.app.state.settings.max_table_rows, "options")
     limit = request.app.state.settings.max_points
     for k in array_fields:
         v = out.get(k)
@@ -181,6 +189,23 @@ async def read_body(request: Request, model, array_fields: tuple = ()) -> dict:
         n = _points(v, k)
         codec.check_points(n, limit, k)
     return out
+
+
+def check_table_sizes(value, limit: int, field: str = "body") -> None:
+    """413 when any list inside ``value`` (a configuration, model options) has more than
+    ``limit`` entries (ENVCORE_MAX_TABLE_ROWS)."""
+    stack = [(value, field)]
+    while stack:
+        v, where = stack.pop()
+        if isinstance(v, dict):
+            stack.extend((x, f"{where}.{k}" if where != "body" else str(k))
+                         for k, x in v.items())
+        elif isinstance(v, (list, tuple)):
+            if len(v) > limit:
+                from .errors import PayloadTooLarge
+                raise PayloadTooLarge(f"{where} has {len(v)} entries; at most {limit} "
+                                      "(ENVCORE_MAX_TABLE_ROWS)", field=where, limit=limit)
+            stack.extend((x, where) for x in v if isinstance(x, (list, tuple, dict)))
 
 
 def _points(v, name) -> int:
@@ -216,15 +241,18 @@ def answer(request: Request, value: Any, status_code: int = 200) -> Response:
 
 
 # Sanity bounds of the service on vectors (beyond them the models overflow into NaN):
-# positions within 1e13 m of the Earth (67 AU), speeds below the speed of light.
+# positions within 1e13 m of the Earth (67 AU), speeds below the speed of light; time offsets
+# from an environment's epoch within 1e11 s (3169 years: ERFA's calendar ends not far beyond).
 POSITION_LIMIT_M = 1e13
 SPEED_LIMIT_M_S = 299792458.0
+TIME_OFFSET_LIMIT_S = 1e11
 
 
 def check_bounds(name: str, arr):
-    """InputError when a position or velocity is beyond the service's sanity bounds."""
+    """InputError when a position, velocity or time offset is beyond the service's bounds."""
     lim = (POSITION_LIMIT_M if name.startswith("r_") else
-           SPEED_LIMIT_M_S if name.startswith("v_") else None)
+           SPEED_LIMIT_M_S if name.startswith("v_") else
+           TIME_OFFSET_LIMIT_S if name == "t" else None)
     if lim is None or np.size(arr) == 0:
         return arr
     a = np.abs(np.asarray(arr, dtype=float))

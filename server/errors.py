@@ -100,6 +100,25 @@ def _is_type_name(n: str) -> bool:
             or "[" in n)
 
 
+def _allowed_methods(request: Request) -> list[str]:
+    """Every method of every route on this path (FastAPI makes one route per method, and
+    Starlette's own Allow header names only the first route's)."""
+    methods: set = set()
+
+    def walk(routes):
+        for route in routes:
+            inner = getattr(route, "original_router", None)    # an included router
+            if inner is not None:
+                walk(inner.routes)
+                continue
+            regex = getattr(route, "path_regex", None)
+            if regex is not None and getattr(route, "methods", None) and \
+                    regex.match(request.url.path):
+                methods.update(route.methods)
+    walk(request.app.routes)
+    return sorted(methods)
+
+
 def install(app: FastAPI) -> None:
     @app.exception_handler(EnvcoreError)
     async def _envcore(request: Request, exc: EnvcoreError):
@@ -123,11 +142,26 @@ def install(app: FastAPI) -> None:
             return JSONResponse(json.loads(_body_413(request.app.state.settings.max_body_bytes)),
                                 status_code=413)
         elif exc.status_code == 405:
+            allowed = _allowed_methods(request)
             b = body("MethodNotAllowed", f"{request.method} is not allowed on "
-                     f"{request.url.path}", field="method")
+                     f"{request.url.path}; allowed: {', '.join(allowed)}", field="method",
+                     valid_range=allowed)
+            return JSONResponse(b, status_code=405, headers={"Allow": ", ".join(allowed)})
         else:
             b = body("HTTPError", str(exc.detail))
         return JSONResponse(b, status_code=exc.status_code, headers=getattr(exc, "headers", None))
+
+    try:
+        from erfa import ErfaError
+    except ImportError:  # pragma: no cover - pyerfa is a dependency of envcore
+        ErfaError = None
+    if ErfaError is not None:
+        @app.exception_handler(ErfaError)
+        async def _erfa(request: Request, exc):
+            # ERFA refuses dates outside its calendar: input out of range, never a 500
+            return JSONResponse(body("OutOfDomainError", f"the epoch is outside the range the "
+                                     f"time-scale library accepts ({exc})", field="epoch"),
+                                status_code=422)
 
     @app.exception_handler(Exception)
     async def _unexpected(request: Request, exc: Exception):

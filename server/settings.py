@@ -12,6 +12,8 @@
 | ENVCORE_MAX_WS_MESSAGE_BYTES | 1048576                 | one WebSocket message                     |
 | ENVCORE_MAX_WS_CONNECTIONS   | 256                     | open WebSocket connections                |
 | ENVCORE_MAX_ENVIRONMENTS     | 1000                    | stored environments                       |
+| ENVCORE_MAX_ENVIRONMENT_BYTES| 1048576                 | one environment configuration (as JSON)   |
+| ENVCORE_MAX_TABLE_ROWS       | 10000                   | rows of a table (atmosphere/wind tables)  |
 | ENVCORE_SCENE_STALE_S        | 10                      | a vehicle silent this long is "stale"     |
 """
 from __future__ import annotations
@@ -36,6 +38,8 @@ class Settings:
     max_ws_message_bytes: int = 1024 * 1024
     max_ws_connections: int = 256
     max_environments: int = 1000
+    max_environment_bytes: int = 1024 * 1024
+    max_table_rows: int = 10000
     scene_stale_s: float = 10.0
     extra: dict = field(default_factory=dict)
 
@@ -66,7 +70,8 @@ class Settings:
         values.update(overrides)
         s = cls(**values)
         for name in ("max_points", "max_body_bytes", "max_ws_message_bytes",
-                     "max_ws_connections", "max_environments"):
+                     "max_ws_connections", "max_environments", "max_environment_bytes",
+                     "max_table_rows"):
             if getattr(s, name) <= 0:
                 raise ValueError(f"ENVCORE_{name.upper()} must be positive")
         return s

@@ -27,6 +27,20 @@ DEFAULT = "default"
 _FILE = "environments.json"
 
 
+def _probe(env: Environment) -> None:
+    """Evaluate the environment once at its epoch, 1 km above the equator: a configuration
+    that every evaluation would refuse (e.g. a table missing a column) is an InputError now,
+    at creation; a point outside some model's validity (OutOfDomainError) is not the
+    configuration's fault and is ignored."""
+    from envcore.errors import InputError, OutOfDomainError
+    try:
+        env.at(env.epoch, [6379137.0, 0.0, 0.0])
+    except OutOfDomainError:
+        pass
+    except InputError:
+        raise
+
+
 class EnvironmentStore:
     def __init__(self, data_dir: str, max_environments: int = 1000):
         self.dir = os.path.abspath(data_dir)
@@ -39,6 +53,7 @@ class EnvironmentStore:
         self._configs: dict[str, dict] = {}
         self._envs: dict[str, tuple[str, Environment]] = {}
         self._default = Environment()
+        self._remove_leftovers()
         self._reload(force=True)
 
     # ------------------------------------------------------------------ file handling
@@ -50,6 +65,17 @@ class EnvironmentStore:
                 yield
             finally:
                 fcntl.flock(fh, fcntl.LOCK_UN)
+
+    def _remove_leftovers(self) -> None:
+        """Temporary files of writes that a crash interrupted (never the store itself; under
+        the lock, so no other worker is writing one now)."""
+        with self._flock():
+            for name in os.listdir(self.dir):
+                if name.startswith(".environments.") and name.endswith(".tmp"):
+                    try:
+                        os.unlink(os.path.join(self.dir, name))
+                    except FileNotFoundError:
+                        pass
 
     def _file_stamp(self):
         try:
@@ -128,7 +154,7 @@ class EnvironmentStore:
     def put(self, config: dict, *, replace: bool = True) -> tuple[dict, bool]:
         """Validate and store; returns (stored config, created?)."""
         full = validate_config(config)
-        Environment(full)  # everything that construction checks (domains, options)
+        _probe(Environment(full))  # what construction checks, and what only evaluation does
         name = full["name"]
         if name == DEFAULT:
             raise ServiceError(409, "Conflict", "the 'default' environment is built in and "

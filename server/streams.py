@@ -14,20 +14,29 @@ message gets an error answer and the connection stays open. Text frames are JSON
 msgpack (arrays as {dtype, shape, data} maps or lists); the answer uses the same encoding.
 
 ``/v1/scene/{environment}`` - the scene stream. A subscriber first receives
-``{"type": "snapshot", "environment", "epoch", "stale_after_s", "states": [...]}`` then
-``{"type": "states", "states": [...]}`` batches and ``{"type": "gone", "id"}`` when a vehicle's
-stream closes. Each subscriber has a bounded mailbox holding the newest state per vehicle: a
-slow subscriber skips intermediate states (newest wins) and never slows the publishers. A client
-may also publish on this socket: ``{"type": "state", "id", "t" | "epoch", "r_ecef_m",
-"v_ecef_m_s", "extra"}``.
+``{"type": "snapshot", "environment", "epoch", "stale_after_s", "server_unix_s", "states": [...],
+"stale_ids": [...]}`` then ``{"type": "states", "states": [...]}`` batches, ``{"type": "gone",
+"id"}`` when a vehicle's stream closes and ``{"type": "stale", "ids": [...]}`` when vehicles
+have been silent longer than ENVCORE_SCENE_STALE_S (a new state makes a vehicle live again).
+Each subscriber has a bounded mailbox holding the newest state per vehicle: a slow subscriber
+skips intermediate states (newest wins) and never slows the publishers. A client may also
+publish on this socket: ``{"type": "state", "id", "t" | "epoch", "r_ecef_m", "v_ecef_m_s",
+"extra"}``, or many at once: ``{"type": "states", "states": [{id, t, r_ecef_m, ...}, ...]}``
+(a bad entry gets an error naming its ``index``; the others are published). With
+``?mode=publish`` the socket only publishes: no snapshot, no states sent back (the server then
+sends nothing but errors), which is what a publisher of many vehicles wants. Every state is
+serialised once, however many subscribers receive it.
 
 The scene hub lives in the process: with several workers (``envcore serve --workers N``) a
 scene subscriber sees the vehicles published to its own worker only; run one worker for a
 shared scene (the environment store itself is shared safely).
 
 Writes (publishing) need the API key when one is set: header ``X-API-Key`` or query parameter
-``api_key`` (browsers cannot set WebSocket headers). Close codes: 4401 (bad key), 4404 (unknown
-environment), 1013 (too many connections), 1009 (message above the transport limit).
+``api_key`` (browsers cannot set WebSocket headers). Close codes: 4404 (unknown environment),
+4400 (unknown ``mode``), 1013 (too many connections: ENVCORE_MAX_WS_CONNECTIONS per process),
+1009 (message above the transport limit, 4 x ENVCORE_MAX_WS_MESSAGE_BYTES); a message above
+ENVCORE_MAX_WS_MESSAGE_BYTES itself, malformed JSON or msgpack, wrong types and a missing key
+get an error message and the socket stays open.
 """
 from __future__ import annotations
 
@@ -38,6 +47,7 @@ import math
 import time
 from typing import Any
 
+import msgspec
 import numpy as np
 from fastapi import APIRouter, WebSocket, WebSocketDisconnect
 
@@ -47,47 +57,60 @@ from . import codec
 from .errors import ServiceError, envcore_body
 
 router = APIRouter()
+TIME_OFFSET_LIMIT_S = 1e11    # = server.common.TIME_OFFSET_LIMIT_S
+_msgspec_json = msgspec.json.Encoder()
 MAX_VEHICLES_PER_ENVIRONMENT = 10000
 
 
 # ------------------------------------------------------------------------ the scene hub
 class Subscriber:
+    """One scene subscriber's mailbox: the newest serialised state per vehicle (bounded by the
+    number of vehicles), the vehicles gone, and those reported stale."""
+
     def __init__(self, ws: WebSocket):
         self.ws = ws
-        self.pending: dict[str, dict] = {}
-        self.gone: list[str] = []
+        self.pending: dict[str, bytes] = {}
+        self.gone: dict[str, None] = {}      # ordered set: sent after the pending states
+        self.stale: set[str] = set()
         self.event = asyncio.Event()
         self.dropped = 0
 
-    def offer(self, state: dict) -> None:
-        if state["id"] in self.pending:
+    def offer(self, vid: str, frag: bytes) -> None:
+        if vid in self.pending:
             self.dropped += 1          # newest wins
-        self.pending[state["id"]] = state
+        self.pending[vid] = frag
+        self.gone.pop(vid, None)       # back again (a new flight under the same id)
+        self.stale.discard(vid)
         self.event.set()
 
     def offer_gone(self, vid: str) -> None:
-        self.pending.pop(vid, None)
-        self.gone.append(vid)
+        # the vehicle's last state (if still pending) goes out first, then "gone"
+        self.stale.discard(vid)
+        self.gone[vid] = None
         if len(self.gone) > MAX_VEHICLES_PER_ENVIRONMENT:
-            del self.gone[: len(self.gone) - MAX_VEHICLES_PER_ENVIRONMENT]
+            self.gone.pop(next(iter(self.gone)))
         self.event.set()
 
 
 class SceneHub:
-    """Latest state of every vehicle per environment, fanned out to subscribers."""
+    """Latest state of every vehicle per environment, fanned out to subscribers. Each state is
+    kept with its JSON serialisation, made once at publication."""
 
     def __init__(self):
-        self.vehicles: dict[str, dict[str, dict]] = {}
+        self.vehicles: dict[str, dict[str, tuple[dict, bytes]]] = {}
         self.subscribers: dict[str, set[Subscriber]] = {}
 
     def publish(self, env: str, state: dict) -> None:
         vehicles = self.vehicles.setdefault(env, {})
-        if state["id"] not in vehicles and len(vehicles) >= MAX_VEHICLES_PER_ENVIRONMENT:
+        vid = state["id"]
+        if vid not in vehicles and len(vehicles) >= MAX_VEHICLES_PER_ENVIRONMENT:
             raise InputError(f"environment {env!r} already has {len(vehicles)} vehicles on "
-                             "its scene (the limit)", field="id")
-        vehicles[state["id"]] = state
+                             "its scene (the limit)", field="id",
+                             valid_range=[0, MAX_VEHICLES_PER_ENVIRONMENT])
+        frag = _encode_state(state)
+        vehicles[vid] = (state, frag)
         for sub in self.subscribers.get(env, ()):
-            sub.offer(state)
+            sub.offer(vid, frag)
 
     def remove(self, env: str, vid: str) -> None:
         if self.vehicles.get(env, {}).pop(vid, None) is not None:
@@ -95,13 +118,35 @@ class SceneHub:
                 sub.offer_gone(vid)
 
     def snapshot(self, env: str) -> list[dict]:
-        return list(self.vehicles.get(env, {}).values())
+        return [st for st, _ in self.vehicles.get(env, {}).values()]
+
+    def snapshot_fragments(self, env: str) -> list[bytes]:
+        return [frag for _, frag in self.vehicles.get(env, {}).values()]
+
+    def stale_ids(self, env: str, stale_after_s: float, now: float | None = None) -> list[str]:
+        """Vehicles whose newest state is older than ``stale_after_s`` (still connected)."""
+        now = time.time() if now is None else now
+        limit = now - stale_after_s
+        return [vid for vid, (st, _) in self.vehicles.get(env, {}).items()
+                if st["received_unix_s"] < limit]
 
     def subscribe(self, env: str, sub: Subscriber) -> None:
         self.subscribers.setdefault(env, set()).add(sub)
 
     def unsubscribe(self, env: str, sub: Subscriber) -> None:
         self.subscribers.get(env, set()).discard(sub)
+
+
+def _encode_state(state: dict) -> bytes:
+    """A scene state as JSON (its values are plain: validated numbers, strings, ``extra``)."""
+    try:
+        return _msgspec_json.encode(state)
+    except (TypeError, ValueError, OverflowError):  # an odd ``extra``: the general path
+        return codec.dumps_json(state)
+
+
+def _states_message(frags) -> bytes:
+    return b'{"type":"states","states":[' + b",".join(frags) + b"]}"
 
 
 # ------------------------------------------------------------------------------ helpers
@@ -143,6 +188,18 @@ async def _open(ws: WebSocket, name: str):
         await _send_error(ws, None, exc, False)
         await ws.close(code=4404)
         return None
+
+
+def _internal(exc: Exception) -> ServiceError:
+    """An unexpected exception while answering one message: logged with an id, answered as an
+    InternalError naming only the id (as the HTTP side does); the socket stays open."""
+    import logging
+    import uuid
+    err_id = uuid.uuid4().hex[:12]
+    logging.getLogger("envcore.server").error("unexpected error %s on a stream message", err_id,
+                                              exc_info=exc)
+    return ServiceError(500, "InternalError", f"internal error {err_id}; the details are in "
+                        "the server log")
 
 
 def _error_body(exc) -> dict:
@@ -192,17 +249,25 @@ def _decode(ws: WebSocket, payload, binary: bool) -> dict:
             msg = json.loads(payload)
         except ValueError as exc:
             raise InputError(f"message is not valid JSON: {exc}", field="message") from None
+        except RecursionError:
+            raise InputError("message nested too deeply", field="message") from None
     if not isinstance(msg, dict):
         raise InputError("a message must be an object {seq, t|epoch, r_ecef_m, v_ecef_m_s, "
                          "id}", field="message")
     return msg
 
 
+def _short(x) -> str:
+    """A value for an error message, cut short (messages may be up to 1 MiB)."""
+    text = repr(x)
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
 def _seq(msg):
     seq = msg.get("seq")
     if seq is None or (isinstance(seq, int) and not isinstance(seq, bool)):
         return seq
-    raise InputError(f"seq must be an integer; got {seq!r}", field="seq")
+    raise InputError(f"seq must be an integer; got {_short(seq)}", field="seq")
 
 
 def _vec(name: str, value, required: bool):
@@ -236,10 +301,15 @@ def _when(env, msg: dict):
                          field="t")
     if t is not None:
         if isinstance(t, bool) or not isinstance(t, (int, float, list, np.ndarray)):
-            raise InputError(f"t must be a number of seconds; got {t!r}", field="t")
-        if isinstance(t, (int, float)) and not math.isfinite(t):
-            raise InputError(f"t must be finite; got {t}", field="t")
-        return env.epoch_at(float(t) if isinstance(t, (int, float)) else t)
+            raise InputError(f"t must be a number of seconds; got {_short(t)}", field="t")
+        from .common import as_array, check_bounds
+        if isinstance(t, (int, float)):
+            if not math.isfinite(t):
+                raise InputError(f"t must be finite; got {t}", field="t")
+            if abs(t) > TIME_OFFSET_LIMIT_S:
+                check_bounds("t", t)
+            return env.epoch_at(float(t))
+        return env.epoch_at(as_array("t", t))
     from .common import parse_epoch
     return parse_epoch(epoch, msg.get("scale", "utc"), env)
 
@@ -317,6 +387,11 @@ def _prepare(ws, env, payload, binary, key_ok) -> _Job:
                     t=float(t) if isinstance(t, (int, float)) and np.ndim(r) == 1 else None)
     except (EnvcoreError, ServiceError) as exc:
         return _Job(seq=seq, binary=binary, error=exc)
+    except RecursionError:
+        return _Job(seq=seq, binary=binary, error=InputError(
+            "message nested too deeply", field="message"))
+    except Exception as exc:  # noqa: BLE001 - a bug: answer, log, keep the socket
+        return _Job(seq=seq, binary=binary, error=_internal(exc))
 
 
 def _batchable(env, job) -> bool:
@@ -433,6 +508,9 @@ async def _run(ws, env, jobs, hub, published) -> None:
                 except (EnvcoreError, ServiceError) as exc:
                     await _send_error(ws, j.seq, exc, j.binary)
                     continue
+                except Exception as exc:  # noqa: BLE001 - a bug: answer, log, keep the socket
+                    await _send_error(ws, j.seq, _internal(exc), j.binary)
+                    continue
             if j.publish:
                 try:
                     hub.publish(env.name, _state(env, j.msg, j.seq, j.r, j.v))
@@ -445,68 +523,185 @@ async def _run(ws, env, jobs, hub, published) -> None:
 
 
 # -------------------------------------------------------------------------- scene stream
+SCENE_MODES = ("both", "publish", "subscribe")
+MAX_STATES_PER_MESSAGE = 10000
+
+
+def _finite_number(name: str, x) -> float:
+    if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
+        raise InputError(f"{name} must be a finite number; got {str(x)[:80]}", field=name)
+    if abs(x) > TIME_OFFSET_LIMIT_S:
+        from .common import check_bounds
+        check_bounds(name, x)
+    return x
+
+
+def _scene_vec(name: str, value, required: bool):
+    """A plain 3-vector (list of three finite numbers within the service's bounds)."""
+    if value is None:
+        if required:
+            raise InputError(f"{name} is required", field=name)
+        return None
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if not (isinstance(value, list) and len(value) == 3):
+        raise InputError(f"{name} must be one vector of 3 numbers; got {str(value)[:80]}",
+                         field=name, valid_range=[3, 3])
+    from .common import POSITION_LIMIT_M, SPEED_LIMIT_M_S
+    lim = POSITION_LIMIT_M if name.startswith("r_") else SPEED_LIMIT_M_S
+    for i, c in enumerate(value):
+        if isinstance(c, bool) or not isinstance(c, (int, float)) or not math.isfinite(c):
+            raise InputError(f"{name} must hold 3 finite numbers; got {_short(c)} at index {i}",
+                             field=name, index=i)
+        if abs(c) > lim:
+            raise InputError(f"{name} components must be within [-{lim:g}, {lim:g}]; got "
+                             f"{c:g} at index {i}", field=name, index=i,
+                             valid_range=[-lim, lim])
+    return value
+
+
+def _scene_state(env, msg) -> dict:
+    """Check one published state (cheap: plain Python on plain values) and build it."""
+    if not isinstance(msg, dict):
+        raise InputError("a state is an object {id, t|epoch, r_ecef_m, v_ecef_m_s, extra}",
+                         field="states")
+    seq = _seq(msg)
+    vid = msg.get("id")
+    if vid is None:
+        raise InputError("id is required", field="id")
+    _check_id(vid)
+    r = _scene_vec("r_ecef_m", msg.get("r_ecef_m"), True)
+    v = _scene_vec("v_ecef_m_s", msg.get("v_ecef_m_s"), False)
+    t, epoch = msg.get("t"), msg.get("epoch")
+    if t is not None and epoch is not None:
+        raise InputError("give t or epoch, not both", field="t")
+    if t is None and epoch is None:
+        raise InputError("t (seconds since the environment's epoch) or epoch is required",
+                         field="t")
+    if t is not None:
+        _finite_number("t", t)
+    else:
+        if not isinstance(epoch, str) or len(epoch) > 64:
+            raise InputError("epoch must be an ISO-8601 UTC string", field="epoch")
+        _when(env, msg)
+    return _state(env, msg, seq, r, v)
+
+
+def _publish_states(env, hub, msg, published) -> list:
+    """Publish the state(s) of one scene message; returns the errors (with their index)."""
+    kind = msg.get("type", "state")
+    if kind == "state":
+        items, batch = [msg], False
+    elif kind == "states":
+        items, batch = msg.get("states"), True
+        if not isinstance(items, list):
+            raise InputError("states must be a list of states", field="states")
+        if len(items) > MAX_STATES_PER_MESSAGE:
+            raise InputError(f"at most {MAX_STATES_PER_MESSAGE} states per message; got "
+                             f"{len(items)}", field="states",
+                             valid_range=[0, MAX_STATES_PER_MESSAGE])
+    else:
+        raise InputError("scene messages are {type: 'state', id, t|epoch, r_ecef_m, "
+                         "v_ecef_m_s, extra} or {type: 'states', states: [...]}",
+                         field="type", valid_range=["state", "states"])
+    errors = []
+    for i, item in enumerate(items):
+        try:
+            state = _scene_state(env, item)
+            hub.publish(env.name, state)
+            published.add(state["id"])
+        except (EnvcoreError, ServiceError) as exc:
+            if not batch:
+                raise
+            body = _error_body(exc)
+            body["detail"] = f"states[{i}]: {body['detail']}"
+            body["index"] = i
+            errors.append(body)
+    return errors
+
+
 @router.websocket("/v1/scene/{environment}")
 async def scene_stream(ws: WebSocket, environment: str):
+    mode = ws.query_params.get("mode", "both")
     env = await _open(ws, environment)
     if env is None:
         return
+    if mode not in SCENE_MODES:
+        await _send_error(ws, None, InputError(
+            f"mode must be one of {', '.join(SCENE_MODES)}; got {mode[:40]!r}", field="mode",
+            valid_range=list(SCENE_MODES)), False)
+        await ws.close(code=4400)
+        return
     hub: SceneHub = ws.app.state.scene
-    sub = Subscriber(ws)
+    settings = ws.app.state.settings
+    sub = Subscriber(ws) if mode != "publish" else None
     published: set[str] = set()
     key_ok = _key_ok(ws)
+    sender = None
     with _Conn(ws.app):
-        hub.subscribe(env.name, sub)
-        sender = asyncio.create_task(_drain(ws, sub))
         try:
-            await _send(ws, {"type": "snapshot", "environment": env.name,
-                             "epoch": env.config["epoch"],
-                             "stale_after_s": ws.app.state.settings.scene_stale_s,
-                             "server_unix_s": time.time(), "states": hub.snapshot(env.name)},
-                        False)
+            if sub is not None:
+                hub.subscribe(env.name, sub)
+                stale = hub.stale_ids(env.name, settings.scene_stale_s)
+                sub.stale.update(stale)
+                head = _dumps({"type": "snapshot", "environment": env.name,
+                               "epoch": env.config["epoch"],
+                               "stale_after_s": settings.scene_stale_s,
+                               "server_unix_s": time.time(), "stale_ids": stale})
+                frags = b",".join(hub.snapshot_fragments(env.name)).decode()
+                await ws.send_text(head[:-1] + ',"states":[' + frags + "]}")
+                sender = asyncio.create_task(_drain(ws, sub, hub, env.name,
+                                                    settings.scene_stale_s))
             while True:
                 payload, binary = await _receive(ws)
                 try:
                     msg = _decode(ws, payload, binary)
-                    if msg.get("type", "state") != "state":
-                        raise InputError("scene messages are {type: 'state', id, t|epoch, "
-                                         "r_ecef_m, v_ecef_m_s, extra}", field="type")
+                    if mode == "subscribe":
+                        raise InputError("this socket was opened with mode=subscribe: it does "
+                                         "not publish", field="mode")
                     if not key_ok:
                         raise ServiceError(401, "Unauthorized", "publishing to the scene needs "
                                            "the API key", field="api_key")
-                    seq = _seq(msg)
-                    vid = msg.get("id")
-                    if vid is None:
-                        raise InputError("id is required", field="id")
-                    _check_id(vid)
-                    r = _vec("r_ecef_m", msg.get("r_ecef_m"), True)
-                    v = _vec("v_ecef_m_s", msg.get("v_ecef_m_s"), False)
-                    if np.ndim(r) != 1:
-                        raise InputError("r_ecef_m must be one vector", field="r_ecef_m")
-                    _when(env, msg)
-                    hub.publish(env.name, _state(env, msg, seq, r, v))
-                    published.add(vid)
+                    for body in _publish_states(env, hub, msg, published):
+                        await _send(ws, {"type": "error", "seq": None, "error": body}, binary)
                 except (EnvcoreError, ServiceError) as exc:
                     await _send_error(ws, None, exc, binary)
+                except Exception as exc:  # noqa: BLE001 - a bug: answer, log, keep the socket
+                    await _send_error(ws, None, _internal(exc), binary)
         except (WebSocketDisconnect, RuntimeError, OSError):
             pass
         finally:
-            hub.unsubscribe(env.name, sub)
-            sender.cancel()
+            if sub is not None:
+                hub.unsubscribe(env.name, sub)
+            if sender is not None:
+                sender.cancel()
             for vid in published:
                 hub.remove(env.name, vid)
 
 
-async def _drain(ws: WebSocket, sub: Subscriber) -> None:
+async def _drain(ws: WebSocket, sub: Subscriber, hub: SceneHub, env_name: str,
+                 stale_after_s: float) -> None:
+    """Send a subscriber's mailbox whenever it fills, and the vehicles turned stale (checked
+    every quarter of the stale time, at most once a second)."""
+    check_s = max(0.05, min(1.0, stale_after_s / 4))
     try:
         while True:
-            await sub.event.wait()
+            try:
+                await asyncio.wait_for(sub.event.wait(), timeout=check_s)
+            except asyncio.TimeoutError:
+                pass
             sub.event.clear()
-            states, sub.pending = list(sub.pending.values()), {}
-            gone, sub.gone = sub.gone, []
+            frags, sub.pending = list(sub.pending.values()), {}
+            gone, sub.gone = list(sub.gone), {}
+            if frags:
+                await ws.send_text(_states_message(frags).decode())
             for vid in gone:
                 await ws.send_text(_dumps({"type": "gone", "id": vid}))
-            if states:
-                await ws.send_text(_dumps({"type": "states", "states": states}))
+            stale = [vid for vid in hub.stale_ids(env_name, stale_after_s)
+                     if vid not in sub.stale]
+            if stale:
+                sub.stale.update(stale)
+                await ws.send_text(_dumps({"type": "stale", "ids": stale}))
     except (asyncio.CancelledError, WebSocketDisconnect, RuntimeError):
         return
     except Exception:  # noqa: BLE001 - a broken subscriber must not take the hub down

@@ -20,7 +20,8 @@ def free_port() -> int:
 
 class LiveServer:
     def __init__(self, data_dir: str, port: int | None = None, env: dict | None = None,
-                 app: str = "server.app:create_app", timeout_s: float = 30.0):
+                 app: str = "server.app:create_app", timeout_s: float = 30.0,
+                 access_log: bool = False, args: tuple = ()):
         self.data_dir = str(data_dir)
         self.port = port or free_port()
         self.url = f"http://127.0.0.1:{self.port}"
@@ -28,6 +29,8 @@ class LiveServer:
         self.extra_env = env or {}
         self.app = app
         self.timeout_s = timeout_s
+        self.access_log = access_log          # uvicorn's access log into log() (fuzz counts)
+        self.args = tuple(args)               # more uvicorn options (e.g. --ws-max-size)
         self.proc: subprocess.Popen | None = None
 
     def start(self) -> "LiveServer":
@@ -40,9 +43,12 @@ class LiveServer:
         self._log = tempfile.TemporaryFile()      # a file, not a pipe: a chatty server never
         self.proc = subprocess.Popen(              # blocks on a full pipe
             [sys.executable, "-m", "uvicorn", self.app, "--factory", "--host", "127.0.0.1",
-             "--port", str(self.port), "--log-level", "warning", "--no-access-log",
-             "--ws-per-message-deflate", "false"],
-            env=env, stdout=subprocess.DEVNULL, stderr=self._log)
+             "--port", str(self.port),
+             *(("--log-level", "info") if self.access_log else
+               ("--log-level", "warning", "--no-access-log")),
+             "--ws-per-message-deflate", "false", *self.args],
+            env=env, stdout=self._log if self.access_log else subprocess.DEVNULL,
+            stderr=self._log)
         deadline = time.monotonic() + self.timeout_s
         import httpx
         while time.monotonic() < deadline:

@@ -56,6 +56,11 @@ def cmd_dashboard(args) -> int:
                             tle_files=tuple(args.tle), sample_tles=not args.no_sample_tles)
     app = create_app(settings, opts)
     base = f"http://{settings.host}:{settings.port}"
+    from server.app import exposure_warning
+    if exposure_warning(settings):
+        import sys
+        print(f"{'!' * 78}\n{exposure_warning(settings)}\n{'!' * 78}", file=sys.stderr,
+              flush=True)
     print("envcore service and dashboard", flush=True)
     print(f"  dashboard (3D scene)  {base}/dashboard/", flush=True)
     print(f"  plots                 {base}/plots/", flush=True)

@@ -2,11 +2,13 @@
 
 The stream (server/streams.py) sends a ``snapshot`` (every vehicle's latest state and the
 service's ``stale_after_s``), then ``states`` batches (newest state per vehicle: a slow reader
-skips states, never falls behind) and ``gone`` when a vehicle's stream closed. ``VehicleFeed``
+skips states, never falls behind), ``gone`` when a vehicle's stream closed and ``stale`` when the
+service saw a vehicle go silent (its ``stale_ids`` in the snapshot). ``VehicleFeed``
 keeps one :class:`Track` per vehicle with a decimated trail, and a status:
 
 - ``live``: a state arrived within ``stale_after_s`` (the service's ENVCORE_SCENE_STALE_S);
-- ``stale``: the vehicle went silent longer than that without closing its stream;
+- ``stale``: the vehicle went silent longer than that without closing its stream (by the
+  local clock, or because the service said so);
 - ``ended``: its stream closed (``gone``) or it left the snapshot after a reconnect; an ended
   vehicle stays drawn (grey, with its trail) for ``keep_ended_s``, then is removed.
 
@@ -37,6 +39,7 @@ class Track:
     extra: dict = field(default_factory=dict)
     trail: deque = field(default_factory=lambda: deque(maxlen=400))
     ended_unix_s: float | None = None
+    stale_reported: bool = False       # the service said it went silent (reset by a state)
     updates: int = 0
     _geo: tuple | None = None
 
@@ -100,14 +103,23 @@ class VehicleFeed:
                 for vid, tr in self.tracks.items():
                     if vid not in seen and tr.ended_unix_s is None:
                         tr.ended_unix_s = now
+                self._mark_stale(msg.get("stale_ids"))
             elif kind == "states":
                 for st in msg.get("states", ()):
                     self._apply(st)
+            elif kind == "stale":
+                self._mark_stale(msg.get("ids"))
             elif kind == "gone":
                 tr = self.tracks.get(msg.get("id"))
                 if tr is not None and tr.ended_unix_s is None:
                     tr.ended_unix_s = self.clock()
             self.version += 1
+
+    def _mark_stale(self, ids) -> None:
+        for vid in ids if isinstance(ids, list) else ():
+            tr = self.tracks.get(vid) if isinstance(vid, str) else None
+            if tr is not None:
+                tr.stale_reported = True
 
     def _apply(self, st: dict) -> None:
         vid = st.get("id")
@@ -130,6 +142,7 @@ class VehicleFeed:
         tr.r_ecef_m, tr.v_ecef_m_s, tr.received_unix_s = r, v, received
         tr.t, tr.epoch = st.get("t"), st.get("epoch")
         tr.extra = st.get("extra") or {}
+        tr.stale_reported = False
         tr._geo = None
         tr.updates += 1
         last = tr.trail[-1] if tr.trail else None
@@ -142,7 +155,7 @@ class VehicleFeed:
         now = self.clock() if now is None else now
         if tr.ended_unix_s is not None:
             return "ended"
-        if now - tr.received_unix_s > self.stale_after_s:
+        if tr.stale_reported or now - tr.received_unix_s > self.stale_after_s:
             return "stale"
         return "live"
 

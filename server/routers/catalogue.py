@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from fastapi import APIRouter
+from fastapi import APIRouter, Path
 
 from .. import catalogue as cat
 from .. import schemas as S
@@ -20,12 +20,13 @@ async def models():
 
 
 @router.get("/v1/models/{domain}", response_model=dict[str, Any], responses=S.ERRORS)
-async def models_of(domain: str):
+async def models_of(domain: str = Path(examples=["atmosphere"])):
     return cat.domain_catalogue(domain)
 
 
 @router.get("/v1/models/{domain}/{name}", response_model=dict[str, Any], responses=S.ERRORS)
-async def model_info(domain: str, name: str):
+async def model_info(domain: str = Path(examples=["atmosphere"]),
+                     name: str = Path(examples=["us76"])):
     models = cat.domain_catalogue(domain)
     if name not in models:
         raise NotFound(f"unknown {domain} model {name!r}; valid: {', '.join(models)}",

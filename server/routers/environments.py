@@ -4,17 +4,19 @@ from __future__ import annotations
 from typing import Optional
 
 import numpy as np
-from fastapi import APIRouter, Depends, Query, Request
+from fastapi import APIRouter, Depends, Path, Query, Request
 
 from envcore import geodesy
 from envcore.errors import InputError
 
 from .. import schemas as S
-from ..common import (VECTOR_DOC, MATRIX_DOC, answer, as_array, body_doc, match_length, parse_epoch, query_list,
+from ..common import (VECTOR_DOC, MATRIX_DOC, answer, as_array, body_doc, check_table_sizes,
+                      match_length, parse_epoch, query_list,
                       query_vector, read_body, require_key)
 from ..errors import ServiceError
 
 router = APIRouter(tags=["environments"])
+NAME = Path(description="environment name (letters, digits, '-', '_', '.')", examples=["default"])
 
 
 @router.get("/v1/environments", response_model=S.EnvironmentList)
@@ -40,6 +42,12 @@ async def create_environment(request: Request):
     complete configuration with every default filled in."""
     raw = await request.body()
     from .. import codec
+    settings = request.app.state.settings
+    if len(raw) > settings.max_environment_bytes:
+        from ..errors import PayloadTooLarge
+        raise PayloadTooLarge(f"an environment configuration of {len(raw)} bytes exceeds "
+                              f"{settings.max_environment_bytes} (ENVCORE_MAX_ENVIRONMENT_BYTES)",
+                              field="body", limit=settings.max_environment_bytes)
     if codec.is_msgpack(request.headers.get("content-type")):
         doc = codec.unpack(raw)
     else:
@@ -49,13 +57,14 @@ async def create_environment(request: Request):
                          field="body")
     if "name" not in doc:
         raise InputError("name is required", field="name")
+    check_table_sizes(doc, settings.max_table_rows)
     full, created = request.app.state.store.put(doc)
     return answer(request, full, status_code=201 if created else 200)
 
 
 @router.get("/v1/environments/{name}", response_model=S.EnvironmentConfig,
             responses=S.ERRORS)
-async def get_environment(request: Request, name: str):
+async def get_environment(request: Request, name: str = NAME):
     """The complete configuration of one environment."""
     return answer(request, request.app.state.store.config(name))
 
@@ -63,7 +72,7 @@ async def get_environment(request: Request, name: str):
 @router.delete("/v1/environments/{name}", response_model=S.Deleted,
                responses={**S.ERRORS, 409: {"model": S.ErrorBody}},
                dependencies=[Depends(require_key)])
-async def delete_environment(request: Request, name: str):
+async def delete_environment(request: Request, name: str = NAME):
     request.app.state.store.delete(name)
     return {"deleted": name}
 
@@ -109,7 +118,7 @@ def _bin(request):
 
 @router.get("/v1/environments/{name}/sample", response_model=S.SampleResponse,
             responses=S.ERRORS)
-async def sample_get(request: Request, name: str,
+async def sample_get(request: Request, name: str = NAME,
                      t: Optional[float] = Query(None, description="seconds since the "
                                                 "environment's epoch"),
                      epoch: Optional[str] = Query(None, description="absolute epoch instead "
@@ -133,7 +142,7 @@ async def sample_get(request: Request, name: str,
 
 @router.post("/v1/environments/{name}/sample", response_model=S.SampleResponse,
              responses=S.ERRORS, openapi_extra=body_doc(S.SampleRequest))
-async def sample_post(request: Request, name: str):
+async def sample_post(request: Request, name: str = NAME):
     b = await read_body(request, S.SampleRequest, ("t", "epoch", "r_ecef_m", "v_ecef_m_s",
                                                    "lat_deg", "lon_deg", "alt_m"))
     return answer(request, _sample(request, name, b.get("t"), b.get("epoch"),

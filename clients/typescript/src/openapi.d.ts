@@ -2510,6 +2510,7 @@ export interface operations {
             query?: never;
             header?: never;
             path: {
+                /** @description environment name (letters, digits, '-', '_', '.') */
                 name: string;
             };
             cookie?: never;
@@ -2586,6 +2587,7 @@ export interface operations {
             query?: never;
             header?: never;
             path: {
+                /** @description environment name (letters, digits, '-', '_', '.') */
                 name: string;
             };
             cookie?: never;
@@ -2688,6 +2690,7 @@ export interface operations {
             };
             header?: never;
             path: {
+                /** @description environment name (letters, digits, '-', '_', '.') */
                 name: string;
             };
             cookie?: never;
@@ -2764,11 +2767,12 @@ export interface operations {
             query?: never;
             header?: never;
             path: {
+                /** @description environment name (letters, digits, '-', '_', '.') */
                 name: string;
             };
             cookie?: never;
         };
-        requestBody: {
+        requestBody?: {
             content: {
                 "application/json": components["schemas"]["SampleRequest"];
                 "application/msgpack": string;
@@ -4401,7 +4405,7 @@ export interface operations {
             path?: never;
             cookie?: never;
         };
-        requestBody: {
+        requestBody?: {
             content: {
                 "application/json": components["schemas"]["TleRequest"];
                 "application/msgpack": string;
@@ -4560,7 +4564,7 @@ export interface operations {
             path?: never;
             cookie?: never;
         };
-        requestBody: {
+        requestBody?: {
             content: {
                 "application/json": components["schemas"]["TimeRequest"];
                 "application/msgpack": string;

@@ -2,7 +2,9 @@
 
 The runner calls :meth:`ScenePublisher.publish` at ``rate_hz`` of simulated time (default 10 Hz);
 a background thread sends the states as ``{type: "state", id, t, r_ecef_m, v_ecef_m_s, extra}``
-so the flight never waits for the dashboard. The queue is bounded: when the scene socket cannot
+(what has queued up meanwhile goes in one ``{type: "states", states: [...]}`` message) on a
+publish-only socket (``?mode=publish``: the service sends nothing back but errors), so the
+flight never waits for the dashboard. The queue is bounded: when the scene socket cannot
 keep up, the oldest states are dropped and counted (the scene shows the newest state anyway);
 a scene that cannot be reached is reported once on stderr and in :attr:`error`, and the flight
 goes on (the scene is a display; the environment values never come from it).
@@ -19,7 +21,8 @@ class ScenePublisher:
     def __init__(self, url: str, environment: str = "default", *, api_key: str | None = None,
                  rate_hz: float = 10.0, max_queue: int = 10000, warn=True):
         from .remote import _ws_url
-        self.ws_url = _ws_url(url, f"/v1/scene/{environment}", api_key)
+        ws_url = _ws_url(url, f"/v1/scene/{environment}", api_key)
+        self.ws_url = ws_url + ("&" if "?" in ws_url else "?") + "mode=publish"
         self.rate_hz = rate_hz
         self.sent = 0
         self.dropped = 0
@@ -55,18 +58,28 @@ class ScenePublisher:
         except Exception as exc:  # noqa: BLE001
             self._fail(exc)
             return
-        # The scene socket also subscribes: the service sends every vehicle's states back.
-        # Read and drop them, or the client's receive queue fills, it stops reading the socket
-        # (pongs included) and the connection dies of a keepalive timeout after ~20 s.
+        # A publish-only socket gets nothing back but error messages: read and drop them, or
+        # the client's receive queue could fill, stop reading the socket (pongs included) and
+        # let the connection die of a keepalive timeout.
         threading.Thread(target=self._drain, args=(ws,), name="scene-drain",
                          daemon=True).start()
         try:
-            while True:
-                msg = self._q.get()
-                if msg is None:
-                    break
-                ws.send(json.dumps(msg))
-                self.sent += 1
+            done = False
+            while not done:
+                batch = [self._q.get()]
+                while len(batch) < 1000:          # what queued up meanwhile: one message
+                    try:
+                        batch.append(self._q.get_nowait())
+                    except queue.Empty:
+                        break
+                if None in batch:
+                    done = True
+                    batch = batch[:batch.index(None)]
+                if len(batch) == 1:
+                    ws.send(json.dumps(batch[0]))
+                elif batch:
+                    ws.send(json.dumps({"type": "states", "states": batch}))
+                self.sent += len(batch)
         except Exception as exc:  # noqa: BLE001
             self._fail(exc)
         finally:

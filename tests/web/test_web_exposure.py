@@ -1,0 +1,70 @@
+"""The viser websocket is never reachable unauthenticated beyond loopback (issue 9): a service
+configured for a non-loopback bind (ENVCORE_HOST=0.0.0.0) with ENVCORE_API_KEY still runs viser
+on 127.0.0.1 only, and its /dashboard proxy refuses every client without the key - loopback
+included - and lets the key (query, header or the HMAC cookie) through. (Served here on
+127.0.0.1: no traffic leaves the machine.)"""
+import threading
+import time
+
+import httpx
+import pytest
+
+pytest.importorskip("viser")
+
+
+@pytest.fixture(scope="module")
+def keyed_dashboard(tmp_path_factory):
+    import uvicorn
+
+    from server.settings import Settings
+    from server.testing import free_port
+    from web.app import DashboardOptions, create_app
+    port = free_port()
+    data = tmp_path_factory.mktemp("keyed-dash")
+    settings = Settings(host="0.0.0.0", port=port, data_dir=str(data), api_key="k3y")
+    app = create_app(settings, DashboardOptions(demo=False, flights_dir=str(data / "f")))
+    server = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=port,
+                                           log_level="warning", ws_per_message_deflate=False))
+    th = threading.Thread(target=server.run, daemon=True)
+    th.start()
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline:
+        try:
+            if httpx.get(f"http://127.0.0.1:{port}/healthz", timeout=1).status_code == 200 \
+                    and getattr(app.state, "dashboard", None) is not None \
+                    and app.state.dashboard.viser_port:
+                break
+        except httpx.HTTPError:
+            pass
+        time.sleep(0.1)
+    yield app, port
+    server.should_exit = True
+    th.join(15)
+
+
+def test_viser_on_loopback_only_and_the_proxy_needs_the_key(keyed_dashboard):
+    from websockets.exceptions import ConnectionClosed, InvalidStatus
+    from websockets.sync.client import connect
+
+    from test_web_service import _listening
+    from web.proxy import COOKIE, cookie_value, viser_subprotocol
+    app, port = keyed_dashboard
+    addrs = _listening(app.state.dashboard.viser_port)
+    assert addrs and all(a.startswith("127.") or a == "::1" for a in addrs), addrs
+    proto = [viser_subprotocol()]
+    base = f"ws://127.0.0.1:{port}/dashboard"
+    for kw in ({}, {"additional_headers": {"x-api-key": "wrong"}},
+               {"additional_headers": {"x-forwarded-for": "127.0.0.1"}}):
+        with pytest.raises((ConnectionClosed, InvalidStatus)) as exc:
+            with connect(base, subprotocols=proto, open_timeout=5, **kw) as ws:
+                ws.recv(timeout=5)
+        if isinstance(exc.value, ConnectionClosed):
+            assert exc.value.rcvd.code == 4401
+    assert httpx.get(f"http://127.0.0.1:{port}/dashboard/").status_code == 401
+    for url, kw in ((base + "?api_key=k3y", {}),
+                    (base, {"additional_headers": {"x-api-key": "k3y"}}),
+                    (base, {"additional_headers": {
+                        "cookie": f"{COOKIE}={cookie_value('k3y')}"}})):
+        with connect(url, subprotocols=proto, open_timeout=5, max_size=None, **kw) as ws:
+            assert ws.subprotocol == proto[0]
+            assert isinstance(ws.recv(timeout=10), bytes)
