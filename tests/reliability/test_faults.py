@@ -116,11 +116,12 @@ def test_sigkill_during_writes_never_corrupts_the_store(tmp_path, workers, capsy
                 os.kill(kids[0].pid, signal.SIGKILL)     # one worker dies mid-write
                 kills += 1
                 time.sleep(rng.uniform(0.3, 0.8))
+                kids = psutil.Process(srv.proc.pid).children(recursive=True)   # respawned too
             srv.proc.send_signal(signal.SIGKILL)
             srv.proc.wait(10)
             kills += 1
-            if workers == 2:                             # the orphaned worker, if any
-                for k in kids[1:]:
+            if workers == 2:                             # the workers it leaves, if any
+                for k in kids:
                     try:
                         k.kill()
                     except psutil.NoSuchProcess:
