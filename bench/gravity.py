@@ -119,7 +119,11 @@ def _gravity_rows():
 
 
 def _ephemeris_rows():
+    """Sun + Moon geocentric GCRS positions in metres, (n, 3), at 1e5 epochs: envcore (public
+    ``ephemeris.position``, from an Epoch) on each kernel against jplephem's own evaluation of
+    the same DE405 kernel, timed in alternation."""
     from envcore import Epoch, ephemeris
+    from envcore.ephemeris import analytic as an_mod
     from envcore.ephemeris import jpl
     rng = np.random.default_rng(5)
     dense = Epoch.from_jd(2461000.5 + np.arange(N_EPOCHS) / 86400.0, scale="tt")
@@ -130,37 +134,94 @@ def _ephemeris_rows():
     except Exception as exc:  # noqa: BLE001
         eph = None
         rows.append(["DE405", "", f"unavailable: {exc}", "", "", ""])
-    for label, t in (("1e5 epochs at 1 s steps", dense), ("1e5 random epochs 1900-2100", sparse)):
-        def analytic():
-            ephemeris.position("sun", t)
-            ephemeris.position("moon", t)
-        analytic()
-        r_an = _rate(analytic, N_EPOCHS)
-        if eph is None:
-            rows.append([f"analytic Sun+Moon, {label}", r_an, "", "", "", ""])
-            continue
-        tt1, tt2 = t.jd2("tt")
-        b1 = np.asarray(tt1)
-        b2 = np.asarray(tt2) + jpl.tdb_minus_tt_s(tt1, tt2) / 86400.0
+    label = {"c": "C kernel", "numpy": "numpy kernel"}
+    default = an_mod.BACKENDS[0]
+    for case, t in (("1e5 epochs at 1 s steps", dense), ("1e5 random epochs 1900-2100", sparse)):
+        def analytic(backend):
+            def run():
+                an_mod.BACKEND = backend
+                try:
+                    t._cache.clear()
+                    return ephemeris.position("sun", t), ephemeris.position("moon", t)
+                finally:
+                    an_mod.BACKEND = default
+            return run
 
-        def direct():
-            moon = eph.position("moon", b1, b2)
-            sun = eph.position("sun", b1, b2) - eph.position("earthmoon", b1, b2) \
-                + moon * eph.earth_share
-            return sun, moon
+        funcs = {f"analytic {b}": analytic(b) for b in an_mod.BACKENDS}
+        if eph is not None:
+            tt1, tt2 = t.jd2("tt")
+            b1 = np.asarray(tt1)                # TDB prepared outside the timing
+            b2 = np.asarray(tt2) + jpl.tdb_minus_tt_s(tt1, tt2) / 86400.0
 
-        def ours_de405():
-            t._cache.clear()      # no results kept from an earlier round: TDB, series again
-            ephemeris.position("sun", t, source="de405")
-            ephemeris.position("moon", t, source="de405")
-        direct()
-        ours_de405()
-        r_direct, r_de, r_an = _paired_rates([direct, ours_de405, analytic], N_EPOCHS)
-        rows.append([f"analytic Sun+Moon, {label}", r_an, "jplephem DE405 direct", r_direct,
-                     r_an / r_direct, ">= 10x"])
-        rows.append([f"envcore de405 Sun+Moon, {label}", r_de, "jplephem DE405 direct",
-                     r_direct, r_de / r_direct, ">= 0.8x"])
+            def direct():
+                # what envcore returns: geocentric Sun and Moon, GCRS, metres, (n, 3)
+                moon = eph.position("moon", b1, b2)
+                sun = eph.position("sun", b1, b2) - eph.position("earthmoon", b1, b2) \
+                    + moon * eph.earth_share
+                return sun.T * 1e3, moon.T * 1e3
+
+            def de405(backend):
+                def run():
+                    jpl.BACKEND = backend
+                    try:
+                        t._cache.clear()  # nothing kept from an earlier round: TDB, series
+                        return (ephemeris.position("sun", t, source="de405"),
+                                ephemeris.position("moon", t, source="de405"))
+                    finally:
+                        jpl.BACKEND = default
+                return run
+
+            funcs["direct"] = direct
+            funcs.update({f"de405 {b}": de405(b) for b in jpl.BACKENDS})
+            ref = direct()
+            for b in jpl.BACKENDS:        # the same vectors (to the kernel's rounding)
+                got = funcs[f"de405 {b}"]()
+                assert max(np.abs(g - r).max() for g, r in zip(got, ref)) < 1.0
+        for f in funcs.values():
+            f()
+        rates = dict(zip(funcs, _paired_rates(list(funcs.values()), N_EPOCHS)))
+        peer = rates.get("direct")
+        for b in an_mod.BACKENDS:
+            r = rates[f"analytic {b}"]
+            rows.append([f"analytic Sun+Moon, {case}, {label[b]}", r,
+                         "jplephem DE405 direct" if peer else "", peer or "",
+                         r / peer if peer else "", ">= 10x" if b == default else ""])
+        if peer:
+            for b in jpl.BACKENDS:
+                r = rates[f"de405 {b}"]
+                rows.append([f"envcore de405 Sun+Moon, {case}, {label[b]}", r,
+                             "jplephem DE405 direct", peer, r / peer,
+                             ">= 0.8x" if b == default else ""])
     return rows
+
+
+_EPHEMERIS_NOTE = """\
+Every row computes the same thing: the geocentric Sun and Moon, GCRS axes, metres, as (n, 3)
+arrays, at the same 1e5 TT epochs. jplephem direct: jplephem's Ephemeris.position on the DE405
+kernel for its three series (moon, sun, earthmoon; the Moon computed once and reused for the
+Sun, Sun - Earth = Sun - EMB + Moon/(1 + EMRAT)), km -> m, from TDB arrays prepared outside
+the timing. envcore: the public ephemeris.position("sun"/"moon", epoch) from an Epoch, with
+TT -> TDB, checks and the span test inside the timing and nothing cached between rounds
+(the Moon's series is shared by the Sun and Moon calls on one Epoch, as jplephem direct
+shares it). envcore's DE405 evaluates two series per epoch (Sun - EMB formed once per kernel,
+and the Moon) with its own Chebyshev kernel; its results equal jplephem's within 4 cm (Sun)
+and 1.5 mm (Moon), the rounding of the one-part date inside jplephem (checked in this run to
+< 1 m; tests/test_ephemeris.py). Rows time in alternation, best of 15 rounds.
+Analytic (van Flandern & Pulkkinen, ~1'): dense epochs are interpolated between series nodes
+every 1/16 day (error < 2 m; the kernel only evaluates the nodes, so both kernels run alike);
+random epochs evaluate the series at every epoch by angle addition (sin/cos of the fundamental
+arguments once, each term's angle by complex products).
+The 10x target is out of reach on random epochs: per epoch the Sun and Moon cost ~2200
+floating-point operations (110 complex products, 137 accumulations, 27 sine/cosine pairs for
+the arguments, longitude, latitude, obliquity and precession) against ~200 for a Chebyshev
+lookup of both bodies. jplephem's ~0.5-0.7 us per epoch is numpy overhead on those ~200
+(gathered coefficient copies, temporaries); 10x would need ~50-70 ns per epoch, 12-17 flops
+per cycle at 2.6 GHz, at the peak of this core's vector units (two 4-wide multiply and two
+4-wide add pipes: 16 per cycle, no FMA contraction in envcore's build) with no time left for
+loads and stores. The compiled series sustain about a third of that peak; the same machine's
+Chebyshev lookup (envcore de405, C) is as fast or faster, so for random epochs the JPL kernel
+is the faster and more accurate source, and the analytic series earns its place on dense
+epochs and where no kernel is installed."""
 
 
 def main():
@@ -175,13 +236,10 @@ def main():
                 "Peers: gravitas on 2e4 points (1e5 at n=8), brahe on 2000 points (one point "
                 "per call). " + "; ".join(notes) + ".\nProvisional: shared 2-core machine.")
     erows = _ephemeris_rows()
-    print_table("Sun + Moon geocentric positions (GCRS), epochs/s", ["case", "envcore /s", "peer",
-                "peer /s", "ratio", "target"], erows,
-                "jplephem direct: the same three kernel series (sun, earthmoon, moon) on TDB "
-                "arrays prepared outside the timing; envcore converts Epoch -> TDB inside.\n"
-                "Analytic: dense epochs are interpolated between series nodes every 1/16 day "
-                "(error < 2 m); random epochs evaluate the ~130 terms of the series directly.\n"
-                f"Provisional: shared 2-core machine. ({time.perf_counter() - t0:.0f} s)")
+    print_table("Sun + Moon geocentric positions (GCRS, m), epochs/s", ["case", "envcore /s",
+                "peer", "peer /s", "ratio", "target"], erows,
+                _EPHEMERIS_NOTE + f"\nProvisional: shared 2-core machine. "
+                f"({time.perf_counter() - t0:.0f} s)")
 
 
 if __name__ == "__main__":

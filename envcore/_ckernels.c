@@ -16,6 +16,8 @@
  *                  the field vector in NED, ECEF and (one rotation) ECI;
  *   sh_gravity     acceleration and potential of a fully normalised spherical-harmonic
  *                  gravity field (normalised Cunningham recursion), any degree.
+ *   cheb_position  position and velocity from a JPL ephemeris' Chebyshev series (DE405, DE421);
+ *   vfp_position   the van Flandern & Pulkkinen (1979) Sun and Moon series by angle addition.
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
@@ -997,12 +999,445 @@ done:
     return result;
 }
 
+/* ------------------------------------------------------------ JPL ephemeris Chebyshev series
+ *
+ * Reference: the JPL planetary ephemeris format (Standish 1998, JPL IOM 312.F-98-048, and the
+ * layout of the arrays read by jplephem, B. Rhodes): a body's coordinates are, in granule i
+ * (days [t0 + i span, t0 + (i + 1) span)), Chebyshev series of degree ncoef - 1 in the
+ * normalised time s = 2 (t - t0 - i span) / span - 1 in [-1, 1]:
+ *     x_a(t) = sum_k c[i][a][k] T_k(s),   dx_a/dt = (2 / span) sum_k c[i][a][k] T'_k(s),
+ *     T_0 = 1, T_1 = s, T_k = 2 s T_(k-1) - T_(k-2),
+ *     T'_0 = 0, T'_1 = 1, T'_k = 2 s T'_(k-1) - T'_(k-2) + 2 T_(k-1).
+ * The time t arrives as two parts (tdb1 + tdb2): the granule offset is formed as
+ * ((tdb1 - t0) - i span) + tdb2, which is exact but for the last addition when tdb1 and t0 are
+ * whole or half days, so the normalised time keeps the precision of tdb2 (about 1e-15 day).
+ * An epoch at or beyond the end of the last granule uses the last one (as jplephem does), one
+ * before the first (or NaN) the first; the caller checks the span. The numpy fallback (envcore/ephemeris/jpl.py, _cheb_numpy) computes
+ * the same operations. */
+
+#define CHEB_MAX_COEF 64
+
+typedef struct {
+    Py_ssize_t n, nsets;
+    int ncoef;
+    double t0, span, scale, vscale, factor;
+    const double *coef, *tdb1, *tdb2, *add, *add_v;
+    double *out, *vel;
+} cheb_job;
+
+static void
+cheb_run(const cheb_job *job)
+{
+    const int nc = job->ncoef;
+    const double span = job->span, last = (double)(job->nsets - 1);
+    double T[CHEB_MAX_COEF], dT[CHEB_MAX_COEF];
+    for (Py_ssize_t i = 0; i < job->n; i++) {
+        const double w = job->tdb1[i] - job->t0;
+        double g = floor((w + job->tdb2[i]) / span);
+        g = g > last ? last : g;
+        g = g >= 0.0 ? g : 0.0;                 /* also NaN: no read outside the table */
+        const double s = 2.0 * ((w - g * span) + job->tdb2[i]) / span - 1.0;
+        const double s2 = s + s;
+        const double *c = job->coef + (size_t)g * 3 * (size_t)nc;
+        T[0] = 1.0;
+        T[1] = s;
+        for (int k = 2; k < nc; k++)
+            T[k] = s2 * T[k - 1] - T[k - 2];
+        for (int a = 0; a < 3; a++) {
+            const double *ca = c + (size_t)a * nc;
+            double sum = 0.0;
+            for (int k = 0; k < nc; k++)
+                sum += ca[k] * T[k];
+            double x = job->scale * sum;
+            if (job->add != NULL)
+                x += job->factor * job->add[3 * i + a];
+            job->out[3 * i + a] = x;
+        }
+        if (job->vel == NULL)
+            continue;
+        dT[0] = 0.0;
+        dT[1] = 1.0;
+        for (int k = 2; k < nc; k++)
+            dT[k] = s2 * dT[k - 1] - dT[k - 2] + 2.0 * T[k - 1];
+        for (int a = 0; a < 3; a++) {
+            const double *ca = c + (size_t)a * nc;
+            double sum = 0.0;
+            for (int k = 1; k < nc; k++)
+                sum += ca[k] * dT[k];
+            double x = job->vscale * sum;
+            if (job->add_v != NULL)
+                x += job->factor * job->add_v[3 * i + a];
+            job->vel[3 * i + a] = x;
+        }
+    }
+}
+
+PyDoc_STRVAR(cheb_position_doc,
+"cheb_position(coef, ncoef, t0, span, tdb1, tdb2, scale, out, vscale, vel, factor, add,\n"
+"              add_v)\n"
+"--\n\n"
+"Position (and velocity) from a JPL ephemeris Chebyshev series at epochs (see\n"
+"envcore/ephemeris/jpl.py).\n\n"
+"coef: float64 buffer of nsets * 3 * ncoef coefficients indexed [granule][axis][k] (a\n"
+"jplephem coefficient array); t0: start of the first granule (JD); span: granule length\n"
+"(days). tdb1, tdb2: float64 buffers of n values (two-part TDB Julian dates). out: writable\n"
+"float64 buffer of 3 n values, out[i][a] = scale x_a(t_i) + factor add[i][a] (add may be\n"
+"None). vel: None or a writable buffer of 3 n values, vel[i][a] = vscale sum_k c T'_k(s)\n"
+"+ factor add_v[i][a] (vscale = scale * 2 / span per day). The GIL is released while it runs.");
+
+static PyObject *
+cheb_position(PyObject *self, PyObject *args)
+{
+    (void)self;
+    PyObject *objs[7];
+    int ncoef;
+    double t0, span, scale, vscale, factor;
+    static const char *names[7] = {"coef", "tdb1", "tdb2", "out", "vel", "add", "add_v"};
+    if (!PyArg_ParseTuple(args, "OiddOOdOdOdOO:cheb_position", &objs[0], &ncoef, &t0, &span,
+                          &objs[1], &objs[2], &scale, &objs[3], &vscale, &objs[4], &factor,
+                          &objs[5], &objs[6]))
+        return NULL;
+    if (ncoef < 2 || ncoef > CHEB_MAX_COEF) {
+        PyErr_Format(PyExc_ValueError, "ncoef must be within [2, %d]; got %d", CHEB_MAX_COEF,
+                     ncoef);
+        return NULL;
+    }
+    if (!(span > 0.0) || !isfinite(span) || !isfinite(t0)) {
+        PyErr_SetString(PyExc_ValueError, "span must be positive and t0 finite");
+        return NULL;
+    }
+    Py_buffer v[7];
+    int have[7] = {0};
+    PyObject *result = NULL;
+    for (int j = 0; j < 7; j++) {
+        if (j >= 4 && objs[j] == Py_None)
+            continue;
+        if (get_f64(objs[j], &v[j], j == 3 || j == 4, names[j]) < 0)
+            goto done;
+        have[j] = 1;
+    }
+    const Py_ssize_t nsets = v[0].len / 8 / (3 * (Py_ssize_t)ncoef);
+    if (nsets < 1 || v[0].len / 8 != nsets * 3 * ncoef) {
+        PyErr_Format(PyExc_ValueError, "coef must hold nsets * 3 * ncoef values (ncoef = %d); "
+                     "got %zd", ncoef, v[0].len / 8);
+        goto done;
+    }
+    const Py_ssize_t n = v[1].len / 8;
+    if (v[2].len != v[1].len) {
+        PyErr_Format(PyExc_ValueError, "tdb2 must hold n = %zd values like tdb1; got %zd", n,
+                     v[2].len / 8);
+        goto done;
+    }
+    for (int j = 3; j < 7; j++)
+        if (have[j] && v[j].len / 8 != 3 * n) {
+            PyErr_Format(PyExc_ValueError, "%s must hold 3 n = %zd values; got %zd", names[j],
+                         3 * n, v[j].len / 8);
+            goto done;
+        }
+    if (have[6] && !have[4]) {
+        PyErr_SetString(PyExc_ValueError, "add_v needs vel");
+        goto done;
+    }
+    cheb_job job = {n, nsets, ncoef, t0, span, scale, vscale, factor, v[0].buf, v[1].buf,
+                    v[2].buf, have[5] ? v[5].buf : NULL, have[6] ? v[6].buf : NULL, v[3].buf,
+                    have[4] ? v[4].buf : NULL};
+    Py_BEGIN_ALLOW_THREADS
+    cheb_run(&job);
+    Py_END_ALLOW_THREADS
+    result = Py_NewRef(Py_None);
+done:
+    for (int j = 0; j < 7; j++)
+        if (have[j])
+            PyBuffer_Release(&v[j]);
+    return result;
+}
+
+/* ------------------------------------------------- low-precision Sun and Moon (analytic series)
+ *
+ * Reference: T. C. van Flandern & K. F. Pulkkinen, "Low-precision formulae for planetary
+ * positions", ApJS 41, 391 (1979), the series for the geocentric ecliptic longitude, latitude
+ * and distance of the Moon and the Sun; the mean obliquity as in envcore/ephemeris/analytic.py
+ * (whose program also carries the removal of the principal nutation in longitude); IAU 1976
+ * precession to J2000 (Lieske et al. 1977, A&A 58, 1).
+ *
+ * Each series term is c sin(m . a) or c cos(m . a), with a the fundamental arguments (linear
+ * in the days d from J2000.0) and m a vector of small integers. Instead of one sine per term,
+ * the kernel evaluates cos and sin of each fundamental argument once and builds every term's
+ * angle by angle addition, i.e. complex multiplication:
+ *     e^{i (m + n) . a} = e^{i m . a} e^{i n . a},
+ *     e^{i (m - n) . a} = e^{i m . a} conj(e^{i n . a}).
+ * The program (which slots to multiply, which slot feeds which series with which coefficient)
+ * is built once in Python from the published term tables (analytic._Plan); the numpy fallback
+ * (_Plan.evaluate_numpy) runs the same program. Slots 0..nargs-1 hold e^{i a_j}; slot
+ * nargs + k is made by op k from two earlier slots.
+ *
+ * The few sines and cosines (fundamental arguments, longitude, latitude, obliquity, the three
+ * precession angles) are evaluated from angles in revolutions: r - floor(r), the nearest
+ * quarter turn q/4 taken out exactly, and the Taylor series of sin and cos on the remaining
+ * |x| <= pi/4 to x^15 and x^16 (truncation below 5e-17), then the quarter-turn rotation. This
+ * has no branch, so the blocks of VFP_LANES epochs vectorise; its error is a few 1e-16, the
+ * level of the libm functions the numpy fallback calls. Blocks of 16 epochs (two AVX-512
+ * vectors per step) measured 1.3-1.5x faster than 8 here; the slots of a block (~100 complex
+ * values per epoch for the Moon) stay in L1 cache.
+ *
+ * Series: 0 longitude (arcsec, added to the base mean longitude), 1 longitude rate with V&P's
+ * T (arcsec per century from 1900), 2 latitude (arcsec), 3 distance (in units of unit_m). */
+
+#define VFP_MAX_SLOTS 1024
+#define VFP_NSERIES 4
+#define VFP_REV_PER_ARCSEC (1.0 / 1296000.0)
+#ifndef VFP_LANES
+#define VFP_LANES 16
+#endif
+#define VLANE for (int j = 0; j < VFP_LANES; j++)
+
+typedef struct {
+    int nargs, nops, nacc, base;
+    Py_ssize_t n;
+    double unit;
+    const double *a0, *a1, *consts;
+    const int *ops;                 /* [op][p, q, conjugate q] */
+    const int *acc_slot, *acc_series, *acc_imag;
+    const double *acc_coef;
+    const double *days;
+    double *out;
+    double *zr, *zi;                /* scratch: [slot][lane] */
+} vfp_job;
+
+#if defined(__GNUC__)
+#define VFP_INLINE static inline __attribute__((always_inline))
+#else
+#define VFP_INLINE static inline
+#endif
+
+/* sin and cos of 2 pi r over the lanes (r in revolutions, any finite value); always inlined,
+ * so that it is compiled (and vectorised) for each target of vfp_block. */
+VFP_INLINE void
+sincos_rev(const double *restrict r, double *restrict s, double *restrict c)
+{
+    VLANE {
+        double x = r[j] - floor(r[j]);                      /* [0, 1) */
+        double q = floor(4.0 * x + 0.5);                    /* nearest quarter: 0..4 */
+        double f = (x - 0.25 * q) * 6.283185307179586;      /* [-pi/4, pi/4] */
+        double f2 = f * f;
+        double sp = f + f * f2 * (-1.0 / 6.0 + f2 * (1.0 / 120.0 + f2 * (-1.0 / 5040.0
+                    + f2 * (1.0 / 362880.0 + f2 * (-1.0 / 39916800.0 + f2 * (1.0 / 6227020800.0
+                    + f2 * (-1.0 / 1307674368000.0)))))));
+        double cp = 1.0 + f2 * (-0.5 + f2 * (1.0 / 24.0 + f2 * (-1.0 / 720.0
+                    + f2 * (1.0 / 40320.0 + f2 * (-1.0 / 3628800.0 + f2 * (1.0 / 479001600.0
+                    + f2 * (-1.0 / 87178291200.0 + f2 * (1.0 / 20922789888000.0))))))));
+        double qm = q - 4.0 * floor(0.25 * q);              /* quarter turns mod 4 */
+        double odd = qm - 2.0 * floor(0.5 * qm);            /* 1 for q = 1, 3 */
+        double ss = odd != 0.0 ? cp : sp;                   /* sin(f + q pi/2) */
+        double cc = odd != 0.0 ? sp : cp;
+        s[j] = qm >= 2.0 ? -ss : ss;
+        c[j] = (qm == 1.0 || qm == 2.0) ? -cc : cc;
+    }
+}
+
+/* One slot from two (restrict: the new slot is distinct from its sources; the sources may be
+ * the same slot, which is only read): o = p q, or p conj(q). */
+VFP_INLINE void
+cmul_lanes(double *restrict or_, double *restrict oi, const double *restrict pr,
+           const double *restrict pi, const double *restrict qr, const double *restrict qi,
+           int conj)
+{
+    if (conj) {
+        VLANE {
+            or_[j] = pr[j] * qr[j] + pi[j] * qi[j];
+            oi[j] = pi[j] * qr[j] - pr[j] * qi[j];
+        }
+    } else {
+        VLANE {
+            or_[j] = pr[j] * qr[j] - pi[j] * qi[j];
+            oi[j] = pi[j] * qr[j] + pr[j] * qi[j];
+        }
+    }
+}
+
+ENVCORE_CLONES static void
+vfp_block(const vfp_job *job, Py_ssize_t first, int count)
+{
+    double d[VFP_LANES], rev[VFP_LANES], rb[VFP_LANES], S[VFP_NSERIES][VFP_LANES];
+    double *zr = job->zr, *zi = job->zi;
+    VLANE d[j] = job->days[first + (j < count ? j : count - 1)];
+    for (int a = 0; a < job->nargs; a++) {
+        VLANE {
+            double r = job->a0[a] + d[j] * job->a1[a];
+            rev[j] = r - floor(r);
+        }
+        if (a == job->base)
+            VLANE rb[j] = rev[j];
+        sincos_rev(rev, zi + (size_t)a * VFP_LANES, zr + (size_t)a * VFP_LANES);
+    }
+    for (int k = 0; k < job->nops; k++) {
+        const int *op = job->ops + 3 * k;
+        cmul_lanes(zr + (size_t)(job->nargs + k) * VFP_LANES,
+                   zi + (size_t)(job->nargs + k) * VFP_LANES, zr + (size_t)op[0] * VFP_LANES,
+                   zi + (size_t)op[0] * VFP_LANES, zr + (size_t)op[1] * VFP_LANES,
+                   zi + (size_t)op[1] * VFP_LANES, op[2]);
+    }
+    for (int s = 0; s < VFP_NSERIES; s++)
+        VLANE S[s][j] = job->consts[s];
+    for (int e = 0; e < job->nacc; e++) {
+        const double *z = (job->acc_imag[e] ? zi : zr) + (size_t)job->acc_slot[e] * VFP_LANES;
+        double *restrict sum = S[job->acc_series[e]];
+        const double cf = job->acc_coef[e];
+        VLANE sum[j] += cf * z[j];
+    }
+    /* Geometry, as analytic._direct: ecliptic of date -> mean equator of date (mean obliquity
+     * eps = 84428" - 47" T, T centuries from 1900) -> J2000 by P^T = R3(zeta) R2(-theta) R3(z),
+     * Lieske et al. 1977: zeta = 2306.2181" t + 0.30188" t^2 + 0.017998" t^3, z = 2306.2181" t
+     * + 1.09468" t^2 + 0.018203" t^3, theta = 2004.3109" t - 0.42665" t^2 - 0.041833" t^3. */
+    double lon[VFP_LANES], lat[VFP_LANES], eps[VFP_LANES];
+    double zeta[VFP_LANES], zz[VFP_LANES], th[VFP_LANES];
+    double sl[VFP_LANES], cl[VFP_LANES], sb[VFP_LANES], cb[VFP_LANES];
+    double se[VFP_LANES], ce[VFP_LANES], sq[VFP_LANES], cq[VFP_LANES];
+    double sz[VFP_LANES], cz[VFP_LANES], st[VFP_LANES], ct[VFP_LANES];
+    VLANE {
+        double tc = d[j] / 36525.0, t1900 = tc + 1.0;
+        lon[j] = rb[j] + (S[0][j] + t1900 * S[1][j]) * VFP_REV_PER_ARCSEC;
+        lat[j] = S[2][j] * VFP_REV_PER_ARCSEC;
+        eps[j] = (84428.0 - 47.0 * t1900) * VFP_REV_PER_ARCSEC;
+        zeta[j] = (2306.2181 + (0.30188 + 0.017998 * tc) * tc) * tc * VFP_REV_PER_ARCSEC;
+        zz[j] = (2306.2181 + (1.09468 + 0.018203 * tc) * tc) * tc * VFP_REV_PER_ARCSEC;
+        th[j] = (2004.3109 - (0.42665 + 0.041833 * tc) * tc) * tc * VFP_REV_PER_ARCSEC;
+    }
+    sincos_rev(lon, sl, cl);
+    sincos_rev(lat, sb, cb);
+    sincos_rev(eps, se, ce);
+    sincos_rev(zeta, sq, cq);
+    sincos_rev(zz, sz, cz);
+    sincos_rev(th, st, ct);
+    double ox[VFP_LANES], oy[VFP_LANES], oz[VFP_LANES];
+    VLANE {
+        double dist = S[3][j] * job->unit;
+        double xe = cb[j] * cl[j], ye = cb[j] * sl[j], ze = sb[j];
+        double x = xe * dist, y = (ce[j] * ye - se[j] * ze) * dist;
+        double w = (se[j] * ye + ce[j] * ze) * dist;
+        double x1 = cz[j] * x + sz[j] * y, y1 = -sz[j] * x + cz[j] * y;
+        double x2 = ct[j] * x1 + st[j] * w, w2 = -st[j] * x1 + ct[j] * w;
+        ox[j] = cq[j] * x2 + sq[j] * y1;
+        oy[j] = -sq[j] * x2 + cq[j] * y1;
+        oz[j] = w2;
+    }
+    for (int j = 0; j < count; j++) {
+        job->out[3 * (first + j)] = ox[j];
+        job->out[3 * (first + j) + 1] = oy[j];
+        job->out[3 * (first + j) + 2] = oz[j];
+    }
+}
+
+PyDoc_STRVAR(vfp_position_doc,
+"vfp_position(a0, a1, ops, acc, consts, base, unit_m, days, out)\n"
+"--\n\n"
+"Geocentric position (m, J2000 mean equator ~ GCRS) of the Sun or the Moon from the van\n"
+"Flandern & Pulkkinen (1979) series, run as the angle-addition program of\n"
+"envcore/ephemeris/analytic.py (_Plan).\n\n"
+"a0, a1: float64 buffers of nargs fundamental arguments (revolutions at J2000.0, per day);\n"
+"ops: float64 buffer of 3 nops values (p, q, conjugate): slot nargs + k = slot p * slot q\n"
+"(or * conj(slot q)); acc: float64 buffer of 4 nacc values (slot, series 0..3, part 0 = cos\n"
+"/ 1 = sin, coefficient); consts: the 4 series' constants; base: the argument that is the\n"
+"mean longitude; unit_m: metres per distance unit. days: float64 buffer of n TT days from\n"
+"J2000.0; out: writable float64 buffer of 3 n values. The GIL is released while it runs.");
+
+static PyObject *
+vfp_position(PyObject *self, PyObject *args)
+{
+    (void)self;
+    PyObject *objs[7];
+    int base;
+    double unit;
+    static const char *names[7] = {"a0", "a1", "ops", "acc", "consts", "days", "out"};
+    if (!PyArg_ParseTuple(args, "OOOOOidOO:vfp_position", &objs[0], &objs[1], &objs[2],
+                          &objs[3], &objs[4], &base, &unit, &objs[5], &objs[6]))
+        return NULL;
+    Py_buffer v[7];
+    int got = 0;
+    PyObject *result = NULL;
+    int *ints = NULL;
+    double *scratch = NULL, *coef = NULL;
+    for (; got < 7; got++)
+        if (get_f64(objs[got], &v[got], got == 6, names[got]) < 0)
+            goto done;
+    const Py_ssize_t nargs = v[0].len / 8, nops = v[2].len / 8 / 3, nacc = v[3].len / 8 / 4;
+    const Py_ssize_t nslots = nargs + nops, n = v[5].len / 8;
+    if (nargs < 1 || v[1].len != v[0].len || base < 0 || base >= nargs) {
+        PyErr_SetString(PyExc_ValueError, "a0 and a1 must hold the same nargs >= 1 values and "
+                        "0 <= base < nargs");
+        goto done;
+    }
+    if (v[2].len / 8 != 3 * nops || v[3].len / 8 != 4 * nacc || v[4].len / 8 != VFP_NSERIES
+        || nslots > VFP_MAX_SLOTS) {
+        PyErr_Format(PyExc_ValueError, "ops must hold 3 values per op, acc 4 per entry, consts "
+                     "%d values, and nargs + nops <= %d", VFP_NSERIES, VFP_MAX_SLOTS);
+        goto done;
+    }
+    if (v[6].len / 8 != 3 * n) {
+        PyErr_Format(PyExc_ValueError, "out must hold 3 n = %zd values; got %zd", 3 * n,
+                     v[6].len / 8);
+        goto done;
+    }
+    ints = PyMem_Malloc(sizeof(int) * (size_t)(3 * nops + 3 * nacc + 1));
+    scratch = PyMem_Malloc(sizeof(double) * (size_t)(2 * nslots * VFP_LANES));
+    coef = PyMem_Malloc(sizeof(double) * (size_t)(nacc + 1));
+    if (ints == NULL || scratch == NULL || coef == NULL) {
+        PyErr_NoMemory();
+        goto done;
+    }
+    const double *opv = v[2].buf, *accv = v[3].buf;
+    for (Py_ssize_t k = 0; k < nops; k++) {
+        for (int e = 0; e < 3; e++) {
+            double x = opv[3 * k + e];
+            double hi = e < 2 ? (double)(nargs + k) : 2.0;   /* sources precede the slot */
+            if (!(x >= 0.0 && x < hi) || x != floor(x)) {
+                PyErr_Format(PyExc_ValueError, "ops[%zd] must name two earlier slots and a "
+                             "0/1 conjugate flag", k);
+                goto done;
+            }
+            ints[3 * k + e] = (int)x;
+        }
+    }
+    int *slot = ints + 3 * nops, *series = slot + nacc, *imag = series + nacc;
+    for (Py_ssize_t e = 0; e < nacc; e++) {
+        double sl_ = accv[4 * e], se_ = accv[4 * e + 1], im_ = accv[4 * e + 2];
+        if (!(sl_ >= 0.0 && sl_ < (double)nslots) || sl_ != floor(sl_)
+            || !(se_ >= 0.0 && se_ < VFP_NSERIES) || se_ != floor(se_)
+            || !(im_ == 0.0 || im_ == 1.0)) {
+            PyErr_Format(PyExc_ValueError, "acc[%zd] must name a slot, a series 0..%d and a "
+                         "0/1 part", e, VFP_NSERIES - 1);
+            goto done;
+        }
+        slot[e] = (int)sl_;
+        series[e] = (int)se_;
+        imag[e] = (int)im_;
+        coef[e] = accv[4 * e + 3];
+    }
+    vfp_job job = {(int)nargs, (int)nops, (int)nacc, base, n, unit, v[0].buf, v[1].buf,
+                   v[4].buf, ints, slot, series, imag, coef, v[5].buf, v[6].buf, scratch,
+                   scratch + nslots * VFP_LANES};
+    Py_BEGIN_ALLOW_THREADS
+    for (Py_ssize_t i = 0; i < n; i += VFP_LANES)
+        vfp_block(&job, i, n - i < VFP_LANES ? (int)(n - i) : VFP_LANES);
+    Py_END_ALLOW_THREADS
+    result = Py_NewRef(Py_None);
+done:
+    PyMem_Free(ints);
+    PyMem_Free(scratch);
+    PyMem_Free(coef);
+    for (int j = 0; j < got; j++)
+        PyBuffer_Release(&v[j]);
+    return result;
+}
+
 /* --------------------------------------------------------------------------------- module */
 
 static PyMethodDef methods[] = {
     {"wmm_synthesis", wmm_synthesis, METH_VARARGS, wmm_synthesis_doc},
     {"wmm_elements", wmm_elements, METH_VARARGS, wmm_elements_doc},
     {"sh_gravity", sh_gravity, METH_VARARGS, sh_gravity_doc},
+    {"cheb_position", cheb_position, METH_VARARGS, cheb_position_doc},
+    {"vfp_position", vfp_position, METH_VARARGS, vfp_position_doc},
     {NULL, NULL, 0, NULL},
 };
 

@@ -1,14 +1,18 @@
 """Ephemerides: analytic Sun and Moon against DE405 over 1900-2100, the DE405 path against the
-independent ERFA routines epv00 (Sun) and moon98 (Moon), velocities, frames, the registry and
-bad input.
+independent ERFA routines epv00 (Sun) and moon98 (Moon) and against jplephem's own evaluation,
+velocities, frames, the registry and bad input. Every test runs on both kernels (the compiled
+envcore._ckernels and the numpy fallback); tests/test_ephemeris_kernels.py compares them.
 
 Published statements: tests/reference/gravity_ephemeris_reference.md.
 """
+import importlib
+
 import erfa
 import numpy as np
 import pytest
 
 from envcore import DataUnavailableError, Epoch, InputError, UnknownModelError, ephemeris, rotation
+from envcore.ephemeris import analytic, jpl
 
 AU_M = 149597870700.0
 ARCMIN = np.radians(1.0 / 60.0)
@@ -17,6 +21,22 @@ RNG = np.random.default_rng(1979)
 JD_1900, JD_2100 = 2415020.5, 2488069.5
 
 de405 = pytest.importorskip("de405", reason="DE405 comparisons need the envcore[de405] extra")
+
+
+@pytest.fixture(autouse=True, params=["c", "numpy"])
+def ephemeris_backend(request, monkeypatch):
+    if request.param == "c":
+        from envcore import _compiled
+        if _compiled.disabled():
+            pytest.skip("ENVCORE_NO_CKERNELS is set")
+        try:
+            importlib.import_module("envcore._ckernels")
+        except ImportError as exc:
+            pytest.fail(f"envcore._ckernels is not built ({exc}); reinstall with `pip install "
+                        "-e .` (needs a C compiler) or set ENVCORE_NO_CKERNELS=1")
+    monkeypatch.setattr(analytic, "BACKEND", request.param)
+    monkeypatch.setattr(jpl, "BACKEND", request.param)
+    return request.param
 
 
 def _angle(a, b):
@@ -70,6 +90,33 @@ def test_de405_moon_against_erfa_moon98(epochs_1900_2100):
     assert np.abs(np.linalg.norm(r, axis=-1) - np.linalg.norm(moon, axis=-1)).max() < 35e3
 
 
+def test_de405_against_jplephem_direct(epochs_1900_2100):
+    # The same kernel evaluated by jplephem itself (its Ephemeris.position: the three series
+    # sun, earthmoon, moon), on the same TDB. envcore forms the Sun - EMB series once and keeps
+    # the two-part date's precision in the granule offset, where jplephem first adds the parts
+    # to the ~1.5e5-day count since 1600: a rounding of up to 1.3 us, i.e. <= 1.5 mm at the
+    # Moon (1 km/s) and <= 4 cm at the Sun (30 km/s); bounds 1 cm and 20 cm (a wrong granule
+    # or an Earth/EMB mix-up is kilometres). On dates whose two parts add exactly the
+    # differences are rounding only (Sun - EMB coefficients: 3e-5 m): bound 1 mm.
+    t = epochs_1900_2100
+    eph = jpl.kernel("de405")
+    tt1, tt2 = t.jd2("tt")
+    b1 = np.asarray(tt1)
+    b2 = np.asarray(tt2) + jpl.tdb_minus_tt_s(tt1, tt2) / 86400.0
+    exact2 = np.round(RNG.uniform(0.0, 1.0, b1.size) * 2.0 ** 20) / 2.0 ** 20
+    for d2, bounds in ((b2, (0.2, 0.01)), (exact2, (1e-3, 1e-3))):
+        moon = eph.position("moon", b1, d2)
+        sun = eph.position("sun", b1, d2) - eph.position("earthmoon", b1, d2) \
+            + moon * eph.earth_share
+        for body, ref, bound in (("sun", sun, bounds[0]), ("moon", moon, bounds[1])):
+            r = jpl.geocentric(body, "de405", b1, d2)
+            assert np.abs(r - ref.T * 1e3).max() < bound, body
+        pm, vm = eph.position_and_velocity("moon", b1, d2)
+        _, v = jpl.geocentric("moon", "de405", b1, d2, velocity=True)
+        # velocities: the same Chebyshev derivative; 1e-6 m/s is ~100 x the rounding seen
+        assert np.abs(v - vm.T * (1e3 / 86400.0)).max() < 1e-6
+
+
 @pytest.mark.parametrize("source", ["analytic", "de405"])
 @pytest.mark.parametrize("body", ["sun", "moon"])
 def test_velocity_is_derivative_of_position(source, body):
@@ -101,6 +148,9 @@ def test_dense_epochs_interpolation_matches_direct():
     r_direct = ephemeris.position("moon", t[idx])
     # 4-point Lagrange on a 1/16-day grid: error < 2 m at the Moon (1e-3 arcsec)
     assert np.abs(r[idx] - r_direct).max() < 2.0
+    # sorted epochs take the coefficients by runs, unsorted ones by a gather: the same numbers
+    perm = RNG.permutation(100000)
+    np.testing.assert_array_equal(ephemeris.position("moon", t[perm]), r[perm])
 
 
 def test_frames_ecef_through_rotation():

@@ -19,6 +19,13 @@ positions are "ECI" in the GCRS sense. Geometric positions (no light time, no ab
 
 Time argument: TT (TDB-TT < 2 ms is irrelevant at this accuracy).
 
+Evaluation: each term's angle is built by angle addition (complex products of exp(i a) of the
+fundamental arguments, see ``_Plan``), so the ~130 terms of the Sun and Moon cost one sine and
+cosine per fundamental argument and ~1 complex multiplication per term. The program runs in
+``vfp_position`` of ``envcore._ckernels`` when it is built (``BACKEND = "c"``), else (or with
+``ENVCORE_NO_CKERNELS=1``) in numpy (``"numpy"``); the two agree to ~2e-15 relative
+(tests/test_ephemeris_kernels.py).
+
 Speed: for many epochs within a short span (the usual case: a trajectory), the series are
 evaluated on a grid of nodes every 1/16 day and interpolated with 4-point (cubic) Lagrange
 polynomials; the interpolation error (< 2 m for the Moon, ~1e-3 arcsec) is negligible against
@@ -28,6 +35,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import _compiled
+from .._chunks import map_chunks
 from ..constants import ARCSEC_RAD, AU_M
 
 # Fundamental arguments (revolutions): value at J2000.0 and rate per day (V&P 1979, table 1).
@@ -142,44 +151,153 @@ _DPSI0 = -17.1996
 _DEPS0 = 9.2025
 
 
-class _Series:
-    """A list of terms as matrices: phases = args @ mult.T, value = sin/cos(phases) @ coef."""
+class _Plan:
+    """One body's series as a program of complex multiplications (angle addition).
 
-    def __init__(self, terms, const=0.0):
-        self.const = const
-        self.parts = []
-        for func in ("sin", "cos"):
-            sel = [t for t in terms if t[2] == func]
-            if sel:
-                mult = np.array([t[3] for t in sel]).T.copy()   # (n_args, n_terms)
-                coef = np.array([t[0] for t in sel], float)
-                tcoef = np.array([t[1] for t in sel], float)
-                self.parts.append((np.sin if func == "sin" else np.cos, mult, coef,
-                                   tcoef if tcoef.any() else None))
+    Every term is c sin(m . a) or c cos(m . a), with a the fundamental arguments and m a vector
+    of small integers. Slot k of the program holds z_k = exp(i m_k . a): the first slots are
+    the arguments the body uses (cos + i sin: the only trigonometric evaluations of the
+    series), each further slot the product of two earlier ones, or of one and the conjugate of
+    another (exp(i (m + n) . a) = exp(i m . a) exp(i n . a), exp(i (m - n) . a) =
+    exp(i m . a) conj(exp(i n . a))); a term then reads the imaginary (sin) or real (cos)
+    part of its slot. Terms are brought to the form with the first non-zero multiple positive
+    (sin(-x) = -sin x, cos(-x) = cos x), terms of one series on one slot are merged, and each
+    slot is built from the two earlier slots found first (multiples of one argument by
+    doubling), so that the ~120 terms of the Moon cost ~1 complex multiplication each instead
+    of one sine or cosine each.
 
-    def __call__(self, args_rad, t_1900):
-        # Sums as einsum loops, not BLAS products: OpenBLAS would thread these (epochs x terms)
-        # products and stall on a loaded machine (see gravity._harmonics._product).
-        out = np.full(args_rad.shape[0], self.const)
-        for func, mult, coef, tcoef in self.parts:
-            phase = np.einsum("na,ak->nk", args_rad, mult)
-            trig = func(phase, out=phase)
-            out += np.einsum("nk,k->n", trig, coef)
-            if tcoef is not None:
-                out += t_1900 * np.einsum("nk,k->n", trig, tcoef)
-        return out
+    Series: 0 longitude (arcsec, added to the mean longitude ``base``), 1 its T-proportional
+    part (arcsec per century from 1900), 2 latitude (arcsec), 3 distance (``unit_m``). The
+    program runs in ``envcore._ckernels.vfp_position`` (C) or :meth:`evaluate_numpy`."""
+
+    def __init__(self, lon, lat, dist, dist0, base, unit_m):
+        entries = {}                  # (m, series, imaginary part) -> coefficient
+
+        def put(m, series, func, coef):
+            m = tuple(int(round(x)) for x in m)
+            sign = next((1 if x > 0 else -1 for x in m if x), 1)
+            if sign < 0:
+                m = tuple(-x for x in m)
+                coef = -coef if func == "sin" else coef
+            k = (m, series, func == "sin")
+            entries[k] = entries.get(k, 0.0) + coef
+        for coef, tcoef, func, mult in lon:
+            put(mult, 0, func, coef)
+            if tcoef:
+                put(mult, 1, func, tcoef)
+        # the principal nutation in longitude removed (mean ecliptic and equinox of date)
+        put(np.eye(len(_NAMES))[_IDX["rm"]], 0, "sin", -_DPSI0)
+        for coef, _, func, mult in lat:
+            put(mult, 2, func, coef)
+        for coef, _, func, mult in dist:
+            put(mult, 3, func, coef)
+        used = sorted({j for (m, _, _) in entries for j, x in enumerate(m) if x}
+                      | {_IDX[base]})
+        self.names = tuple(_NAMES[j] for j in used)
+        self.a0 = np.array([_A0[j] for j in used])
+        self.a1 = np.array([_A1[j] for j in used])
+        self.base = used.index(_IDX[base])
+        self.unit_m = float(unit_m)
+        self.consts = np.array([0.0, 0.0, 0.0, float(dist0)])
+        self.has_lat = any(series == 2 for (_, series, _) in entries)
+        self._slot = {}
+        self._ops = []
+        for i, j in enumerate(used):
+            self._slot[tuple(1 if q == j else 0 for q in range(len(_NAMES)))] = i
+        for m in sorted({m for (m, _, _) in entries}, key=lambda m: (sum(map(abs, m)), m)):
+            self._build(m)
+        self.n_args = len(used)
+        self.ops = np.array(self._ops, float).reshape(-1, 3)
+        acc = [(self._slot[m], series, float(imag), coef)
+               for (m, series, imag), coef in entries.items() if coef != 0.0]
+        acc.sort(key=lambda e: (e[1], e[0], e[2]))
+        self.acc = np.array(acc, float).reshape(-1, 4)
+        self.n_slots = self.n_args + len(self._ops)
+        # numpy fallback: per series, the slots and coefficients of its cos and sin terms
+        self._sums = []
+        for series in range(4):
+            parts = []
+            for imag in (0.0, 1.0):
+                sel = (self.acc[:, 1] == series) & (self.acc[:, 2] == imag)
+                if sel.any():
+                    parts.append((bool(imag), self.acc[sel, 0].astype(np.intp),
+                                  self.acc[sel, 3].copy()))
+            self._sums.append(parts)
+        self._op_list = [(int(p), int(q), bool(c)) for p, q, c in self.ops]
+
+    def _op(self, m, p, q, conj):
+        self._ops.append((p, q, 1 if conj else 0))
+        self._slot[m] = len(self._slot)
+        return self._slot[m]
+
+    def _build(self, m):
+        """The slot of exp(i m . a) for a canonical m (first non-zero multiple positive)."""
+        if m in self._slot:
+            return self._slot[m]
+        for u, iu in list(self._slot.items()):
+            w = tuple(x - y for x, y in zip(m, u))
+            if w in self._slot:
+                return self._op(m, iu, self._slot[w], False)
+            nw = tuple(-x for x in w)
+            if nw in self._slot:
+                return self._op(m, iu, self._slot[nw], True)
+        nz = [j for j, x in enumerate(m) if x]
+        j = max(nz, key=lambda q: abs(m[q]))
+        if len(nz) == 1:                  # k a_j: doubling, or (k - 1) a_j + a_j
+            k = m[j]
+            unit = tuple(1 if q == j else 0 for q in range(len(m)))
+            half = tuple(x * (k // 2) for x in unit)
+            if k % 2 == 0:
+                h = self._build(half)
+                return self._op(m, h, h, False)
+            rest = tuple(x * (k - 1) for x in unit)
+            return self._op(m, self._build(rest), self._slot[unit], False)
+        single = tuple(x if q == j else 0 for q, x in enumerate(m))
+        rest = tuple(0 if q == j else x for q, x in enumerate(m))
+        s1 = 1 if m[j] > 0 else -1
+        s2 = next(1 if x > 0 else -1 for x in rest if x)
+        i1 = self._build(tuple(s1 * x for x in single))
+        i2 = self._build(tuple(s2 * x for x in rest))
+        if s1 > 0:
+            return self._op(m, i1, i2, s2 < 0)
+        return self._op(m, i2, i1, True)       # m canonical: then s2 > 0
+
+    def evaluate_numpy(self, days: np.ndarray, work=None):
+        """The program on numpy arrays: (revolutions of the mean longitude (n,), the 4 series
+        (4, n)) at TT days from J2000.0 (the fallback of the C kernel). ``work``: optional
+        buffers (complex (>= n_slots, >= n), complex (>= n)) to reuse."""
+        n = days.shape[0]
+        rev = self.a0 + np.multiply.outer(days, self.a1)
+        rev -= np.floor(rev)
+        ang = (rev * _TWO_PI).T
+        if work is None or work[1].shape[0] < n:
+            work = (np.empty((self.n_slots, n), complex), np.empty(n, complex))
+        z, tmp = work[0][:self.n_slots, :n], work[1][:n]
+        z.real[:self.n_args] = np.cos(ang)
+        z.imag[:self.n_args] = np.sin(ang)
+        rows = list(z)
+        for k, (p, q, conj) in enumerate(self._op_list, start=self.n_args):
+            if conj:
+                np.multiply(rows[p], np.conjugate(rows[q], out=tmp), out=rows[k])
+            else:
+                np.multiply(rows[p], rows[q], out=rows[k])
+        sums = np.empty((4, days.shape[0]))
+        for series, parts in enumerate(self._sums):
+            sums[series] = self.consts[series]
+            for imag, slots, coef in parts:
+                rows = (z.imag if imag else z.real)[slots]
+                sums[series] += np.einsum("kn,k->n", rows, coef)
+        return rev[:, self.base], sums
 
 
-_MOON = (_Series(_MOON_LON), _Series(_MOON_LAT), _Series(_MOON_DIST, _MOON_DIST0))
-_SUN = (_Series(_SUN_LON), None, _Series(_SUN_DIST, _SUN_DIST0))
 _TWO_PI = 2.0 * np.pi
-
-
-def _arguments(days: np.ndarray) -> np.ndarray:
-    """Fundamental arguments (n, n_args) in radians, reduced to [0, 2 pi)."""
-    rev = _A0 + np.multiply.outer(days, _A1)
-    rev -= np.floor(rev)
-    return rev * _TWO_PI
+_PLANS = {
+    "moon": _Plan(_MOON_LON, _MOON_LAT, _MOON_DIST, _MOON_DIST0, "lm", _EARTH_RADIUS_VP_M),
+    "sun": _Plan(_SUN_LON, [], _SUN_DIST, _SUN_DIST0, "ls", AU_M),
+}
+_CK = _compiled.load()
+BACKENDS = ("c", "numpy") if _CK is not None else ("numpy",)
+BACKEND = BACKENDS[0]
 
 
 def _precession_to_j2000(t_c: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -200,20 +318,12 @@ def _precession_to_j2000(t_c: np.ndarray, v: np.ndarray) -> np.ndarray:
     return np.stack([cq * x2 + sq * y1, -sq * x2 + cq * y1, w2], axis=-1)
 
 
-def _direct(body: str, days: np.ndarray) -> np.ndarray:
-    """Geocentric position (n, 3) in metres, J2000 mean equator (~GCRS), at TT days from J2000."""
-    args = _arguments(days)
+def _direct_numpy(plan: _Plan, days: np.ndarray, work=None) -> np.ndarray:
+    base_rev, (lon_s, lon_t, lat_s, dist_s) = plan.evaluate_numpy(days, work)
     t_1900 = days / 36525.0 + 1.0          # V&P's T: Julian centuries from 1900.0
-    lon_s, lat_s, dist_s = _MOON if body == "moon" else _SUN
-    rm = args[:, _IDX["rm"]]
-    base = args[:, _IDX["lm" if body == "moon" else "ls"]]
-    # Remove the principal nutation in longitude: mean ecliptic and equinox of date.
-    lon = base + (lon_s(args, t_1900) - _DPSI0 * np.sin(rm)) * ARCSEC_RAD
-    lat = lat_s(args, t_1900) * ARCSEC_RAD if lat_s is not None else 0.0
-    if body == "moon":
-        dist = dist_s(args, t_1900) * _EARTH_RADIUS_VP_M
-    else:
-        dist = dist_s(args, t_1900) * AU_M
+    lon = base_rev * _TWO_PI + (lon_s + t_1900 * lon_t) * ARCSEC_RAD
+    lat = lat_s * ARCSEC_RAD if plan.has_lat else 0.0
+    dist = dist_s * plan.unit_m
     eps = (84428.0 - 47.0 * t_1900) * ARCSEC_RAD          # mean obliquity of date
     cb = np.cos(lat)
     xe, ye, ze = cb * np.cos(lon), cb * np.sin(lon), np.sin(lat)
@@ -222,8 +332,30 @@ def _direct(body: str, days: np.ndarray) -> np.ndarray:
     return _precession_to_j2000((days / 36525.0), v)
 
 
+def _direct(body: str, days: np.ndarray, backend: str | None = None) -> np.ndarray:
+    """Geocentric position (n, 3) in metres, J2000 mean equator (~GCRS), at TT days from J2000,
+    evaluated term by term (``backend`` "c", "numpy" or None for ``BACKEND``)."""
+    plan = _PLANS[body]
+    backend = BACKEND if backend is None else backend
+    days = np.ascontiguousarray(days, dtype=float)
+    if backend == "c":
+        out = np.empty((days.shape[0], 3))
+        _CK.vfp_position(plan.a0, plan.a1, plan.ops, plan.acc, plan.consts, plan.base,
+                         plan.unit_m, days, out)
+        return out
+    if backend != "numpy":
+        raise ValueError(f"backend must be one of {', '.join(BACKENDS)}; got {backend!r}")
+    out = np.empty((days.shape[0], 3))
+    work = (np.empty((plan.n_slots, min(_NP_CHUNK, days.shape[0])), complex),
+            np.empty(min(_NP_CHUNK, days.shape[0]), complex))
+    for s in range(0, days.shape[0], _NP_CHUNK):
+        out[s:s + _NP_CHUNK] = _direct_numpy(plan, days[s:s + _NP_CHUNK], work)
+    return out
+
+
 _GRID_DAYS = 1.0 / 16.0
-_CHUNK = 8192
+_NP_CHUNK = 2048      # epochs per numpy pass: the slots (~100 x 2048 complex) stay in L2/L3
+_INTERP_CHUNK = 8192  # epochs per pass of the interpolation
 
 
 def position_days(body: str, days: np.ndarray) -> np.ndarray:
@@ -232,15 +364,12 @@ def position_days(body: str, days: np.ndarray) -> np.ndarray:
     n = days.size
     if n == 0:
         return np.empty((0, 3))
-    d0 = np.floor(days.min())
-    u = (days - d0) / _GRID_DAYS
-    k = np.floor(u).astype(np.int64)
-    kmin, kmax = int(k.min()), int(k.max())
+    lo, hi = float(days.min()), float(days.max())
+    d0 = np.floor(lo)
+    # the first and last grid intervals (floor is monotonic: the same as min/max of k below)
+    kmin, kmax = int(np.floor((lo - d0) / _GRID_DAYS)), int(np.floor((hi - d0) / _GRID_DAYS))
     if kmax - kmin + 4 > n // 4:                  # sparse epochs: evaluate directly
-        out = np.empty((n, 3))
-        for s in range(0, n, _CHUNK):
-            out[s:s + _CHUNK] = _direct(body, days[s:s + _CHUNK])
-        return out
+        return _direct(body, days)
     nodes = np.arange(kmin - 1, kmax + 3)          # 4-point Lagrange: k-1, k, k+1, k+2
     v = _direct(body, d0 + nodes * _GRID_DAYS)
     v0, v1, v2, v3 = v[:-3], v[1:-2], v[2:-1], v[3:]
@@ -250,15 +379,28 @@ def position_days(body: str, days: np.ndarray) -> np.ndarray:
     table = np.concatenate([v1, -v0 / 3.0 - v1 / 2.0 + v2 - v3 / 6.0,
                             v0 / 2.0 - v1 + v2 / 2.0,
                             (v3 - v0) / 6.0 + (v1 - v2) / 2.0], axis=1).T.copy()
-    f = u - k
-    c = np.take(table, k - kmin, axis=1)
-    out = np.empty((n, 3))
-    for i in range(3):
-        o = c[9 + i] * f
-        o += c[6 + i]
-        o *= f
-        o += c[3 + i]
-        o *= f
-        o += c[i]
-        out[:, i] = o
-    return out
+
+    def interpolate(d):
+        u = (d - d0) / _GRID_DAYS
+        k = np.floor(u)
+        f = u - k
+        idx = k.astype(np.int64) - kmin
+        if idx[-1] >= idx[0] and bool(np.all(idx[1:] >= idx[:-1])):
+            # sorted epochs (a trajectory): each interval's coefficients repeated over its
+            # run of epochs, ~5x faster than a gather
+            c = np.repeat(table, np.bincount(idx, minlength=table.shape[1]), axis=1)
+        else:
+            c = np.take(table, idx, axis=1)
+        out = np.empty((d.shape[0], 3))
+        for i in range(3):
+            o = c[9 + i] * f
+            o += c[6 + i]
+            o *= f
+            o += c[3 + i]
+            o *= f
+            o += c[i]
+            out[:, i] = o
+        return out
+
+    # in chunks: the temporaries (12 coefficient rows per epoch) stay in cache
+    return map_chunks(interpolate, days, chunk=_INTERP_CHUNK)[0]

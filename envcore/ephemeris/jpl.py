@@ -13,8 +13,21 @@ geometric (no light time, no aberration), geocentric:
 
 Time argument: TDB. From an Epoch it is TT + (TDB - TT) by the two-term series of the
 Explanatory Supplement (1992), within 50 us of the full series over 1600-2200; the resulting
-position error is below 5 cm for the Moon and 1.5 m for the Sun, far below the ephemeris' own. When the Epoch
-already holds ERFA's TDB (``t.jd2("tdb")`` was called), that is used instead.
+position error is below 5 cm for the Moon and 1.5 m for the Sun, far below the ephemeris' own.
+When the Epoch already holds ERFA's TDB (``t.jd2("tdb")`` was called), that is used instead.
+
+Evaluation: jplephem reads the kernel (its coefficient arrays, loaded once); the Chebyshev
+series are evaluated here, by ``cheb_position`` in ``envcore._ckernels`` when it is built
+(``BACKEND = "c"``), else by the numpy fallback :func:`_cheb_numpy` (``"numpy"``, or with
+``ENVCORE_NO_CKERNELS=1``), both straight into (n, 3) arrays in metres. Two series per epoch
+instead of jplephem's three: the Sun and the Earth-Moon barycentre share their granules
+(16 days in DE405/DE421), so the geocentric Sun's series Sun - EMB is one Chebyshev series
+whose coefficients are the differences of theirs (formed once per kernel, exact to 1 ulp of
+the EMB's coefficients: 3e-5 m), and Sun - Earth = (Sun - EMB) + Moon/(1 + EMRAT) reuses the
+Moon's series of the same epochs. The granule offset keeps the two-part date's precision
+(see envcore/_ckernels.c); jplephem adds the parts to the day count since the kernel's start
+first (~1.5e5 days: rounding up to 1.3 us), so the two differ by up to ~1.5 mm for the Moon and
+~4 cm for the Sun.
 """
 from __future__ import annotations
 
@@ -23,6 +36,7 @@ import threading
 
 import numpy as np
 
+from .. import _compiled
 from ..errors import DataUnavailableError
 from .._validate import first_index
 
@@ -31,6 +45,10 @@ _DAY_S = 86400.0
 _SOURCES = {"de405": "de405", "de421": "de421"}
 _CACHE: dict = {}
 _LOCK = threading.Lock()
+_CK = _compiled.load()
+BACKENDS = ("c", "numpy") if _CK is not None else ("numpy",)
+BACKEND = BACKENDS[0]
+_CHUNK = 4096           # epochs per pass of the numpy fallback (its arrays stay in cache)
 
 
 def kernel(source: str):
@@ -88,39 +106,155 @@ def _year(jd: float) -> int:
     return int(round(2000.0 + (jd - 2451545.0) / 365.25))
 
 
-def geocentric(body: str, source: str, tdb1, tdb2, velocity: bool = False, memo=None):
+class Series:
+    """One body's Chebyshev series: ``coef`` (nsets, 3, ncoef) C-contiguous km, granules of
+    ``span`` days from JD ``t0`` (the kernel's jalpha)."""
+
+    __slots__ = ("coef", "ncoef", "t0", "span", "nsets")
+
+    def __init__(self, coef, t0, span):
+        self.coef = np.ascontiguousarray(coef, dtype=float)
+        self.nsets, _, self.ncoef = self.coef.shape
+        self.t0, self.span = float(t0), float(span)
+
+
+def series(source: str) -> dict:
+    """The series of ``source`` that the geocentric Sun and Moon need, formed once: "moon"
+    (geocentric Moon), and "sun_emb" (Sun - EMB, when the Sun and the EMB share granules) or
+    "sun" and "emb"."""
+    key = ("series", source)
+    found = _CACHE.get(key)
+    if found is not None:
+        return found
+    eph = kernel(source)
+    with _LOCK:
+        if key in _CACHE:
+            return _CACHE[key]
+        t0, t1 = float(eph.jalpha), float(eph.jomega)
+        raw = {name: eph.load(name) for name in ("moon", "sun", "earthmoon")}
+        out = {name: Series(c, t0, (t1 - t0) / c.shape[0]) for name, c in
+               (("moon", raw["moon"]), ("sun", raw["sun"]), ("emb", raw["earthmoon"]))}
+        sun, emb = raw["sun"], raw["earthmoon"]
+        if sun.shape[0] == emb.shape[0]:
+            nc = max(sun.shape[2], emb.shape[2])
+            diff = np.zeros((sun.shape[0], 3, nc))
+            diff[:, :, :sun.shape[2]] = sun
+            diff[:, :, :emb.shape[2]] -= emb
+            out = {"moon": out["moon"], "sun_emb": Series(diff, t0, out["sun"].span)}
+        _CACHE[key] = out
+        return out
+
+
+def _cheb_numpy(ser: Series, tdb1, tdb2, scale, out, vscale=0.0, vel=None, factor=0.0,
+                add=None, add_v=None):
+    """The numpy fallback of ``envcore._ckernels.cheb_position``, the same operations:
+    out = scale x(t) + factor add, vel = vscale sum c T'(s) + factor add_v (JPL's Chebyshev
+    series, see envcore/_ckernels.c). Chunks of epochs; where a chunk's epochs fall in a few
+    granules (a trajectory), each granule's coefficients are applied to its epochs at once
+    instead of being gathered epoch by epoch."""
+    n, nc, span = tdb1.shape[0], ser.ncoef, ser.span
+    for a in range(0, n, _CHUNK):
+        b = min(a + _CHUNK, n)
+        w = tdb1[a:b] - ser.t0
+        t2 = tdb2[a:b]
+        g = np.floor((w + t2) / span)
+        np.fmin(g, ser.nsets - 1.0, out=g)
+        np.fmax(g, 0.0, out=g)                  # as the C kernel: NaN -> the first granule
+        s = 2.0 * ((w - g * span) + t2) / span - 1.0
+        s2 = s + s
+        T = np.empty((nc, b - a))
+        T[0] = 1.0
+        T[1] = s
+        for k in range(2, nc):
+            np.multiply(s2, T[k - 1], out=T[k])
+            T[k] -= T[k - 2]
+        mats = [(T, out)]
+        if vel is not None:
+            dT = np.empty((nc, b - a))
+            dT[0] = 0.0
+            dT[1] = 1.0
+            for k in range(2, nc):
+                np.multiply(s2, dT[k - 1], out=dT[k])
+                dT[k] -= dT[k - 2]
+                dT[k] += 2.0 * T[k - 1]
+            mats.append((dT, vel))
+        gi = g.astype(np.intp)
+        g_lo, g_hi = int(gi.min()), int(gi.max())
+        few = (g_hi - g_lo + 1) * 256 <= b - a      # ~15 us per granule vs ~70 ns per epoch
+        c = None if few else np.take(ser.coef, gi, axis=0)          # (m, 3, nc)
+        for basis, dest in mats:
+            if few:
+                res = np.empty((b - a, 3))
+                for k in range(g_lo, g_hi + 1):
+                    sel = np.nonzero(gi == k)[0]
+                    res[sel] = np.einsum("km,ak->ma", basis[:, sel], ser.coef[k])
+            else:
+                res = np.einsum("mak,km->ma", c, basis)
+            dest[a:b] = res
+        out[a:b] *= scale
+        if add is not None:
+            out[a:b] += factor * add[a:b]
+        if vel is not None:
+            vel[a:b] *= vscale
+            if add_v is not None:
+                vel[a:b] += factor * add_v[a:b]
+
+
+def _cheb(ser: Series, tdb1, tdb2, scale, velocity, factor=0.0, add=None, add_v=None,
+          backend=None):
+    """Position (n, 3) (and velocity) of one series in ``scale`` x its unit (km), plus
+    ``factor`` x ``add`` (``add_v``), on the chosen backend."""
+    backend = BACKEND if backend is None else backend
+    n = tdb1.shape[0]
+    out = np.empty((n, 3))
+    vel = np.empty((n, 3)) if velocity else None
+    vscale = scale * 2.0 / ser.span / _DAY_S
+    if backend == "c":
+        _CK.cheb_position(ser.coef, ser.ncoef, ser.t0, ser.span, tdb1, tdb2, scale, out,
+                          vscale, vel, factor, add, add_v)
+    elif backend == "numpy":
+        _cheb_numpy(ser, tdb1, tdb2, scale, out, vscale, vel, factor, add, add_v)
+    else:
+        raise ValueError(f"backend must be one of {', '.join(BACKENDS)}; got {backend!r}")
+    return out, vel
+
+
+def geocentric(body: str, source: str, tdb1, tdb2, velocity: bool = False, memo=None,
+               backend: str | None = None):
     """Geocentric position (n, 3) m (and velocity (n, 3) m/s) of ``body`` at TDB (two-part).
 
     ``memo``: an optional dict (the Epoch's private cache) that keeps the geocentric Moon
-    series of these epochs, which the Sun needs too (Earth = EMB - Moon/(1 + EMRAT)), so
-    that asking for the Sun and the Moon at the same Epoch evaluates it once."""
+    of these epochs, which the Sun needs too (Earth = EMB - Moon/(1 + EMRAT)), so that asking
+    for the Sun and the Moon at the same Epoch evaluates the Moon's series once.
+    ``backend``: "c", "numpy", or None for ``BACKEND``."""
     eph = kernel(source)
-    tdb1 = np.asarray(tdb1, float).ravel()
-    tdb2 = np.asarray(tdb2, float).ravel()
+    tdb1, tdb2 = np.broadcast_arrays(np.asarray(tdb1, dtype=float), np.asarray(tdb2, float))
+    tdb1 = np.ascontiguousarray(tdb1).ravel()
+    tdb2 = np.ascontiguousarray(tdb2).ravel()
     if memo is None or not memo.get(("ephemeris", source, "span_ok")):
         _check_span(eph, source, tdb1, tdb2)
         if memo is not None:
             memo[("ephemeris", source, "span_ok")] = True
-    if not velocity:
-        key = ("ephemeris", source, "moon_km")
-        moon = memo.get(key) if memo is not None else None
-        if moon is None:
-            moon = eph.position("moon", tdb1, tdb2)
-            if memo is not None:
-                memo[key] = moon
-        if body == "moon":
-            out = moon                  # not modified: the conversion below makes a new array
-        else:
-            out = eph.position("sun", tdb1, tdb2)
-            out -= eph.position("earthmoon", tdb1, tdb2)
-            out += moon * eph.earth_share
-        return out.T * _KM
-    pm, vm = eph.position_and_velocity("moon", tdb1, tdb2)
+    tables = series(source)
+    key = ("ephemeris", source, "moon_pv" if velocity else "moon_m", backend)
+    moon = memo.get(key) if memo is not None else None
+    if moon is None:
+        moon = _cheb(tables["moon"], tdb1, tdb2, _KM, velocity, backend=backend)
+        if memo is not None:
+            memo[key] = moon
     if body == "moon":
-        p, v = pm, vm
+        if memo is not None:         # the caller may modify its result: the memo's stays intact
+            moon = (moon[0].copy(), None if moon[1] is None else moon[1].copy())
+        return moon if velocity else moon[0]
+    share = eph.earth_share
+    if "sun_emb" in tables:
+        p, v = _cheb(tables["sun_emb"], tdb1, tdb2, _KM, velocity, share, moon[0], moon[1],
+                     backend=backend)
     else:
-        ps, vs = eph.position_and_velocity("sun", tdb1, tdb2)
-        pb, vb = eph.position_and_velocity("earthmoon", tdb1, tdb2)
-        p = ps - pb + pm * eph.earth_share
-        v = vs - vb + vm * eph.earth_share
-    return p.T * _KM, v.T * (_KM / _DAY_S)
+        p, v = _cheb(tables["sun"], tdb1, tdb2, _KM, velocity, share, moon[0], moon[1],
+                     backend=backend)
+        pe, ve = _cheb(tables["emb"], tdb1, tdb2, _KM, velocity, backend=backend)
+        p -= pe
+        if velocity:
+            v -= ve
+    return (p, v) if velocity else p
