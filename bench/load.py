@@ -133,8 +133,10 @@ async def _stream_client(ws_url, stats, deadline, k):
 async def _scene_client(ws_url, stats, deadline):
     from websockets.asyncio.client import connect
     try:
-        async with connect(ws_url + "/v1/scene/default", max_size=None,
-                           compression=None) as ws:
+        # an unbounded receive queue: a full one would stop the client reading the socket,
+        # and its close handshake would then wait for its close_timeout
+        async with connect(ws_url + "/v1/scene/default", max_size=None, compression=None,
+                           max_queue=None) as ws:
             last = time.monotonic()
             while time.monotonic() < deadline:
                 try:

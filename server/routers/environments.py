@@ -89,12 +89,18 @@ def _sample(request, name, t, epoch, scale, r, v, lat, lon, alt, include, vehicl
         r = geodesy.geodetic_to_ecef(lat, lon, alt, env.ellipsoid)
     else:
         r = as_array("r_ecef_m", r)
+    if np.size(r) == 0:
+        raise InputError("give at least one point (r_ecef_m or lat_deg/lon_deg)",
+                         field="r_ecef_m")
     if v is not None:
         v = as_array("v_ecef_m_s", v)
     if t is not None and epoch is not None:
         raise InputError("give t (seconds since the environment's epoch) or epoch, not both",
                          field="t")
     when = env.epoch_at(as_array("t", t)) if t is not None else parse_epoch(epoch, scale, env)
+    if 0 in when.shape:
+        raise InputError("give at least one time (t or epoch)", field="t" if t is not None
+                         else "epoch")
     if np.ndim(r) == 2:
         match_length(r_ecef_m=r, v_ecef_m_s=v, t=when)
     if vehicle is not None and (not isinstance(vehicle, str) or not 0 < len(vehicle) <= 128):

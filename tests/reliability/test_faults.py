@@ -21,8 +21,11 @@ DELETED = object()
 
 
 def _ws(srv, path, **kw):
+    """A client that buffers what it does not read (a full queue would stall its close
+    handshake for close_timeout)."""
     from websockets.sync.client import connect
-    return connect(srv.ws_url + path, max_size=None, compression=None, **kw)
+    kw.setdefault("max_queue", None)
+    return connect(srv.ws_url + path, max_size=None, compression=None, close_timeout=2, **kw)
 
 
 def _config(name: str, k: int) -> dict:

@@ -64,7 +64,7 @@ def test_undocumented_methods_answer_405_with_allow(client_app):
 def test_fuzz_findings_stay_fixed(client_app):
     """What the fuzz found: booleans as numbers were accepted; a time offset of 4.6e16 s and a
     Julian date of 1e20 reached ERFA (500); deep nesting reached the JSON parser's recursion
-    limit (500)."""
+    limit (500); empty point or time arrays reached Environment.at (500)."""
     r = client_app.post("/v1/geodesy/geoid", json={"lat_deg": 0.0, "lon_deg": [False]})
     assert r.status_code == 422 and r.json()["field"] == "lon_deg"
     r = client_app.post("/v1/atmosphere", json={"model": "us76", "alt_m": "11000"})
@@ -81,6 +81,15 @@ def test_fuzz_findings_stay_fixed(client_app):
         assert r.status_code == 422, (path, r.text)
     r = client_app.post("/v1/time")              # an empty body: every default (documented)
     assert r.status_code == 200
+    # found by the WebSocket fuzzer: an environment sampled at zero points or zero times (500)
+    import msgpack
+    empty = {"dtype": "<f8", "shape": [0, 3], "data": b""}
+    r = client_app.post("/v1/environments/default/sample", content=msgpack.packb(
+        {"t": 0.0, "r_ecef_m": empty}), headers={"content-type": "application/msgpack"})
+    assert r.status_code == 422 and r.json()["field"] == "r_ecef_m"
+    for body in ({"t": [], "r_ecef_m": [7e6, 0, 0]}, {"epoch": [], "r_ecef_m": [7e6, 0, 0]}):
+        r = client_app.post("/v1/environments/default/sample", json=body)
+        assert r.status_code == 422, r.text
 
 
 @pytest.fixture

@@ -12,8 +12,11 @@ R = [6378137.0 + 5000.0, 0.0, 1000.0]
 
 
 def _ws(srv, path, **kw):
+    """A client that buffers what it does not read (a full queue would stall its close
+    handshake for close_timeout)."""
     from websockets.sync.client import connect
-    return connect(srv.ws_url + path, max_size=None, compression=None, **kw)
+    kw.setdefault("max_queue", None)
+    return connect(srv.ws_url + path, max_size=None, compression=None, close_timeout=2, **kw)
 
 
 @pytest.fixture(scope="module")
