@@ -5,7 +5,9 @@ uvicorn, in the same run.
   keep-alive client, sequential requests;
 - a batch of 1e5 points as JSON and as msgpack (binary arrays), POST round trip;
 - WebSocket vehicle stream: round trips/s for one client, default environment (one state per
-  message, full sample), sequential and pipelined (32 in flight).
+  message, full sample), sequential (JSON and msgpack) and pipelined (32 in flight), beside a
+  WebSocket echo of the same size on the same server (the transport floor) and the lightest
+  sample.
 Targets (issue 6): GET p50 within 2x of hello; binary >= 5x faster than JSON at 1e5 points;
 WebSocket >= 2000 samples/s. The machine has 2 cores shared with others: figures provisional.
 """
@@ -64,24 +66,41 @@ def _batch(http, url, body, binary, repeat=3):
     return best
 
 
-def _ws_rate(ws_url, n, pipeline):
+def _ws_rate(ws_url, n, pipeline, include=None, binary=False, path="/v1/stream/default",
+             echo_bytes=None):
+    """Round trips/s of one client (websockets' sync client), ``pipeline`` messages in flight.
+    ``echo_bytes``: send that many bytes to an echo endpoint instead (the transport floor)."""
+    import msgpack
     from websockets.sync.client import connect
     r = [6378137.0 + 10e3, 0.0, 0.0]
     v = [0.0, 300.0, 100.0]
-    with connect(ws_url + "/v1/stream/default", compression=None, max_size=None) as ws:
+
+    def message(i):
+        if echo_bytes is not None:
+            return "x" * echo_bytes
+        m = {"seq": i, "t": i * 0.01, "r_ecef_m": r, "v_ecef_m_s": v}
+        if include is not None:
+            m["include"] = include
+        return msgpack.packb(m) if binary else json.dumps(m)
+
+    def check(raw):
+        if echo_bytes is not None:
+            return
+        m = msgpack.unpackb(raw) if binary else json.loads(raw)
+        if m["type"] != "sample":
+            raise RuntimeError(m)
+
+    with connect(ws_url + path, compression=None, max_size=None) as ws:
         for i in range(50):
-            ws.send(json.dumps({"seq": i, "t": i * 0.01, "r_ecef_m": r, "v_ecef_m_s": v}))
-            ws.recv()
+            ws.send(message(i))
+            check(ws.recv())
         t0 = time.perf_counter()
         sent = got = 0
         while got < n:
             while sent < n and sent - got < pipeline:
-                ws.send(json.dumps({"seq": sent, "t": sent * 0.01, "r_ecef_m": r,
-                                    "v_ecef_m_s": v}))
+                ws.send(message(sent))
                 sent += 1
-            m = json.loads(ws.recv())
-            if m["type"] != "sample":
-                raise RuntimeError(m)
+            check(ws.recv())
             got += 1
         return n / (time.perf_counter() - t0)
 
@@ -109,6 +128,12 @@ def _ws_batched(ws_url, n_states, per_message):
         return done / (time.perf_counter() - t0)
 
 
+def _sample() -> dict:
+    """The default environment's sample at the benchmark's state (its JSON size)."""
+    from envcore import Environment
+    return Environment().at(0.5, [6378137.0 + 10e3, 0.0, 0.0], [0.0, 300.0, 100.0]).to_dict()
+
+
 def _profile_at():
     """Environment.at for one point, by field (in process): where a step's time goes."""
     from envcore import Environment
@@ -125,19 +150,24 @@ def _profile_at():
         for _ in range(50):
             call()
         n = 500
-        t0 = time.perf_counter()
-        for _ in range(n):
-            call()
-        rows.append(["all fields" if inc is None else "+".join(inc),
-                     (time.perf_counter() - t0) / n * 1e6])
+        best = float("inf")
+        for _ in range(3):                      # best of 3: the cores are shared
+            t0 = time.perf_counter()
+            for _ in range(n):
+                call()
+            best = min(best, (time.perf_counter() - t0) / n)
+        rows.append(["all fields" if inc is None else "+".join(inc), best * 1e6])
     s = env.at(1.0, r, v)
-    t0 = time.perf_counter()
-    for _ in range(500):
-        s.to_dict()
-    rows.append(["sample.to_dict()", (time.perf_counter() - t0) / 500 * 1e6])
+    best = float("inf")
+    for _ in range(3):
+        t0 = time.perf_counter()
+        for _ in range(500):
+            s.to_dict()
+        best = min(best, (time.perf_counter() - t0) / 500)
+    rows.append(["sample.to_dict()", best * 1e6])
     print_table("Environment.at, one point (fast path), in process", ["fields", "us per call"],
                 rows, "geodetic is always included; fields other than it are the domains' own "
-                "cost for one point.")
+                "cost for one point (best of 3 runs of 500 calls).")
 
 
 def main() -> None:
@@ -189,16 +219,27 @@ def main() -> None:
             "endpoint", "JSON ms", "msgpack ms", "msgpack points/s", "JSON / msgpack"], rows,
             "target: binary at least 5x faster than JSON.")
 
-        seq = _ws_rate(srv.ws_url, N_WS, 1)
+        sample = json.loads(json.dumps(_sample()))
+        size = len(json.dumps({"type": "sample", "seq": 1, "id": None, "sample": sample}))
+        rows = []
+        for name, kw in (
+                (f"echo of {size} B (transport floor: uvicorn + FastAPI, no work)",
+                 {"path": "/echo", "echo_bytes": size}),
+                ("lightest sample (include=['geodetic'])", {"include": ["geodetic"]}),
+                ("sequential round trips (1 state per message)", {}),
+                ("sequential round trips, msgpack frames", {"binary": True})):
+            best = max(_ws_rate(srv.ws_url, N_WS, 1, **kw) for _ in range(2))
+            rows.append([name, best, best / 2000])
         pipe = _ws_rate(srv.ws_url, N_WS, 32)
         batched = _ws_batched(srv.ws_url, 20 * N_WS, 100)
+        rows += [["pipelined (32 messages in flight)", pipe, pipe / 2000],
+                 ["100 states per message (msgpack arrays)", batched, batched / 2000]]
         print_table("WebSocket vehicle stream, one client, default environment", [
-            "mode", "samples/s", "vs target 2000"],
-            [["sequential round trips (1 state per message)", seq, seq / 2000],
-             ["pipelined (32 messages in flight)", pipe, pipe / 2000],
-             ["100 states per message (msgpack arrays)", batched, batched / 2000]],
-            f"full sample (every field the build has) per state; {N_WS} messages for the "
-            "first two rows.")
+            "mode", "samples/s", "vs target 2000"], rows,
+            f"full sample (every field the build has) per state but the first two rows; "
+            f"{N_WS} messages per row (best of 2 runs for the sequential rows); the target "
+            "(issue 6) is the third row. A round trip is the floor (row 1) plus the service's "
+            "work; the machine's 2 cores are shared by client and server.")
     _profile_at()
 
 

@@ -48,6 +48,8 @@ class FrameCache:
         self.source = ephemeris_source
         self._rot: dict[int, tuple] = {}
         self._bodies: dict[int, np.ndarray] = {}
+        self._pairs: dict[int, tuple] = {}       # k -> nodes k, k+1 as floats (one epoch)
+        self._blocks: dict[int, list] = {}       # k -> Sun/Moon nodes k-1..k+2 as floats
         self._lock = threading.Lock()
 
     # ------------------------------------------------------------------ rotation
@@ -78,22 +80,49 @@ class FrameCache:
             self._rot[k] = node
         return node
 
+    def _rot_pair(self, k: int):
+        """Nodes k and k+1 as plain floats (q0, dq, w0, dw: 9-tuples, row-major; d0, dd),
+        kept per k so that one epoch's matrix is a few dozen float operations."""
+        pair = self._pairs.get(k)
+        if pair is None:
+            q0, w0, d0 = self._rot_node(k)
+            q1, w1, d1 = self._rot_node(k + 1)
+            fq0, fq1 = q0.ravel().tolist(), q1.ravel().tolist()
+            fw0, fw1 = w0.ravel().tolist(), w1.ravel().tolist()
+            pair = (fq0, [b - a for a, b in zip(fq0, fq1)], fw0,
+                    [b - a for a, b in zip(fw0, fw1)], d0, d1 - d0)
+            with self._lock:
+                if len(self._pairs) >= _MAX_NODES:
+                    self._pairs.clear()
+                self._pairs[k] = pair
+        return pair
+
     def gcrs_to_itrs(self, t: Epoch) -> np.ndarray:
-        """M (3, 3) with r_itrs = M r_gcrs at the scalar epoch ``t``."""
+        """M (3, 3) with r_itrs = M r_gcrs at the scalar epoch ``t``: Q, W and UT1-TT
+        interpolated linearly between the nodes, ERA exact, M = W R3(ERA) Q, in plain floats."""
         tt1, tt2 = (float(a) for a in t.jd2("tt"))
         sec = ((tt1 - _J2000) + tt2) * _DAY
         k = math.floor(sec / ROT_GRID_S)
         u = sec / ROT_GRID_S - k
-        q0, w0, d0 = self._rot_node(k)
-        q1, w1, d1 = self._rot_node(k + 1)
-        dut = d0 + u * (d1 - d0)
+        q0, dq, w0, dw, d0, dd = self._rot_pair(k)
+        dut = d0 + u * dd
         era = _era(tt1, tt2 + dut / _DAY)
-        r3 = _r3(era)
+        c, s = math.cos(era), math.sin(era)
         if self.model == "era":
-            return r3
-        q = q0 + u * (q1 - q0)
-        w = w0 + u * (w1 - w0)
-        return w @ r3 @ q
+            return np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
+        q = [a + u * d for a, d in zip(q0, dq)]
+        w = [a + u * d for a, d in zip(w0, dw)]
+        # A = R3(era) Q: rows c q0 + s q1, -s q0 + c q1, q2
+        a = (c * q[0] + s * q[3], c * q[1] + s * q[4], c * q[2] + s * q[5],
+             c * q[3] - s * q[0], c * q[4] - s * q[1], c * q[5] - s * q[2],
+             q[6], q[7], q[8])
+        return np.array([
+            [w[0] * a[0] + w[1] * a[3] + w[2] * a[6], w[0] * a[1] + w[1] * a[4] + w[2] * a[7],
+             w[0] * a[2] + w[1] * a[5] + w[2] * a[8]],
+            [w[3] * a[0] + w[4] * a[3] + w[5] * a[6], w[3] * a[1] + w[4] * a[4] + w[5] * a[7],
+             w[3] * a[2] + w[4] * a[5] + w[5] * a[8]],
+            [w[6] * a[0] + w[7] * a[3] + w[8] * a[6], w[6] * a[1] + w[7] * a[4] + w[8] * a[7],
+             w[6] * a[2] + w[7] * a[5] + w[8] * a[8]]])
 
     def gcrs_to_itrs_many(self, t: Epoch):
         """(..., 3, 3) matrices at the epochs ``t`` from the cached nodes, or None when the
@@ -189,20 +218,32 @@ class FrameCache:
             out[:, j] = self._bodies[k0 - 1 + j]
         return out
 
+    def _body_block(self, k: int):
+        """Nodes k-1 .. k+2 of the Sun and the Moon as one flat list of floats (node-major:
+        node j, then Sun x, y, z, Moon x, y, z), kept per k."""
+        block = self._blocks.get(k)
+        if block is None:
+            block = self._body_nodes(k).transpose(1, 0, 2).ravel().tolist()
+            with self._lock:
+                if len(self._blocks) >= _MAX_NODES:
+                    self._blocks.clear()
+                self._blocks[k] = block
+        return block
+
     def sun_moon_gcrs(self, t: Epoch):
         """(sun (3,), moon (3,)) geocentric GCRS positions (m) at the scalar epoch ``t``."""
         tt1, tt2 = (float(a) for a in t.jd2("tt"))
         sec = ((tt1 - _J2000) + tt2) * _DAY
         k = math.floor(sec / BODY_GRID_S)
         u = sec / BODY_GRID_S - k
-        nodes = self._body_nodes(k)
+        n = self._body_block(k)
         # Lagrange weights on the nodes -1, 0, 1, 2 at u in [0, 1)
         wm = -u * (u - 1.0) * (u - 2.0) / 6.0
         w0 = (u + 1.0) * (u - 1.0) * (u - 2.0) / 2.0
         w1 = -(u + 1.0) * u * (u - 2.0) / 2.0
         w2 = (u + 1.0) * u * (u - 1.0) / 6.0
-        pos = wm * nodes[:, 0] + w0 * nodes[:, 1] + w1 * nodes[:, 2] + w2 * nodes[:, 3]
-        return pos[0], pos[1]
+        pos = [wm * n[i] + w0 * n[6 + i] + w1 * n[12 + i] + w2 * n[18 + i] for i in range(6)]
+        return np.array(pos[:3]), np.array(pos[3:])
 
 
 def _r3(a: float) -> np.ndarray:

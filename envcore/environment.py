@@ -22,7 +22,11 @@ or a number: seconds since the environment's epoch. Vectorised over points; a si
 (``r_ecef_m`` of shape (3,) and a scalar ``t``) takes a fast path with plain floats, where Earth
 rotation and the Sun and Moon come from cached, interpolated grid nodes (``envcore._fastframe``:
 < 3e-10 rad, < 1 m from the direct functions); batches whose epochs span a few hours use the
-same caches, longer spans call envcore.rotation and envcore.ephemeris directly.
+same caches, longer spans call envcore.rotation and envcore.ephemeris directly. The one-point
+path's kernels give the vectorised models' numbers: atmosphere and gravity
+(``envcore._pointpath``, to 1e-15), the magnetic field (``magnetic.PointField``: the compiled
+kernels on one point, bit for bit), the shadow factor (``shadow.factor_point``); the sample's
+ISO epoch string is formatted from the cached UTC day (``_IsoDay``), ~50 us less per call.
 ``include=`` limits the sample to some fields (the others are None), e.g. a flight loop asks for
 ``("atmosphere", "wind", "gravity")`` only.
 
@@ -31,15 +35,23 @@ Policies (explicit, never silent):
   ``env.unavailable``; a configuration that names a model of an installed domain is checked
   against that domain's registry (UnknownModelError listing the valid names).
 - ``atmosphere.above_top = "vacuum"`` (default): points above the atmosphere model's validity
-  ceiling get density and pressure 0 and the temperature and speed of sound of the ceiling (an
-  orbit still samples cleanly); ``"error"`` raises OutOfDomainError instead.
+  ceiling (for ``table``, the table's last altitude) get every amount of gas 0 - pressure,
+  density, effective density (NRLMSISE-00) and the number densities - and the gas's own
+  properties of the ceiling: temperature, speed of sound, mean molar mass, dynamic and
+  kinematic viscosity (finite, so that an orbit still samples cleanly; mu/rho has no vacuum
+  value, so a Reynolds number is formed from the zero density, not from it); ``"error"``
+  raises OutOfDomainError instead.
 - ``magnetic.above_top = "extrapolate"`` (default): above the WMM's 850 km ceiling the model's
   internal-field potential is evaluated upward (what orbit tools do; accuracy degrades with
   external fields), never outside its 5-year span; ``"error"`` raises OutOfDomainError.
+  ``b_eci_nT`` is rotated with the environment's ``rotation`` (a ``magnetic.rotation`` option
+  is superseded by it).
 - Turbulence is stateful per vehicle: ``at(..., vehicle="id")`` advances that vehicle's Dryden
   filter (envcore.wind.DrydenTurbulence, one stream per vehicle seeded by (seed, crc32(id)),
   so a vehicle's turbulence never depends on the other vehicles) by whole
-  steps of ``dt_s`` of the vehicle's own time since its previous call; calls without a
+  steps of ``dt_s`` of the vehicle's own time since its previous call (a gap of more than 16
+  steps in one pass, ``DrydenTurbulence.record``, at the new call's conditions; beyond 100000
+  steps the filter restarts from stationarity); calls without a
   vehicle get ``turbulence_ned_m_s = None`` (no history to continue). Different vehicles never
   share turbulence state. Wind options are the mean model's and the turbulence model's
   registry parameters (``speed_ref_m_s``, ``intensity``, ``dt_s``, ...).
@@ -62,7 +74,7 @@ import numpy as np
 from . import geodesy, rotation
 from ._validate import as_float_array, as_vectors
 from .constants import WGS84_A_M, WGS84_E2, WGS84_F
-from .errors import DataUnavailableError, InputError, UnknownModelError
+from .errors import DataUnavailableError, EnvcoreError, InputError, UnknownModelError
 from .results import ResultMixin, to_jsonable
 from .timescales import Epoch
 
@@ -70,6 +82,8 @@ NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")
 
 PLANETS = ("earth",)
 FIELDS = ("geodetic", "atmosphere", "wind", "gravity", "magnetic", "ephemeris", "shadow")
+_ALL_FIELDS = frozenset(FIELDS)
+_INCLUDE_SETS: dict = {}        # include (tuple) -> the checked set of fields
 
 DEFAULTS: dict = {
     "name": "default",
@@ -302,10 +316,15 @@ class EnvironmentSample(ResultMixin):
         """Plain JSON-able dict (lists and floats); nested results as dicts."""
         out = {}
         for name, v in self.__dict__.items():
-            if name == "epoch":
+            if v is None or type(v) is float:
+                out[name] = v
+            elif type(v) is np.ndarray:
+                out[name] = v.tolist()
+            elif name == "epoch":
                 out["epoch"] = _plain(_iso(v) if isinstance(v, Epoch) else v)
             elif dataclasses.is_dataclass(v):
-                out[name] = {k: _plain(x) for k, x in v.__dict__.items()}
+                out[name] = {k: x if x is None or type(x) is float else _plain(x)
+                             for k, x in v.__dict__.items()}
             else:
                 out[name] = _plain(v)
         return out
@@ -327,21 +346,77 @@ class EnvironmentSample(ResultMixin):
 
 def _plain(v):
     """numpy -> lists/floats (the fast path of results.to_jsonable for flat values)."""
+    if v is None or type(v) is float or isinstance(v, (int, str, bool, list)):
+        return v
     if isinstance(v, np.ndarray):
         return v.tolist()
     if isinstance(v, np.generic):
         return v.item()
-    if v is None or isinstance(v, (float, int, str, bool, list)):
-        return v
+    if isinstance(v, float):
+        return float(v)
     return to_jsonable(v)
 
 
 def _iso(t: Epoch):
-    """ISO-8601 UTC with microseconds. One epoch: through datetime64 (a few microseconds;
-    inside a leap second it reads as the next second's start); arrays: ``Epoch.iso``."""
+    """ISO-8601 UTC with microseconds. One epoch: through datetime64 (inside a leap second it
+    reads as the next second's start), with the UTC day of the previous call kept
+    (:class:`_IsoDay`); arrays: ``Epoch.iso``."""
     if t.shape == ():
-        return str(np.datetime_as_string(np.datetime64(t.datetime64(), "us"))) + "Z"
+        return _ISO_DAY(t)
     return t.iso(6)
+
+
+def _iso_datetime64(t: Epoch) -> str:
+    return str(np.datetime_as_string(np.datetime64(t.datetime64(), "us"))) + "Z"
+
+
+class _IsoDay:
+    """The ISO string of one epoch without ERFA on every call (a stream answers each state
+    with its epoch: the leap-second table and the calendar cost ~30 us per epoch).
+
+    Keeps the UTC day of the previous call: its start as a two-part TT Julian date and its
+    date. Inside a day without a leap second UTC runs with TT, so the UTC time of day is the
+    TT time elapsed since the day's start; it is rounded as ``Epoch.datetime64`` rounds (to
+    the nanosecond, then down to the microsecond), which gives the same string as
+    :func:`_iso_datetime64` (tested; the two differ only when an instant lies within ~1e-11 s
+    of a half nanosecond just below a whole microsecond, where the last digit may differ by
+    one). Other days, the first call of a day and non-default time-scale overrides take
+    :func:`_iso_datetime64`."""
+
+    def __init__(self):
+        self._day = None      # (tt1, tt2 of the day's start, "YYYY-MM-DD"): replaced whole
+
+    def __call__(self, t: Epoch) -> str:
+        day = self._day
+        plain = t.tai_utc_override is None
+        if day is not None and plain:
+            s = ((float(t._tt1) - day[0]) + (float(t._tt2) - day[1])) * 86400.0
+            if 0.0 <= s < 86400.0:
+                us = round(s * 1e9) // 1000
+                if us < 86_400_000_000:
+                    sec, frac = divmod(us, 1_000_000)
+                    h, rest = divmod(sec, 3600)
+                    m, sec = divmod(rest, 60)
+                    return f"{day[2]}T{h:02d}:{m:02d}:{sec:02d}.{frac:06d}Z"
+        iso = _iso_datetime64(t)
+        if plain:
+            self._remember(iso[:10])
+        return iso
+
+    def _remember(self, date: str) -> None:
+        try:
+            start = Epoch(date + "T00:00:00Z")
+            y, mo, d = (int(x) for x in date.split("-"))
+            import datetime as _dt
+            nxt = _dt.date(y, mo, d) + _dt.timedelta(days=1)
+            end = Epoch(nxt.isoformat() + "T00:00:00Z")
+        except (EnvcoreError, ValueError, OverflowError):
+            return
+        if abs((end - start) - 86400.0) < 1e-6:          # no leap second in this day
+            self._day = (float(start._tt1), float(start._tt2), date)
+
+
+_ISO_DAY = _IsoDay()
 
 
 # ------------------------------------------------------------------------ scalar geodesy
@@ -377,32 +452,65 @@ def _ned_rows_scalar(phi: float, lam: float):
     return ((-sp * cl, -sp * sl, cp), (-sl, cl, 0.0), (-cp * cl, -cp * sl, -sp))
 
 
-def _sunlit(shadow, r, sun, moon) -> bool:
-    """True when neither the Earth nor the Moon can cover any of the Sun's disk as seen from
-    the point r (the conical model's c >= a + b for both, with a 1e-9 rad margin): then
-    ``shadow.factor`` is exactly 1.0 and need not be called. Same quantities as
-    envcore.effects.shadow.conical (Montenbruck & Gill 2000, sec. 3.4.2)."""
-    from .constants import R_MOON_M, R_SUN_M
-    x, y, z = float(r[0]), float(r[1]), float(r[2])
-    sx, sy, sz = float(sun[0]) - x, float(sun[1]) - y, float(sun[2]) - z
-    d_sun = math.sqrt(sx * sx + sy * sy + sz * sz)
-    a = math.asin(min(R_SUN_M / d_sun, 1.0))
-    for cx, cy, cz, radius in ((0.0, 0.0, 0.0, shadow.R_EARTH_M),
-                               (float(moon[0]), float(moon[1]), float(moon[2]), R_MOON_M)):
-        bx, by, bz = cx - x, cy - y, cz - z
-        d_body = math.sqrt(bx * bx + by * by + bz * bz)
-        b = math.asin(min(radius / max(d_body, radius), 1.0))
-        cosc = (sx * bx + sy * by + sz * bz) / (d_sun * d_body)
-        c = math.acos(max(-1.0, min(1.0, cosc)))
-        if c < a + b + 1e-9:
-            return False
-    return True
-
-
 def _rot3(rows, v):
     return np.array([rows[0][0] * v[0] + rows[0][1] * v[1] + rows[0][2] * v[2],
                      rows[1][0] * v[0] + rows[1][1] * v[1] + rows[1][2] * v[2],
                      rows[2][0] * v[0] + rows[2][1] * v[1] + rows[2][2] * v[2]])
+
+
+_NUMBER = (int, float, np.floating, np.integer)
+
+
+def _is_point(x) -> bool:
+    """One 3-vector (a list or tuple of three numbers, or an array of shape (3,))."""
+    if isinstance(x, np.ndarray):
+        return x.ndim == 1
+    if isinstance(x, (list, tuple)):
+        if len(x) == 3:
+            a, b, c = x
+            if type(a) is float and type(b) is float and type(c) is float:
+                return True
+            if all(isinstance(q, _NUMBER) and not isinstance(q, bool) for q in x):
+                return True
+        return np.ndim(x) == 1
+    return False
+
+
+def _point3(name: str, x):
+    """(x, y, z) floats of one finite 3-vector, or the InputError of ``as_vectors``."""
+    if len(x) == 3:
+        try:
+            a, b, c = float(x[0]), float(x[1]), float(x[2])
+        except (TypeError, ValueError):
+            a = math.nan
+        else:
+            if math.isfinite(a) and math.isfinite(b) and math.isfinite(c):
+                return a, b, c
+    arr = as_vectors(name, x)          # raises, naming the index
+    return float(arr[0]), float(arr[1]), float(arr[2])
+
+
+def _vacuum(state, zero):
+    """The vacuum policy on an AtmosphereState evaluated at (or below) the model's ceiling:
+    ``zero(value)`` applied to every quantity that measures the amount of gas (pressure,
+    density, effective density, the number densities), which are 0 in vacuum; the
+    properties of the gas itself (temperature, speed of sound, mean molar mass, dynamic and
+    kinematic viscosity, exospheric temperature) stay the ceiling's, so that an orbit samples
+    finite values (the kinematic viscosity mu/rho has no vacuum value; a Reynolds number must
+    be formed from the zero density, not from it)."""
+    kwargs = {}
+    for f in dataclasses.fields(state):
+        val = getattr(state, f.name)
+        if val is not None and _is_amount(f.name):
+            val = zero(val)
+        kwargs[f.name] = val if (val is None or isinstance(val, (str, float)) or np.ndim(val)
+                                 ) else np.asarray(val)[()]
+    return type(state)(**kwargs)
+
+
+def _is_amount(name: str) -> bool:
+    return (name in ("pressure_Pa", "density_kg_m3", "effective_density_kg_m3")
+            or name.startswith(("density_", "number_density_")))
 
 
 # --------------------------------------------------------------------------- environment
@@ -413,6 +521,7 @@ class Environment:
         self.config = validate_config(config)
         self.name = self.config["name"]
         self.epoch = Epoch(self.config["epoch"])
+        self._epoch_tt = (float(self.epoch._tt1), float(self.epoch._tt2))
         self.rotation_model = self.config["rotation"]
         self.ellipsoid = geodesy.ellipsoid(self.config["ellipsoid"])
         self.unavailable: dict[str, str] = {}
@@ -432,6 +541,7 @@ class Environment:
     def _setup_domains(self) -> None:
         cfg = self.config
         self._atm = self._grav = self._mag = self._eph = self._wind = self._effects = None
+        self._mag_point = None
         atm_mod = domain("atmosphere")
         if atm_mod is None:
             self.unavailable["atmosphere"] = "envcore.atmosphere is not part of this build"
@@ -450,8 +560,14 @@ class Environment:
             self.unavailable["magnetic"] = "envcore.magnetic is not part of this build"
         else:
             sec = cfg["magnetic"]
-            self._mag = (mag_mod, sec["model"], _options(sec, _SECTION_KEYS["magnetic"]),
-                         _model_info("magnetic", sec["model"]))
+            opts = _options(sec, _SECTION_KEYS["magnetic"])
+            # b_eci_nT is rotated with the environment's own rotation model (the option
+            # would be a second, conflicting one)
+            opts.pop("rotation", None)
+            self._mag = (mag_mod, sec["model"], opts, _model_info("magnetic", sec["model"]))
+            point = getattr(mag_mod, "PointField", None)
+            self._mag_point = (point(sec["model"], opts.get("secular_variation", True))
+                               if point is not None else None)
         if cfg["gravity"]["third_bodies"]:
             info = _model_info("gravity", cfg["gravity"]["model"]) if grav_mod else None
             names = {p.name for p in getattr(info, "parameters", ())}
@@ -492,6 +608,9 @@ class Environment:
                            if self._atm is not None else None)
         self._grav_point = (_pointpath.gravity_kernel(self._grav[1], self._grav[2])
                             if self._grav is not None else None)
+        self._atm_ceiling = self._atmosphere_top() if self._atm is not None else None
+        self._atm_vacuum = (self._atm_ceiling is not None
+                            and self.config["atmosphere"]["above_top"] == "vacuum")
         self._shadow = None
         if domain("effects") is not None and importlib.util.find_spec("envcore.effects.shadow"):
             if self._eph is not None:
@@ -510,12 +629,27 @@ class Environment:
         if t is None:
             return self.epoch
         if isinstance(t, (int, float, np.floating, np.integer)) and not isinstance(t, bool):
-            e = self.epoch     # = self.epoch + float(t), without the array conversions
-            return Epoch._from_tt(e._tt1, e._tt2 + float(t) / 86400.0, e)
+            return self._epoch_plus(float(t))
         arr = np.asarray(t)
         if arr.dtype.kind in "fiu":
             return self.epoch + as_float_array("t", arr)
         return Epoch(t)
+
+    def _epoch_plus(self, seconds: float) -> Epoch:
+        """self.epoch + seconds for one number, in plain floats (Epoch._from_tt's
+        normalisation: whole days into the first part, np.round's half-to-even as round())."""
+        if not math.isfinite(seconds):
+            raise InputError(f"t must be finite; got {seconds}", field="t")
+        e = self.epoch
+        tt2 = self._epoch_tt[1] + seconds / 86400.0
+        day = round(tt2)
+        obj = Epoch.__new__(Epoch)
+        obj._tt1, obj._tt2 = np.array(self._epoch_tt[0] + day), np.array(tt2 - day)
+        obj._cache = {}
+        obj.tai_utc_override = e.tai_utc_override
+        obj.dut1_override = e.dut1_override
+        obj.pm_override = e.pm_override
+        return obj
 
     def at(self, t, r_ecef_m, v_ecef_m_s=None, *, vehicle: str | None = None,
            include=None) -> EnvironmentSample:
@@ -523,26 +657,34 @@ class Environment:
         ECEF velocity ``v_ecef_m_s`` (m/s, default 0: needed for turbulence)."""
         want = self._include(include)
         epoch = self.epoch_at(t)
-        if (isinstance(r_ecef_m, (list, tuple, np.ndarray)) and np.ndim(r_ecef_m) == 1
-                and epoch.shape == () and (v_ecef_m_s is None or np.ndim(v_ecef_m_s) == 1)):
+        if (_is_point(r_ecef_m) and epoch.shape == ()
+                and (v_ecef_m_s is None or _is_point(v_ecef_m_s))):
             return self._at_point(epoch, r_ecef_m, v_ecef_m_s, vehicle, want)
         return self._at_array(epoch, r_ecef_m, v_ecef_m_s, vehicle, want)
 
     def _include(self, include):
         if include is None:
-            return frozenset(FIELDS)
+            return _ALL_FIELDS
         if isinstance(include, str):
             include = (include,)
+        key = (tuple(include) if isinstance(include, (list, tuple))
+               and all(isinstance(f, str) for f in include) else None)
+        known = _INCLUDE_SETS.get(key) if key is not None else None
+        if known is not None:
+            return known
         bad = [f for f in include if f not in FIELDS]
         if bad:
             raise InputError(f"unknown sample field {bad[0]!r}; valid: {', '.join(FIELDS)}",
                              field="include", valid_range=list(FIELDS))
-        return frozenset(include) | {"geodetic"}
+        want = frozenset(include) | {"geodetic"}
+        if key is not None and len(_INCLUDE_SETS) < 256:
+            _INCLUDE_SETS[key] = want
+        return want
 
     def _at_point(self, epoch, r, v, vehicle, want):
-        r = as_vectors("r_ecef_m", r)
-        v = np.zeros(3) if v is None else as_vectors("v_ecef_m_s", v)
-        x, y, z = float(r[0]), float(r[1]), float(r[2])
+        x, y, z = _point3("r_ecef_m", r)
+        r = np.array((x, y, z))
+        v = np.zeros(3) if v is None else np.array(_point3("v_ecef_m_s", v))
         if self.ellipsoid is geodesy.WGS84:
             phi, lam, h = _geodetic_scalar(x, y, z)
             lat, lon = math.degrees(phi), math.degrees(lam)
@@ -576,8 +718,8 @@ class Environment:
         if self.config["atmosphere"]["geoid"] and ("atmosphere" in want or "wind" in want):
             out["alt_msl_m"] = h - geodesy.geoid_undulation_m(lat, lon)
         if "atmosphere" in want and self._atm is not None:
-            state = (self._atm_point(out["alt_msl_m"]) if fast and self._atm_point is not None
-                     else None)
+            state = (self._atmosphere_point(out["alt_msl_m"])
+                     if fast and self._atm_point is not None else None)
             out["atmosphere"] = (state if state is not None
                                  else self._atmosphere(out["alt_msl_m"], lat, lon, epoch))
         if "wind" in want:
@@ -592,15 +734,20 @@ class Environment:
                     model, r, epoch if "third_bodies" in opts else None, **opts))
             out["gravity_ecef_m_s2"] = g
             out["gravity_ned_m_s2"] = to_ned(g)
+        # one point: the cached GCRS -> ITRS rotation, once for the magnetic field and the bodies
+        m = (self._frames.gcrs_to_itrs(epoch) if fast and (
+            ("magnetic" in want and self._mag is not None)
+            or (("ephemeris" in want or "shadow" in want) and self._eph is not None)) else None)
         if "magnetic" in want and self._mag is not None:
-            out["magnetic"] = self._magnetic(lat, lon, h, epoch, fast)
+            out["magnetic"] = self._magnetic(lat, lon, h, epoch, fast, m)
         if ("ephemeris" in want or "shadow" in want) and self._eph is not None:
-            self._bodies(out, epoch, fast)
+            self._bodies(out, epoch, fast, m)
             if "shadow" in want and self._shadow is not None:
                 # conical umbra/penumbra, Earth and Moon occulting (all positions in ECEF);
-                # one point in plain sight of the whole Sun needs no call (exactly 1.0)
-                if fast and _sunlit(self._shadow, r, out["sun_ecef_m"], out["moon_ecef_m"]):
-                    out["shadow_factor"] = 1.0
+                # one point in plain floats (shadow.factor_point: the same numbers)
+                if fast:
+                    out["shadow_factor"] = self._shadow.factor_point(
+                        r, out["sun_ecef_m"], out["moon_ecef_m"])
                 else:
                     out["shadow_factor"] = self._shadow.factor(
                         r, model="conical", r_sun_m=out["sun_ecef_m"],
@@ -666,23 +813,41 @@ class Environment:
                 turb.reset([idx])       # a long gap: the filter restarts from stationarity
                 steps = 1
         airspeed = float(np.linalg.norm(v_air))
-        for _ in range(steps):
-            state = turb.step(alt, airspeed, idx)
+        if steps <= _GUST_LOOP_STEPS:
+            for _ in range(steps):
+                state = turb.step(alt, airspeed, idx)
+        else:
+            # a gap of many steps at this state's conditions: the recursions in one pass
+            # (DrydenTurbulence.record: the same samples as that many step() calls, to
+            # rounding), of which the last is the gust now
+            rec = turb.record(steps, alt, airspeed, idx)
+            state = type(rec)(*(float(np.asarray(c)[-1]) for c in dataclasses.astuple(rec)))
         gust = np.asarray(state.ned_m_s(v_air), float)
         self._turb_last[vehicle] = (sec, gust)
         return gust
 
-    def _magnetic(self, lat, lon, h, epoch, fast):
+    def _magnetic(self, lat, lon, h, epoch, fast, m=None):
         mod, model, opts, info = self._mag
         opts = dict(opts)
         top = (info.validity.get("alt_m", (None, None))[1]
                if info is not None else None)
         dy = self._frames.decimal_year(epoch) if fast else None
-        if (self.config["magnetic"]["above_top"] == "extrapolate" and top is not None
-                and np.max(h) > top and not opts.get("allow_extrapolation")):
+        extrapolate = (self.config["magnetic"]["above_top"] == "extrapolate" and top is not None
+                       and (h if fast else np.max(h)) > top
+                       and not opts.get("allow_extrapolation"))
+        span = info.validity.get("decimal_year") if info is not None else None
+        if fast and self._mag_point is not None and (
+                not extrapolate or span is None or span[0] <= dy < span[1]):
+            # the compiled kernels on one point (magnetic.PointField: the same numbers as
+            # mod.field); None where it does not apply, then the general call below
+            f = self._mag_point(lat, lon, h, dy, rot=m.T,
+                                allow_extrapolation=bool(extrapolate
+                                                         or opts.get("allow_extrapolation")))
+            if f is not None:
+                return f
+        if extrapolate:
             # Upward continuation of the internal field above the WMM's ceiling, never outside
             # its time span: check the span here, then let the model extrapolate in height.
-            span = info.validity.get("decimal_year")
             years = np.asarray(dy if dy is not None else epoch.decimal_year())
             if span is not None and (years.min() < span[0] or years.max() >= span[1]):
                 from ._validate import check_range
@@ -691,7 +856,8 @@ class Environment:
             opts["allow_extrapolation"] = True
         if fast:   # decimal year and b_eci from the caches (see envcore._fastframe)
             f = mod.field(model, lat, lon, h, decimal_year=dy, rotation=None, **opts)
-            m = self._frames.gcrs_to_itrs(epoch)
+            if m is None:
+                m = self._frames.gcrs_to_itrs(epoch)
             return dataclasses.replace(f, b_eci_nT=m.T @ np.asarray(f.b_ecef_nT))
         m = self._frames.gcrs_to_itrs_many(epoch)
         if m is None:
@@ -699,34 +865,58 @@ class Environment:
         f = mod.field(model, lat, lon, h, epoch, rotation=None, **opts)
         return dataclasses.replace(f, b_eci_nT=np.einsum("...ji,...j->...i", m, f.b_ecef_nT))
 
-    def _atmosphere(self, alt, lat, lon, epoch):
-        mod, model, opts = self._atm
+    def _atmosphere_top(self):
+        """The atmosphere model's validity ceiling (m) for the vacuum policy, or None: the
+        registry's, or for ``table`` the table's own last altitude."""
         info = self._atm_info
         top = info.validity.get("alt_m", (None, None))[1] if info is not None else None
-        if isinstance(top, str):        # "table": the table's own top, handled by the model
-            top = None
+        if isinstance(top, str):        # "table": the top of the environment's own table
+            k = self._atm_point
+            if k is not None and getattr(k, "hi", None) is not None:
+                return float(k.hi)
+            try:
+                from .atmosphere import table
+                opts = self._atm[2]
+                nodes = table.parse_table(opts["table"], mean_molar_mass_kg_kmol=opts.get(
+                    "mean_molar_mass_kg_kmol", 28.9644),
+                    base_pressure_Pa=opts.get("base_pressure_Pa"))
+                return float(nodes[0][-1])
+            except Exception:  # noqa: BLE001 - a bad table: evaluation names the error
+                return None
+        return None if top is None else float(top)
+
+    def _atmosphere(self, alt, lat, lon, epoch):
+        mod, model, opts = self._atm
+        top = self._atm_ceiling
         if (self.config["atmosphere"]["above_top"] == "vacuum" and top is not None
                 and np.max(alt) > top):
             return self._atmosphere_vacuum(alt, lat, lon, epoch, top)
         return mod.evaluate(model, alt, lat, lon, epoch, **opts)
 
+    def _atmosphere_point(self, alt):
+        """The one-point kernel (envcore._pointpath), with the vacuum policy above its
+        ceiling; None where it does not apply (the general path then decides)."""
+        k = self._atm_point
+        state = k(alt)
+        if (state is None and self._atm_vacuum and alt > self._atm_ceiling
+                and k.hi == self._atm_ceiling):
+            ceiling = k(k.hi)
+            if ceiling is not None:
+                return _vacuum(ceiling, lambda val: 0.0)
+        return state
+
     def _atmosphere_vacuum(self, alt, lat, lon, epoch, top):
         mod, model, opts = self._atm
         above = np.asarray(alt) > top
         state = mod.evaluate(model, np.minimum(alt, top), lat, lon, epoch, **opts)
-        kwargs = {}
-        for f in dataclasses.fields(state):
-            val = getattr(state, f.name)
-            if f.name in ("density_kg_m3", "pressure_Pa") or f.name.startswith("density_"):
-                val = np.where(above, 0.0, val)
-            kwargs[f.name] = val if np.ndim(val) else np.asarray(val)[()]
-        return type(state)(**kwargs)
+        return _vacuum(state, lambda val: np.where(above, 0.0, val))
 
-    def _bodies(self, out, epoch, fast=False):
+    def _bodies(self, out, epoch, fast=False, m=None):
         mod, source = self._eph
         if fast:
             sun, moon = self._frames.sun_moon_gcrs(epoch)
-            m = self._frames.gcrs_to_itrs(epoch)
+            if m is None:
+                m = self._frames.gcrs_to_itrs(epoch)
             out["sun_eci_m"], out["moon_eci_m"] = sun, moon
             out["sun_ecef_m"], out["moon_ecef_m"] = m @ sun, m @ moon
             return
@@ -743,6 +933,9 @@ class Environment:
         out["sun_eci_m"], out["moon_eci_m"] = sun, moon
         out["sun_ecef_m"] = np.einsum("...ij,...j->...i", m, sun)
         out["moon_ecef_m"] = np.einsum("...ij,...j->...i", m, moon)
+
+
+_GUST_LOOP_STEPS = 16          # up to this many turbulence steps per call: step() in a loop
 
 
 def default_environment() -> Environment:

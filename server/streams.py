@@ -47,6 +47,7 @@ import math
 import time
 from typing import Any
 
+import msgpack
 import msgspec
 import numpy as np
 from fastapi import APIRouter, WebSocket, WebSocketDisconnect
@@ -58,6 +59,8 @@ from .errors import ServiceError, envcore_body
 
 router = APIRouter()
 TIME_OFFSET_LIMIT_S = 1e11    # = server.common.TIME_OFFSET_LIMIT_S
+_POSITION_LIMIT_M = 1e13      # = server.common.POSITION_LIMIT_M
+_SPEED_LIMIT_M_S = 299792458.0   # = server.common.SPEED_LIMIT_M_S
 _msgspec_json = msgspec.json.Encoder()
 MAX_VEHICLES_PER_ENVIRONMENT = 10000
 
@@ -278,11 +281,17 @@ def _vec(name: str, value, required: bool):
     if isinstance(value, np.ndarray):
         arr = value.astype(float, copy=False)
     elif (isinstance(value, list) and len(value) == 3
-          and all(isinstance(c, (int, float)) and not isinstance(c, bool) for c in value)):
-        if not all(math.isfinite(c) for c in value):
-            raise InputError(f"{name} must be finite; got {value}", field=name)
-        from .common import check_bounds
-        return check_bounds(name, value)
+          and all(type(c) is float or (isinstance(c, (int, float)) and not isinstance(c, bool))
+                  for c in value)):
+        # one vector of plain numbers (every step of a flight): checked in plain Python
+        lim = _POSITION_LIMIT_M if name.startswith("r_") else _SPEED_LIMIT_M_S
+        for c in value:
+            if not math.isfinite(c):
+                raise InputError(f"{name} must be finite; got {value}", field=name)
+            if not -lim <= c <= lim:
+                from .common import check_bounds
+                check_bounds(name, value)           # raises, naming the index
+        return value
     else:
         from .common import as_array
         arr = as_array(name, value)
@@ -303,13 +312,14 @@ def _when(env, msg: dict):
     if t is not None:
         if isinstance(t, bool) or not isinstance(t, (int, float, list, np.ndarray)):
             raise InputError(f"t must be a number of seconds; got {_short(t)}", field="t")
-        from .common import as_array, check_bounds
         if isinstance(t, (int, float)):
             if not math.isfinite(t):
                 raise InputError(f"t must be finite; got {t}", field="t")
             if abs(t) > TIME_OFFSET_LIMIT_S:
+                from .common import check_bounds
                 check_bounds("t", t)
             return env.epoch_at(float(t))
+        from .common import as_array
         arr = as_array("t", t)
         if arr.size == 0:
             raise InputError("t must hold at least one time", field="t")
@@ -347,6 +357,7 @@ def _check_id(vid):
 
 # ------------------------------------------------------------------------ vehicle stream
 MAX_BATCH = 256          # queued messages evaluated together in one vectorised call
+MIN_BATCH = 20           # ... when at least this many: below, the one-point path is faster
 QUEUE = 1024             # messages read ahead; beyond that the socket is not read (backpressure)
 
 
@@ -354,9 +365,15 @@ class _Job:
     __slots__ = ("seq", "vid", "msg", "r", "v", "when", "t", "include", "publish", "binary",
                  "error")
 
-    def __init__(self, **kw):
-        for k in self.__slots__:
-            setattr(self, k, kw.get(k))
+    def __init__(self, seq=None, vid=None, msg=None, r=None, v=None, when=None, t=None,
+                 include=None, publish=None, binary=None, error=None):
+        self.seq, self.vid, self.msg, self.r, self.v = seq, vid, msg, r, v
+        self.when, self.t, self.include, self.publish = when, t, include, publish
+        self.binary, self.error = binary, error
+
+
+def _ndim(x) -> int:
+    return 1 if isinstance(x, list) else np.ndim(x)    # _vec's lists are one vector
 
 
 def _prepare(ws, env, payload, binary, key_ok) -> _Job:
@@ -369,7 +386,7 @@ def _prepare(ws, env, payload, binary, key_ok) -> _Job:
         _check_id(vid)
         r = _vec("r_ecef_m", msg.get("r_ecef_m"), True)
         v = _vec("v_ecef_m_s", msg.get("v_ecef_m_s"), False)
-        if v is not None and np.ndim(r) != np.ndim(v):
+        if v is not None and _ndim(r) != _ndim(v):
             raise InputError(f"v_ecef_m_s must have the shape of r_ecef_m", field="v_ecef_m_s")
         when = _when(env, msg)
         include = msg.get("include")
@@ -386,9 +403,10 @@ def _prepare(ws, env, payload, binary, key_ok) -> _Job:
                                    "key (X-API-Key header or api_key query parameter)",
                                    field="api_key")
         t = msg.get("t")
+        one = _ndim(r) == 1
         return _Job(seq=seq, vid=vid, msg=msg, r=r, v=v, when=when, include=include,
-                    publish=bool(publish) and np.ndim(r) == 1, binary=binary,
-                    t=float(t) if isinstance(t, (int, float)) and np.ndim(r) == 1 else None)
+                    publish=bool(publish) and one, binary=binary,
+                    t=float(t) if isinstance(t, (int, float)) and one else None)
     except (EnvcoreError, ServiceError) as exc:
         return _Job(seq=seq, binary=binary, error=exc)
     except RecursionError:
@@ -440,9 +458,22 @@ def _body(env, job):
     return sample.to_dict()
 
 
+def _encode_reply(msg: dict, binary: bool):
+    """A reply as msgpack bytes or JSON text. A one-point sample is plain already (floats,
+    lists, strings, None: ``EnvironmentSample.to_dict``) and is encoded as it is; anything
+    else (numpy values, arrays) goes through the general encoders."""
+    try:
+        if binary:
+            return msgpack.packb(msg, use_bin_type=True)
+        return _msgspec_json.encode(msg).decode()
+    except (TypeError, ValueError, OverflowError):
+        return codec.pack(msg) if binary else _dumps(msg)
+
+
 async def _reply(ws, job, body) -> None:
-    msg = {"type": "sample", "seq": job.seq, "id": job.vid, "sample": body}
-    await (ws.send_bytes(codec.pack(msg)) if job.binary else ws.send_text(_dumps(msg)))
+    out = _encode_reply({"type": "sample", "seq": job.seq, "id": job.vid, "sample": body},
+                        job.binary)
+    await (ws.send_bytes(out) if job.binary else ws.send_text(out))
 
 
 async def _reader(ws, queue: asyncio.Queue) -> None:
@@ -490,8 +521,10 @@ async def vehicle_stream(ws: WebSocket, environment: str):
 
 
 async def _run(ws, env, jobs, hub, published) -> None:
-    """Evaluate and answer ``jobs`` in order; runs of batchable jobs with the same ``include``
-    go through one vectorised Environment.at."""
+    """Evaluate and answer ``jobs`` in order; runs of at least MIN_BATCH batchable jobs with
+    the same ``include`` go through one vectorised Environment.at (its fixed cost, ~1 ms for
+    the default environment, is ~15 one-point calls: measured, bench/service.py), shorter
+    runs through the one-point path, state by state."""
     i = 0
     while i < len(jobs):
         job = jobs[i]
@@ -504,7 +537,7 @@ async def _run(ws, env, jobs, hub, published) -> None:
             while (i + len(group) < len(jobs) and _batchable(env, jobs[i + len(group)])
                    and jobs[i + len(group)].include == job.include):
                 group.append(jobs[i + len(group)])
-        bodies = _evaluate(env, group) if len(group) > 1 else [None]
+        bodies = _evaluate(env, group) if len(group) >= MIN_BATCH else [None] * len(group)
         for j, body in zip(group, bodies):
             if body is None:
                 try:

@@ -20,6 +20,8 @@ All positions are geocentric and in one frame (ECI by convention); the Sun and M
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .._validate import as_vectors, scalar_out
@@ -68,6 +70,60 @@ def conical(r_m, r_sun_m, r_body_m=0.0, radius_m: float = R_EARTH_M,
                    np.where(c <= b - a, 0.0,
                             np.where(c < a - b, 1.0 - (b * b) / (a * a), partial)))
     return np.clip(chi, 0.0, 1.0)
+
+
+_asin, _acos = np.arcsin, np.arccos
+
+
+def conical_point(r_m, r_sun_m, r_body_m=(0.0, 0.0, 0.0), radius_m: float = R_EARTH_M,
+                  sun_radius_m: float = R_SUN_M) -> float:
+    """:func:`conical` for one point, in plain floats (the math module): the same formulas and
+    the same branches, for the one-point fast path of ``Environment.at`` (numpy's per-call
+    overhead is most of the vectorised model's cost for one point). The arcsines and
+    arccosines are numpy's (on one value, the same implementation as on arrays: libm's differ
+    by an ulp in ~10% of cases, and the penumbra's disk-overlap area amplifies an ulp of c
+    near the tangencies to ~1e-11); the rest is the same arithmetic in the same order, so the
+    result equals :func:`conical` to ~1e-15 (tests/effects). A point at the Sun's or the
+    occulter's centre (zero distance) is handed to :func:`conical`."""
+    x, y, z = float(r_m[0]), float(r_m[1]), float(r_m[2])
+    sx, sy, sz = float(r_sun_m[0]) - x, float(r_sun_m[1]) - y, float(r_sun_m[2]) - z
+    bx, by, bz = float(r_body_m[0]) - x, float(r_body_m[1]) - y, float(r_body_m[2]) - z
+    d_sun = math.sqrt(sx * sx + sy * sy + sz * sz)
+    d_body = math.sqrt(bx * bx + by * by + bz * bz)
+    if not (d_sun > 0.0 and d_body > 0.0 and math.isfinite(d_sun * d_body)):
+        return float(conical(np.asarray(r_m, float), np.asarray(r_sun_m, float),
+                             np.asarray(r_body_m, float), radius_m, sun_radius_m))
+    a = float(_asin(min(sun_radius_m / d_sun, 1.0)))
+    b = float(_asin(min(radius_m / max(d_body, radius_m), 1.0)))
+    cosc = ((sx * bx + sz * bz) + sy * by) / (d_sun * d_body)   # einsum's order of the sum
+    c = float(_acos(min(max(cosc, -1.0), 1.0)))
+    if c >= a + b:
+        return 1.0                                   # no overlap
+    if c <= b - a:
+        return 0.0                                   # umbra
+    if c < a - b:
+        chi = 1.0 - (b * b) / (a * a)                # annular
+    else:                                            # penumbra: the overlap of the two disks
+        xx = (c * c + a * a - b * b) / (2.0 * c)
+        yy = math.sqrt(max(a * a - xx * xx, 0.0))
+        area = (a * a * float(_acos(min(max(xx / a, -1.0), 1.0)))
+                + b * b * float(_acos(min(max((c - xx) / b, -1.0), 1.0))) - c * yy)
+        chi = 1.0 - area / (math.pi * a * a)
+    return min(max(chi, 0.0), 1.0)
+
+
+def factor_point(r_m, r_sun_m, r_moon_m=None, *, occulters=OCCULTERS) -> float:
+    """:func:`factor` with ``model="conical"`` for one point and given Sun (and Moon)
+    positions (any one frame), in plain floats: the product of :func:`conical_point` over the
+    occulters, as :func:`factor` multiplies them."""
+    chi = 1.0
+    if "earth" in occulters:
+        chi = chi * conical_point(r_m, r_sun_m, (0.0, 0.0, 0.0), R_EARTH_M)
+    if "moon" in occulters:
+        if r_moon_m is None:
+            raise InputError("the Moon position is needed (r_moon_m=)", field="r_moon_m")
+        chi = chi * conical_point(r_m, r_sun_m, r_moon_m, R_MOON_M)
+    return chi
 
 
 _KERNELS = {"cylindrical": cylindrical, "conical": conical}
@@ -124,4 +180,5 @@ MODELS = {
                      "Montenbruck & Gill 2000, Satellite Orbits, sec. 3.4.2, eqs. 3.85-3.89"),
 }
 
-__all__ = ["factor", "cylindrical", "conical", "MODELS", "R_EARTH_M", "OCCULTERS"]
+__all__ = ["factor", "factor_point", "cylindrical", "conical", "conical_point", "MODELS",
+           "R_EARTH_M", "OCCULTERS"]

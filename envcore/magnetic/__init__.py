@@ -33,7 +33,8 @@ from ..timescales import Epoch
 from ._coefficients import FILES, SPAN_YEARS, WMMCoefficients, load
 from . import _synthesis as _synth
 
-__all__ = ["field", "MagneticField", "MODELS", "coefficients", "model_for_year"]
+__all__ = ["field", "MagneticField", "MODELS", "PointField", "coefficients",
+           "model_for_year"]
 
 ALT_RANGE_M = (-1000.0, 850000.0)    # WMM report: "from 1 km below to 850 km above the ellipsoid"
 _POLAR_LAT_DEG = 55.0                # grid variation uses the polar-stereographic grid beyond this
@@ -214,6 +215,113 @@ def field(model: str = "wmm", lat_deg=0.0, lon_deg=0.0, alt_m=0.0, epoch=None, *
 def _scalar(a):
     a = np.asarray(a)
     return a[()] if a.ndim == 0 else a
+
+
+# ------------------------------------------------------------------------- one point, fast
+_tan = np.tan
+
+
+class PointField:
+    """:func:`field` at one point with the compiled kernels and little Python around them
+    (``Environment.at``'s one-point path: the vectorised call costs ~150 us on one point,
+    nearly all of it array handling). ``PointField(model, secular_variation=True)``, then
+    ``pf(lat_deg, lon_deg, alt_m, decimal_year, rot=None, allow_extrapolation=False)`` ->
+    :class:`MagneticField` of Python floats (vectors (3,) arrays), or None where the fast path
+    does not apply: outside the model's span or height range (without ``allow_extrapolation``),
+    a latitude beyond +-90 deg, or a build without ``envcore._ckernels`` - the caller then
+    calls :func:`field`, which raises or evaluates as usual. ``rot``: a (3, 3) ECEF -> ECI
+    matrix for ``b_eci_nT`` (None leaves it None).
+
+    The same kernels on the same numbers as :func:`field` for one epoch: the time-adjusted
+    coefficients g(t) = g(t0) + (t - t0) dg/dt (report eq. 9) are formed as ``_kernel`` forms
+    them, so the results are the vectorised ones bit for bit (tests/magnetic/test_point.py).
+    They are kept for the last decimal year asked (a flight asks for nearby epochs; forming
+    them again costs ~3 us, the synthesis and the elements ~3 us)."""
+
+    def __init__(self, model: str, secular_variation: bool = True):
+        self.model = model
+        self.rates = bool(secular_variation)
+        self._last = None               # (name, decimal year, g and h sets): immutable
+        self._ck = _synth._CK if _synth.BACKEND == "c" else None
+        self._names = sorted(FILES, key=lambda k: load(k).epoch_year)
+
+    def _name(self, year: float, allow: bool):
+        if self.model != "wmm":
+            return self.model
+        names = self._names
+        for name in reversed(names):    # as model_for_year: the last model starting before
+            if year >= load(name).epoch_year:
+                return name
+        return names[0] if allow else None
+
+    @staticmethod
+    @lru_cache(maxsize=None)
+    def _base(name: str, rates: bool):
+        """(g0, h0 sets) and (dg, dh sets), (2, nsets, 13, 13), so that base + dt * rate
+        stacks the sets of ``_kernel``: [g(t)] or [g(t), dg/dt] (dg + dt * 0 = dg exactly),
+        g in [0] and h in [1]."""
+        c = load(name)
+        zero = np.zeros_like(c.gd)
+        if rates:
+            base = np.stack([np.stack([c.g, c.gd]), np.stack([c.h, c.hd])])
+            rate = np.stack([np.stack([c.gd, zero]), np.stack([c.hd, zero])])
+        else:
+            base = np.stack([c.g[None], c.h[None]])
+            rate = np.stack([c.gd[None], c.hd[None]])
+        return c.epoch_year, c.span, base, rate
+
+    def __call__(self, lat_deg: float, lon_deg: float, alt_m: float, decimal_year: float,
+                 rot=None, allow_extrapolation: bool = False):
+        ck = self._ck
+        if ck is None or not -90.0 <= lat_deg <= 90.0:
+            return None
+        name = self._name(decimal_year, allow_extrapolation)
+        if name is None:
+            return None
+        t0, (lo, hi), base, rate = self._base(name, self.rates)
+        if allow_extrapolation:
+            if not alt_m >= -0.5 * 6371200.0:
+                return None
+        elif not (lo <= decimal_year < hi and ALT_RANGE_M[0] <= alt_m <= ALT_RANGE_M[1]):
+            return None
+        last = self._last
+        if last is not None and last[0] == name and last[1] == decimal_year:
+            gh = last[2]
+        else:
+            gh = base + (decimal_year - t0) * rate     # as _kernel: g(t0) + (t - t0) dg/dt
+            self._last = (name, decimal_year, gh)
+        g, h = gh[0], gh[1]
+        # sin, cos of the latitude and longitude as geodesy._sincos_deg (half-angle tangent;
+        # numpy's tan, which on one value is its array implementation: libm's differs by an
+        # ulp now and then)
+        tl = float(_tan(lat_deg * (np.pi / 360.0)))
+        tl2 = tl * tl
+        tm = float(_tan(lon_deg * (np.pi / 360.0)))
+        tm2 = tm * tm
+        pts = np.array([2.0 * tl / (1.0 + tl2), (1.0 - tl2) / (1.0 + tl2),
+                        2.0 * tm / (1.0 + tm2), (1.0 - tm2) / (1.0 + tm2),
+                        alt_m, lat_deg, lon_deg])
+        sp, cp, sl, cl, hh, la, lo_ = (pts[i:i + 1] for i in range(7))
+        nsets = g.shape[0]
+        b = np.empty(3 * nsets)
+        ck.wmm_synthesis(g, h, _synth.NMAX, _synth.WMM_REFERENCE_RADIUS_M, _synth.WGS84_A_M,
+                         WGS84_E2, sp, cp, sl, cl, hh, b)
+        k = len(_ELEMENTS) + (len(_RATES) if self.rates else 0)
+        out = np.empty(k + 9)
+        scal, vec = out[:k], out[k:].reshape(3, 1, 3)
+        if rot is not None:
+            rot = np.ascontiguousarray(rot, dtype=float)
+        ck.wmm_elements(b, None, sp, cp, sl, cl, la, lo_, WGS84_E2, self.rates, 0, scal,
+                        vec[0], vec[1], rot, vec[2] if rot is not None else None)
+        vals = scal.tolist()
+        fields = dict(zip(_ELEMENTS, vals))
+        if self.rates:
+            fields.update(zip(_RATES, vals[len(_ELEMENTS):]))
+        else:
+            fields.update(dict.fromkeys(_RATES))
+        return MagneticField(b_ned_nT=vec[0, 0], b_ecef_nT=vec[1, 0],
+                             b_eci_nT=vec[2, 0] if rot is not None else None,
+                             decimal_year=decimal_year, model=name, **fields)
 
 
 _ELEMENTS = ("north_nT", "east_nT", "down_nT", "horizontal_nT", "total_nT", "inclination_deg",

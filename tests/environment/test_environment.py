@@ -136,7 +136,8 @@ def test_shadow_factor_behind_and_before_the_earth():
 
 
 def test_sunlit_shortcut_equals_the_shadow_model():
-    """The fast path skips shadow.factor only where it is exactly 1.0."""
+    """The one-point path's shadow factor (shadow.factor_point, plain floats) is the shadow
+    model's, to the bit (the same operations in the same order)."""
     from envcore.environment import domain
     if domain("ephemeris") is None or domain("effects") is None:
         pytest.skip("needs envcore.ephemeris and envcore.effects")

@@ -214,3 +214,62 @@ def test_pipelined_batch_with_a_bad_point_keeps_order(live):
                                                       if i not in (5, 8)]
     env = Environment()
     assert_sample_close(replies[6]["sample"], env.at(6.0, R).to_dict())
+
+
+class _FakeSocket:
+    """What streams._prepare/_run use of a WebSocket (in process, no transport)."""
+
+    def __init__(self):
+        from server import Settings
+        self.sent = []
+        self.app = type("App", (), {})()
+        self.app.state = type("State", (), {"settings": Settings(data_dir="unused")})()
+
+    async def send_text(self, text):
+        self.sent.append(json.loads(text))
+
+    async def send_bytes(self, data):
+        self.sent.append(msgpack.unpackb(data))
+
+
+@pytest.mark.parametrize("binary", [False, True])
+def test_short_runs_take_the_one_point_path(monkeypatch, binary):
+    """Runs of queued states shorter than MIN_BATCH are answered one point at a time (the
+    vectorised call's fixed cost is larger), longer runs in one vectorised call; the answers
+    are the samples either way."""
+    import asyncio
+
+    from server import streams
+    calls = []
+    real = streams._evaluate
+    monkeypatch.setattr(streams, "_evaluate",
+                        lambda env, jobs: calls.append(len(jobs)) or real(env, jobs))
+    env = Environment()
+    ws = _FakeSocket()
+    pack = msgpack.packb if binary else json.dumps
+    sizes = (1, streams.MIN_BATCH - 1, streams.MIN_BATCH, 40)
+    for n in sizes:
+        jobs = [streams._prepare(ws, env, pack({"seq": i, "t": i * 0.5, "r_ecef_m": R,
+                                                "v_ecef_m_s": V}), binary, True)
+                for i in range(n)]
+        asyncio.run(streams._run(ws, env, jobs, streams.SceneHub(), set()))
+    assert calls == [streams.MIN_BATCH, 40]
+    assert len(ws.sent) == sum(sizes)
+    for m in ws.sent[:1 + streams.MIN_BATCH - 1] + ws.sent[-3:]:
+        assert m["type"] == "sample"
+        assert_sample_close(m["sample"], env.at(m["seq"] * 0.5, R, V).to_dict())
+
+
+def test_reply_encoding_plain_and_general():
+    from server import streams
+    sample = Environment().at(1.0, R, V).to_dict()
+    msg = {"type": "sample", "seq": 3, "id": None, "sample": sample}
+    assert json.loads(streams._encode_reply(msg, False)) == json.loads(streams._dumps(msg))
+    assert msgpack.unpackb(streams._encode_reply(msg, True)) == msgpack.unpackb(
+        streams.codec.pack(msg))
+    # numpy values (a batch body) take the general encoders
+    odd = {"type": "sample", "seq": 1, "sample": {"x": np.float64(1.5), "v": np.arange(3.0),
+                                                  "nan": float("nan")}}
+    assert json.loads(streams._encode_reply(odd, False))["sample"] == {
+        "x": 1.5, "v": [0.0, 1.0, 2.0], "nan": None}
+    assert msgpack.unpackb(streams._encode_reply(odd, True))["sample"]["x"] == 1.5
