@@ -216,7 +216,7 @@ def _rows(label, results):
         for k, v in s["kinds"].items():
             rows.append([label, i + 1, k, v["n"], f"{v['per_s']:.0f}", f"{v['p50_ms']:.1f}",
                          f"{v['p99_ms']:.1f}", f"{v['max_ms']:.0f}", s["errors"],
-                         f"{s.get('rss_mb', float('nan')):.0f}"])
+                         f"{s.get('rss_mb', float('nan')):.1f}"])
     return rows
 
 
