@@ -189,37 +189,35 @@ def _interp_daily(mjd_utc: np.ndarray, table: Finals, column: np.ndarray) -> np.
     return column[i] * (1.0 - u) + column[i + 1] * u
 
 
-def ut1_minus_utc_s(mjd_utc: np.ndarray) -> np.ndarray:
-    """UT1-UTC (s) at UTC MJD(s), interpolated; DataUnavailableError outside the table."""
+_UT1_OVERRIDE = "dut1_s=0.0 (UT1 = UTC, error up to 0.9 s)"
+_PM_OVERRIDE = "polar_motion_rad=(0.0, 0.0) (error up to ~15 m)"
+
+
+def _in_span(what: str, override: str, mjd_utc) -> tuple[np.ndarray, Finals]:
+    """The MJDs as an array and the table, or DataUnavailableError outside its span."""
     table = finals()
     mjd_utc = np.asarray(mjd_utc, dtype=float)
     bad = (mjd_utc < table.mjd_utc[0]) | (mjd_utc > table.mjd_utc[-1])
     if bad.any():
-        raise _span_error("UT1-UTC", "dut1_s=0.0 (UT1 = UTC, error up to 0.9 s)", mjd_utc, bad,
-                          table)
-    ut1_tai = _interp_daily(mjd_utc, table, table.ut1_tai_s)
-    return ut1_tai + tai_minus_utc_s(mjd_utc)
+        raise _span_error(what, override, mjd_utc, bad, table)
+    return mjd_utc, table
+
+
+def ut1_minus_utc_s(mjd_utc: np.ndarray) -> np.ndarray:
+    """UT1-UTC (s) at UTC MJD(s), interpolated; DataUnavailableError outside the table."""
+    mjd_utc, table = _in_span("UT1-UTC", _UT1_OVERRIDE, mjd_utc)
+    return _interp_daily(mjd_utc, table, table.ut1_tai_s) + tai_minus_utc_s(mjd_utc)
 
 
 def ut1_minus_tai_s(mjd_utc: np.ndarray) -> np.ndarray:
     """UT1-TAI (s) at UTC MJD(s), interpolated (continuous across leap seconds)."""
-    table = finals()
-    mjd_utc = np.asarray(mjd_utc, dtype=float)
-    bad = (mjd_utc < table.mjd_utc[0]) | (mjd_utc > table.mjd_utc[-1])
-    if bad.any():
-        raise _span_error("UT1-UTC", "dut1_s=0.0 (UT1 = UTC, error up to 0.9 s)", mjd_utc, bad,
-                          table)
+    mjd_utc, table = _in_span("UT1-UTC", _UT1_OVERRIDE, mjd_utc)
     return _interp_daily(mjd_utc, table, table.ut1_tai_s)
 
 
 def polar_motion_rad(mjd_utc: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Pole coordinates (xp, yp) in radians at UTC MJD(s), interpolated."""
-    table = finals()
-    mjd_utc = np.asarray(mjd_utc, dtype=float)
-    bad = (mjd_utc < table.mjd_utc[0]) | (mjd_utc > table.mjd_utc[-1])
-    if bad.any():
-        raise _span_error("Polar motion", "polar_motion_rad=(0.0, 0.0) (error up to ~15 m)",
-                          mjd_utc, bad, table)
+    mjd_utc, table = _in_span("Polar motion", _PM_OVERRIDE, mjd_utc)
     return (_interp_daily(mjd_utc, table, table.xp_rad),
             _interp_daily(mjd_utc, table, table.yp_rad))
 
