@@ -30,6 +30,20 @@ def _derived(t, p, rho, mm=M0):
             "kinematic_viscosity_m2_s": mu / rho}
 
 
+def ideal_gas_complete(t, p, rho, r):
+    """(T, p, rho) with a missing one derived from the other two by p = rho R T;
+    None when fewer than two are given."""
+    if t is not None and p is not None and rho is not None:
+        return t, p, rho
+    if t is not None and p is not None:
+        return t, p, p / (r * t)
+    if t is not None and rho is not None:
+        return t, rho * r * t, rho
+    if p is not None and rho is not None:
+        return p / (rho * r), p, rho
+    return None
+
+
 # ----------------------------------------------------------------------------- constant
 def compute_constant(alt_m, temperature_K=None, pressure_Pa=None, density_kg_m3=None,
                      mean_molar_mass_kg_kmol=M0):
@@ -43,14 +57,9 @@ def compute_constant(alt_m, temperature_K=None, pressure_Pa=None, density_kg_m3=
               ("density_kg_m3", density_kg_m3)) if v is not None}
     t, p, rho = (given.get("temperature_K"), given.get("pressure_Pa"),
                  given.get("density_kg_m3"))
-    if len(given) == 3:
-        pass
-    elif t is not None and p is not None:
-        rho = p / (r * t)
-    elif t is not None and rho is not None:
-        p = rho * r * t
-    elif p is not None and rho is not None:
-        t = p / (rho * r)
+    complete = ideal_gas_complete(t, p, rho, r)
+    if complete is not None:
+        t, p, rho = complete
     elif t is not None:
         p = P0_PA
         rho = p / (r * t)

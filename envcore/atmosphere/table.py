@@ -22,7 +22,7 @@ import numpy as np
 from .._validate import as_float_array
 from ..constants import G0_M_S2 as G0, M0_KG_KMOL as M0, R_STAR_J_KMOL_K as RSTAR
 from ..errors import InputError
-from .simple import _derived, _finite_positive
+from .simple import _derived, _finite_positive, ideal_gas_complete
 
 MAX_ROWS = 10000
 COLUMNS = ("alt_m", "temperature_K", "pressure_Pa", "density_kg_m3")
@@ -65,14 +65,9 @@ def parse_table(table, *, mean_molar_mass_kg_kmol=M0, base_pressure_Pa=None):
     r = RSTAR / mm
     t, p, rho = (cols.get("temperature_K"), cols.get("pressure_Pa"),
                  cols.get("density_kg_m3"))
-    if t is not None and p is not None and rho is not None:
-        pass
-    elif t is not None and p is not None:
-        rho = p / (r * t)
-    elif t is not None and rho is not None:
-        p = rho * r * t
-    elif p is not None and rho is not None:
-        t = p / (rho * r)
+    complete = ideal_gas_complete(t, p, rho, r)
+    if complete is not None:
+        t, p, rho = complete
     elif p is not None:
         dlnp = np.gradient(np.log(p), alt)
         if not (dlnp < 0).all():
