@@ -96,9 +96,16 @@ def run(max_examples: int = 100, seed: int = 20261212, workers: int = 2,
             "failures": rep.get("failures", []), "errors": rep.get("errors", []),
             "operations": rep.get("operations", {}), "requests": requests,
             "server_alive": alive, "server_log_tracebacks": log.count("Traceback"),
+            "server_log_errors": _error_blocks(log),
             "output": proc.stdout[-6000:] + proc.stderr[-2000:],
             "documented": sorted(f"{m.upper()} {p}" for p, ops in doc["paths"].items()
                                  for m in ops)}
+
+
+def _error_blocks(log: str, limit: int = 6000) -> str:
+    """The server log's tracebacks (what the failures' "details in the server log" point to)."""
+    i = log.find("Traceback")
+    return "" if i < 0 else log[max(0, i - 200):][:limit]
 
 
 def table_rows(result: dict) -> list:

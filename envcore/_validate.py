@@ -98,6 +98,22 @@ def broadcast_shape(**arrays) -> tuple:
                          field=next(iter(arrays))) from None
 
 
+def batch_shape(**named) -> tuple:
+    """The common batch shape of arrays given as ``name=(array, core_ndim)``: the leading
+    dimensions (all but the last ``core_ndim``: 0 for scalars, 1 for 3-vectors, 2 for
+    matrices) must broadcast; InputError naming every shape when they do not."""
+    named = {k: v for k, v in named.items() if v[0] is not None}
+    shape: tuple = ()
+    for name, (a, nd) in named.items():
+        try:
+            shape = np.broadcast_shapes(shape, np.shape(a)[:np.ndim(a) - nd])
+        except ValueError:
+            shapes = ", ".join(f"{k} {np.shape(v)}" for k, (v, _) in named.items())
+            raise InputError(f"batch sizes do not match at {name}: {shapes} (give n of each, "
+                             "or one to share)", field=name) from None
+    return shape
+
+
 def scalar_out(x):
     """Return numpy scalars for 0-d arrays (scalar in, scalar out), arrays otherwise."""
     x = np.asarray(x)

@@ -161,6 +161,9 @@ def validate_config(config: dict | None = None) -> dict:
                    f"with a letter or digit; got {name!r}", "name")
     if not isinstance(out["description"], str):
         raise _err("description must be a string", "description")
+    for key in ("planet", "rotation", "ellipsoid"):
+        if not isinstance(out[key], str):  # a name; an object here is a type error, not a model
+            raise _err(f"{key} must be a model name (a string); got {out[key]!r}", key)
     if out["planet"] not in PLANETS:
         raise _err(f"planet must be one of {', '.join(PLANETS)}; got {out['planet']!r}",
                    "planet", list(PLANETS))
@@ -214,6 +217,12 @@ def _check_sections(out: dict) -> None:
     if not isinstance(tb, list) or any(b not in ("sun", "moon") for b in tb):
         raise _err("gravity.third_bodies must be a list of 'sun' and/or 'moon'",
                    "gravity.third_bodies", ["sun", "moon"])
+    eph_mod = domain("ephemeris")
+    sources = list(eph_mod.SOURCES) if eph_mod is not None else None
+    if not isinstance(grav["ephemeris"], str) or (sources and grav["ephemeris"] not in sources):
+        raise _err("gravity.ephemeris (the third bodies' ephemeris) must be one of "
+                   f"{', '.join(sources or ['a source name'])}; got {grav['ephemeris']!r}",
+                   "gravity.ephemeris", sources)
     seed = out["wind"]["seed"]
     if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
         raise _err("wind.seed must be a non-negative integer", "wind.seed")

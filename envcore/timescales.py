@@ -124,6 +124,7 @@ class Epoch:
         obj._cache = {}
         obj._set_overrides(tai_utc_s, dut1_s, polar_motion_rad)
         a, b = np.broadcast_arrays(jd, jd2)
+        _check_jd_range(a + b, "jd")
         w = np.floor(a)  # whole days in the first part, the rest in the second
         j1, j2 = _normalise(w, (a - w) + b)
         obj._tt1, obj._tt2 = obj._to_tt(j1, j2, scale)
@@ -450,6 +451,23 @@ def _at(idx) -> str:
     return "" if idx is None else f" at index {idx}"
 
 
+# Julian dates accepted as numbers: from JD 0 (-4712-01-01 12:00, the start of the Julian
+# period) to 10000-01-01 (the last day a four-digit ISO year can name). ERFA's calendar routines
+# (jd2cal) work throughout; far outside it a double no longer resolves the seconds of a day and
+# the time-scale series (ERFA dtdb) overflow, so such a number is an input error, not a date.
+JD_RANGE = (0.0, 5373484.5)
+
+
+def _check_jd_range(jd, field: str) -> None:
+    bad = (jd < JD_RANGE[0]) | (jd > JD_RANGE[1])
+    if np.any(bad):
+        idx = first_index(bad)
+        got = np.asarray(jd)[idx] if idx is not None else jd
+        raise InputError(f"{field} as a Julian date must be within {JD_RANGE[0]:.1f}.."
+                         f"{JD_RANGE[1]:.1f} (-4712-01-01 to 10000-01-01); got {got:g}"
+                         f"{_at(idx)}", field=field, index=idx, valid_range=list(JD_RANGE))
+
+
 def _check_utc_range(jd_utc) -> None:
     """UTC is defined (with ERFA's tables) from 1960; earlier 'UTC' does not exist."""
     bad = np.asarray(jd_utc) < 2436934.5  # 1960-01-01
@@ -525,6 +543,7 @@ def _parse(value, scale):
     if arr.dtype.kind in "fiu":
         scale = _check_scale(scale)
         jd = as_float_array("epoch", arr)
+        _check_jd_range(jd, "epoch")
         w = np.floor(jd)
         return w, jd - w, scale
     raise InputError(f"epoch must be an ISO-8601 string, datetime, datetime64, Epoch or "

@@ -26,6 +26,40 @@ subscribers); see the README.
 """
 
 
+_FOLD = ("enum", "pattern", "minimum", "maximum", "minLength", "maxLength", "examples")
+
+
+def _tidy(doc: dict, max_points: int) -> dict:
+    """The document as the clients should read it: batch sizes (``maxItems`` marked with
+    ``schemas.LIMIT_KEY``) are this service's ENVCORE_MAX_POINTS; an optional query parameter's
+    documented constraints sit on its string/number schema, not beside ``anyOf [.., null]``."""
+    from .schemas import LIMIT_KEY
+
+    def walk(node):
+        if isinstance(node, dict):
+            if LIMIT_KEY in node and "maxItems" in node:
+                node["maxItems"] = max_points
+            for v in node.values():
+                walk(v)
+        elif isinstance(node, list):
+            for v in node:
+                walk(v)
+    walk(doc)
+    for ops in doc.get("paths", {}).values():
+        for op in ops.values():
+            for par in op.get("parameters", ()):
+                sch = par.get("schema", {})
+                alts = sch.get("anyOf")
+                moved = {k: sch[k] for k in _FOLD if k in sch}
+                if not moved or not alts or len(alts) != 2 or {"type": "null"} not in alts:
+                    continue
+                value = next(a for a in alts if a != {"type": "null"})
+                for k in moved:
+                    sch.pop(k)
+                value.update(moved)
+    return doc
+
+
 def _request_schemas_in_openapi(app: FastAPI) -> None:
     """The batch endpoints read their bodies themselves (JSON or msgpack), so FastAPI does not
     see their pydantic models: add those schemas to the document's components."""
@@ -44,8 +78,8 @@ def _request_schemas_in_openapi(app: FastAPI) -> None:
             for dname, dschema in js.pop("$defs", {}).items():
                 schemas.setdefault(dname, dschema)
             schemas.setdefault(name, js)
-        app.openapi_schema = doc
-        return doc
+        app.openapi_schema = _tidy(doc, app.state.settings.max_points)
+        return app.openapi_schema
 
     app.openapi = openapi
 
@@ -58,6 +92,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.store = EnvironmentStore(settings.data_dir, settings.max_environments)
     app.state.scene = SceneHub()
     app.state.ws_open = 0
+    from .offload import Offloader, default_threads
+    app.state.offload = Offloader(settings.compute_threads or default_threads())
     errors.install(app)
     from .routers import basics, catalogue, domains, effects, environments
     from . import streams

@@ -7,11 +7,11 @@ from typing import Any
 
 import erfa
 import numpy as np
-from fastapi import Request
+from fastapi import Query, Request
 from fastapi.responses import Response
 
 from envcore.errors import InputError
-from envcore.timescales import Epoch
+from envcore.timescales import SCALES, Epoch
 
 from . import codec
 from .errors import ServiceError
@@ -50,6 +50,32 @@ MATRIX_DOC = {"pattern": MATRIX_PATTERN, "examples": ["100,0,0,0,200,0,0,0,300"]
 
 
 
+def q(default=None, *, description: str | None = None, alias: str | None = None, **schema):
+    """A query parameter whose schema documents ``schema`` (enum, minimum, maximum, pattern,
+    examples: see server/schemas.py on what is enforced where)."""
+    return Query(default, description=description, alias=alias,
+                 json_schema_extra=schema or None)
+
+
+def scale_q():
+    return q("utc", description="time scale of numeric epochs", enum=list(SCALES))
+
+
+def env_q(description: str | None = None):
+    from .schemas import ENV_NAME_PATTERN
+    return q(None, alias="environment", description=description, pattern=ENV_NAME_PATTERN,
+             examples=["default"])
+
+
+def epoch_q(description: str | None = None):
+    from .schemas import EPOCH_DOC, EPOCH_EXAMPLE
+    return q(None, description=description or EPOCH_DOC, examples=[EPOCH_EXAMPLE])
+
+
+def lat_q(default=...):
+    return q(default, description="geodetic latitude, deg", minimum=-90.0, maximum=90.0)
+
+
 def settings(request: Request):
     return request.app.state.settings
 
@@ -77,6 +103,9 @@ def require_key(request: Request) -> None:
 def parse_epoch(value, scale: str = "utc", env=None, field: str = "epoch") -> Epoch:
     """An Epoch from an ISO string, a Julian date (number, in ``scale``), arrays of these, or
     None (the environment's epoch)."""
+    if not isinstance(scale, str) or scale.lower() not in SCALES:
+        raise InputError(f"scale must be one of {', '.join(SCALES)}; got {scale!r}",
+                         field="scale", valid_range=list(SCALES))
     if value is None:
         return env.epoch if env is not None else Epoch.now()
     try:
@@ -136,7 +165,26 @@ def query_list(text: str | None) -> list | None:
 async def read_body(request: Request, model, array_fields: tuple = ()) -> dict:
     """The request body as a dict: JSON validated by ``model`` (pydantic), or msgpack (arrays
     as numpy), with the same fields. The point limit is checked on the array fields."""
+    return parse_body(request, await request.body(), model, array_fields)
+
+
+async def batch(request: Request, model, array_fields: tuple, compute,
+                status_code: int = 200) -> Response:
+    """A POST endpoint's whole answer: read the body (on the loop), then decode and validate it
+    (``parse_body``), ``compute(body_dict)`` and encode the answer (``answer``) - in a compute
+    thread when the body is large (server/offload.py), right here when it is small."""
     raw = await request.body()
+    from .offload import OFFLOAD_BYTES, of
+
+    def work() -> Response:
+        return answer(request, compute(parse_body(request, raw, model, array_fields)),
+                      status_code)
+    return await of(request.app).run(work, heavy=len(raw) >= OFFLOAD_BYTES)
+
+
+def parse_body(request: Request, raw: bytes, model, array_fields: tuple = ()) -> dict:
+    """``read_body`` on the bytes already read (synchronous: runs in a compute thread for a
+    large body)."""
     ct = request.headers.get("content-type")
     if codec.is_msgpack(ct):
         data = codec.unpack(raw, request.app.state.settings.max_body_bytes)

@@ -91,11 +91,28 @@ def from_validation(errors: list) -> dict:
     more = f" ({len(errors) - 1} more problem(s))" if len(errors) > 1 else ""
     detail = f"{field or 'request'}: {msg}{where}{more}"
     index = None if not idx else (idx[0] if len(idx) == 1 else idx)
-    return body("InputError", detail, field, index)
+    valid = None
+    ctx = e.get("ctx") or {}
+    if e.get("type") in ("too_short", "too_long") and 3 in (ctx.get("min_length"),
+                                                            ctx.get("max_length")):
+        # a 3-vector (or a matrix row) of another length (server/schemas.py vectors)
+        got = ctx.get("actual_length")
+        detail = (f"{field or 'request'} must have 3 components (x, y, z); got {got}{where}"
+                  f"{more}")
+        valid = [3, 3]
+    elif e.get("type") == "too_short" and ctx.get("min_length") == 1:
+        detail = f"{field or 'request'}: give at least one point{where}{more}"
+        valid = [1, None]
+    return body("InputError", detail, field, index, valid)
+
+
+# union members pydantic puts into ``loc``: type names, and the tags of server/schemas.py's
+# one-value-or-a-batch unions
+_TAGS = frozenset(("one", "many"))
 
 
 def _is_type_name(n: str) -> bool:
-    return (n in ("float", "int", "str", "bool", "none", "list", "dict")
+    return (n in ("float", "int", "str", "bool", "none", "list", "dict") or n in _TAGS
             or n.startswith(("list[", "dict[", "function-", "tuple[", "constrained-"))
             or "[" in n)
 

@@ -15,6 +15,7 @@
 | ENVCORE_MAX_ENVIRONMENT_BYTES| 1048576                 | one environment configuration (as JSON)   |
 | ENVCORE_MAX_TABLE_ROWS       | 10000                   | rows of a table (atmosphere/wind tables)  |
 | ENVCORE_SCENE_STALE_S        | 10                      | a vehicle silent this long is "stale"     |
+| ENVCORE_COMPUTE_THREADS      | 0 (= cores, at most 8)  | threads for large batches (server/offload)|
 """
 from __future__ import annotations
 
@@ -41,6 +42,7 @@ class Settings:
     max_environment_bytes: int = 1024 * 1024
     max_table_rows: int = 10000
     scene_stale_s: float = 10.0
+    compute_threads: int = 0
     extra: dict = field(default_factory=dict)
 
     @classmethod
@@ -74,6 +76,8 @@ class Settings:
                      "max_table_rows"):
             if getattr(s, name) <= 0:
                 raise ValueError(f"ENVCORE_{name.upper()} must be positive")
+        if s.compute_threads < 0:
+            raise ValueError("ENVCORE_COMPUTE_THREADS must be 0 (one per core) or positive")
         return s
 
     def with_(self, **changes) -> "Settings":

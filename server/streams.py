@@ -56,6 +56,7 @@ from envcore.errors import EnvcoreError, InputError
 
 from . import codec
 from .errors import ServiceError, envcore_body
+from .offload import OFFLOAD_BYTES, OFFLOAD_POINTS, Offloader, of
 
 router = APIRouter()
 TIME_OFFSET_LIMIT_S = 1e11    # = server.common.TIME_OFFSET_LIMIT_S
@@ -103,14 +104,16 @@ class SceneHub:
         self.vehicles: dict[str, dict[str, tuple[dict, bytes]]] = {}
         self.subscribers: dict[str, set[Subscriber]] = {}
 
-    def publish(self, env: str, state: dict) -> None:
+    def publish(self, env: str, state: dict, frag: bytes | None = None) -> None:
+        """Publish one state (``frag``: its serialisation, when already made)."""
         vehicles = self.vehicles.setdefault(env, {})
         vid = state["id"]
         if vid not in vehicles and len(vehicles) >= MAX_VEHICLES_PER_ENVIRONMENT:
             raise InputError(f"environment {env!r} already has {len(vehicles)} vehicles on "
                              "its scene (the limit)", field="id",
                              valid_range=[0, MAX_VEHICLES_PER_ENVIRONMENT])
-        frag = _encode_state(state)
+        if frag is None:
+            frag = _encode_state(state)
         vehicles[vid] = (state, frag)
         for sub in self.subscribers.get(env, ()):
             sub.offer(vid, frag)
@@ -376,6 +379,11 @@ def _ndim(x) -> int:
     return 1 if isinstance(x, list) else np.ndim(x)    # _vec's lists are one vector
 
 
+def _points(r) -> int:
+    """Points of a prepared position: 1 for a vector, n for an (n, 3) array."""
+    return 1 if isinstance(r, list) or np.ndim(r) < 2 else int(np.shape(r)[0])
+
+
 def _prepare(ws, env, payload, binary, key_ok) -> _Job:
     """Decode and check one message (no evaluation); errors become error jobs."""
     seq = None
@@ -494,6 +502,7 @@ async def vehicle_stream(ws: WebSocket, environment: str):
     hub: SceneHub = ws.app.state.scene
     published: set[str] = set()
     key_ok = _key_ok(ws)
+    offload = of(ws.app)
     queue: asyncio.Queue = asyncio.Queue(QUEUE)
     reader = asyncio.create_task(_reader(ws, queue))
     with _Conn(ws.app):
@@ -510,8 +519,12 @@ async def vehicle_stream(ws: WebSocket, environment: str):
                         closed = True
                         break
                     items.append(nxt)
-                jobs = [_prepare(ws, env, p, b, key_ok) for p, b in items]
-                await _run(ws, env, jobs, hub, published)
+                if any(len(p) >= OFFLOAD_BYTES for p, _ in items):   # decode in a thread
+                    jobs = await offload.run(lambda: [_prepare(ws, env, p, b, key_ok)
+                                                      for p, b in items])
+                else:
+                    jobs = [_prepare(ws, env, p, b, key_ok) for p, b in items]
+                await _run(ws, env, jobs, hub, published, offload)
         except (WebSocketDisconnect, RuntimeError, OSError):
             pass
         finally:
@@ -520,11 +533,15 @@ async def vehicle_stream(ws: WebSocket, environment: str):
                 hub.remove(env.name, vid)
 
 
-async def _run(ws, env, jobs, hub, published) -> None:
+async def _run(ws, env, jobs, hub, published, offload=None) -> None:
     """Evaluate and answer ``jobs`` in order; runs of at least MIN_BATCH batchable jobs with
     the same ``include`` go through one vectorised Environment.at (its fixed cost, ~1 ms for
     the default environment, is ~15 one-point calls: measured, bench/service.py), shorter
-    runs through the one-point path, state by state."""
+    runs through the one-point path, state by state. A run of OFFLOAD_POINTS states, and a
+    message of as many points (with its encoding), are evaluated in a compute thread
+    (server/offload.py); one-point messages, the stream's every step, stay on the loop."""
+    if offload is None:
+        offload = getattr(ws.app.state, "offload", None) or Offloader(1)
     i = 0
     while i < len(jobs):
         job = jobs[i]
@@ -537,16 +554,23 @@ async def _run(ws, env, jobs, hub, published) -> None:
             while (i + len(group) < len(jobs) and _batchable(env, jobs[i + len(group)])
                    and jobs[i + len(group)].include == job.include):
                 group.append(jobs[i + len(group)])
-        bodies = _evaluate(env, group) if len(group) >= MIN_BATCH else [None] * len(group)
+        if len(group) >= OFFLOAD_POINTS:
+            bodies = await offload.run(lambda: _evaluate(env, group))
+        elif len(group) >= MIN_BATCH:
+            bodies = _evaluate(env, group)
+        else:
+            bodies = [None] * len(group)
         for j, body in zip(group, bodies):
+            if body is None and _points(j.r) >= OFFLOAD_POINTS:   # one large array message
+                out = await _guarded(ws, j, lambda: _encode_reply(
+                    {"type": "sample", "seq": j.seq, "id": j.vid, "sample": _body(env, j)},
+                    j.binary), offload)
+                if out is not None:
+                    await (ws.send_bytes(out) if j.binary else ws.send_text(out))
+                continue      # (array messages are never published: publish needs one point)
             if body is None:
-                try:
-                    body = _body(env, j)
-                except (EnvcoreError, ServiceError) as exc:
-                    await _send_error(ws, j.seq, exc, j.binary)
-                    continue
-                except Exception as exc:  # noqa: BLE001 - a bug: answer, log, keep the socket
-                    await _send_error(ws, j.seq, _internal(exc), j.binary)
+                body = await _guarded(ws, j, lambda: _body(env, j))
+                if body is None:
                     continue
             if j.publish:
                 try:
@@ -557,6 +581,18 @@ async def _run(ws, env, jobs, hub, published) -> None:
                     continue
             await _reply(ws, j, body)
         i += len(group)
+
+
+async def _guarded(ws, job, func, offload=None):
+    """``func()`` (in a compute thread with ``offload``); an error answers ``job``'s seq with
+    an error message instead, and gives None."""
+    try:
+        return await offload.run(func) if offload is not None else func()
+    except (EnvcoreError, ServiceError) as exc:
+        await _send_error(ws, job.seq, exc, job.binary)
+    except Exception as exc:  # noqa: BLE001 - a bug: answer, log, keep the socket
+        await _send_error(ws, job.seq, _internal(exc), job.binary)
+    return None
 
 
 # -------------------------------------------------------------------------- scene stream
@@ -624,8 +660,9 @@ def _scene_state(env, msg) -> dict:
     return _state(env, msg, seq, r, v)
 
 
-def _publish_states(env, hub, msg, published) -> list:
-    """Publish the state(s) of one scene message; returns the errors (with their index)."""
+def _check_states(env, msg) -> tuple[list, bool]:
+    """Check and serialise the state(s) of one scene message, publishing nothing (it may run
+    in a compute thread): ([(index, state, fragment, error)], batch?)."""
     kind = msg.get("type", "state")
     if kind == "state":
         items, batch = [msg], False
@@ -641,20 +678,48 @@ def _publish_states(env, hub, msg, published) -> list:
         raise InputError("scene messages are {type: 'state', id, t|epoch, r_ecef_m, "
                          "v_ecef_m_s, extra} or {type: 'states', states: [...]}",
                          field="type", valid_range=["state", "states"])
-    errors = []
+    out = []
     for i, item in enumerate(items):
         try:
             state = _scene_state(env, item)
-            hub.publish(env.name, state)
-            published.add(state["id"])
+            out.append((i, state, _encode_state(state), None))
         except (EnvcoreError, ServiceError) as exc:
             if not batch:
                 raise
-            body = _error_body(exc)
-            body["detail"] = f"states[{i}]: {body['detail']}"
-            body["index"] = i
-            errors.append(body)
+            out.append((i, None, None, exc))
+    return out, batch
+
+
+def _publish_checked(env, hub, checked, batch, published) -> list:
+    """Publish checked states on the hub (on the loop); the error bodies, by index."""
+    errors = []
+    for i, state, frag, exc in checked:
+        if exc is None:
+            try:
+                hub.publish(env.name, state, frag)
+                published.add(state["id"])
+                continue
+            except (EnvcoreError, ServiceError) as err:
+                if not batch:
+                    raise
+                exc = err
+        body = _error_body(exc)
+        body["detail"] = f"states[{i}]: {body['detail']}"
+        body["index"] = i
+        errors.append(body)
     return errors
+
+
+def _scene_message(ws, env, payload, binary, mode, key_ok) -> tuple[list, bool]:
+    """Decode and check one message of a scene socket (``_check_states``)."""
+    msg = _decode(ws, payload, binary)
+    if mode == "subscribe":
+        raise InputError("this socket was opened with mode=subscribe: it does not publish",
+                         field="mode")
+    if not key_ok:
+        raise ServiceError(401, "Unauthorized", "publishing to the scene needs the API key",
+                           field="api_key")
+    return _check_states(env, msg)
 
 
 @router.websocket("/v1/scene/{environment}")
@@ -674,6 +739,7 @@ async def scene_stream(ws: WebSocket, environment: str):
     sub = Subscriber(ws) if mode != "publish" else None
     published: set[str] = set()
     key_ok = _key_ok(ws)
+    offload = of(ws.app)
     sender = None
     with _Conn(ws.app):
         try:
@@ -692,14 +758,12 @@ async def scene_stream(ws: WebSocket, environment: str):
             while True:
                 payload, binary = await _receive(ws)
                 try:
-                    msg = _decode(ws, payload, binary)
-                    if mode == "subscribe":
-                        raise InputError("this socket was opened with mode=subscribe: it does "
-                                         "not publish", field="mode")
-                    if not key_ok:
-                        raise ServiceError(401, "Unauthorized", "publishing to the scene needs "
-                                           "the API key", field="api_key")
-                    for body in _publish_states(env, hub, msg, published):
+                    # a large batch is decoded, checked and serialised in a compute thread;
+                    # the hub (and every socket) is touched on the loop only
+                    checked, batch = await offload.run(
+                        lambda: _scene_message(ws, env, payload, binary, mode, key_ok),
+                        heavy=len(payload) >= OFFLOAD_BYTES)
+                    for body in _publish_checked(env, hub, checked, batch, published):
                         await _send(ws, {"type": "error", "seq": None, "error": body}, binary)
                 except (EnvcoreError, ServiceError) as exc:
                     await _send_error(ws, None, exc, binary)

@@ -212,3 +212,13 @@ def test_scalar_in_scalar_out():
     assert t.shape == () and np.ndim(t.jd("tt")) == 0
     assert isinstance(t.iso(), str)
     assert re.fullmatch(r"Epoch\('2026-12-12T12:00:00\.000Z'\)", repr(t))
+
+
+@pytest.mark.parametrize("jd", [-3.3e16, 4.2e262, 5373485.0, -0.5])
+def test_julian_dates_outside_the_calendar_are_input_errors(jd):
+    # found by schemathesis: 4.2e262 went through ERFA dtdb to NaN and crashed downstream;
+    # a number outside JD 0 .. 10000-01-01 is not a date, and says so
+    with pytest.raises(InputError, match="Julian date must be within"):
+        Epoch([2451545.0, jd], scale="tdb")
+    with pytest.raises(InputError, match="Julian date must be within"):
+        Epoch.from_jd(jd, scale="tt")

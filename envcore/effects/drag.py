@@ -20,10 +20,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validate import as_float_array, as_vectors, check_range, scalar_out
+from .._validate import as_float_array, as_vectors, batch_shape, check_range, scalar_out
 from ..constants import EARTH_ROTATION_RATE_RAD_S
 from ..errors import InputError
 from ..results import ResultMixin
+
+
+def _optional(name, value):
+    return None if value is None else as_float_array(name, value)
 
 
 def force_N(v_rel_m_s, density_kg_m3, cd, area_m2):
@@ -97,6 +101,13 @@ def drag(r_m, v_m_s, epoch=None, *, cd=2.2, area_m2=1.0, density_kg_m3=None,
     local NED frame. ``cop_offset_m``: centre of pressure minus centre of mass, in ``frame``.
     """
     r = as_vectors("r_m", r_m)
+    batch_shape(r_m=(r, 1), v_m_s=(as_vectors("v_m_s", v_m_s), 1),
+                epoch=(None if epoch is None else np.empty(getattr(epoch, "shape", ())), 0),
+                density_kg_m3=(_optional("density_kg_m3", density_kg_m3), 0),
+                cd=(_optional("cd", cd), 0), area_m2=(_optional("area_m2", area_m2), 0),
+                mass_kg=(_optional("mass_kg", mass_kg), 0),
+                wind_ned_m_s=(_optional("wind_ned_m_s", wind_ned_m_s), 1),
+                cop_offset_m=(_optional("cop_offset_m", cop_offset_m), 1))
     v_rel = relative_velocity(r, v_m_s, epoch, frame, wind_ned_m_s, rotation)
     if density_kg_m3 is None:
         if frame == "eci":

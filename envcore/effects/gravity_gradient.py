@@ -27,7 +27,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import constants as K
-from .._validate import as_float_array, as_vectors
+from .._validate import as_float_array, as_vectors, batch_shape
 from ..errors import InputError, OutOfDomainError
 
 _STEP_M = 10.0
@@ -71,6 +71,8 @@ def torque(inertia_kg_m2, r_m, dcm_body_from_frame=None, model="point", epoch=No
     r = as_vectors("r_m", r_m)
     dcm = np.eye(3) if dcm_body_from_frame is None else _matrices("dcm_body_from_frame",
                                                                    dcm_body_from_frame)
+    # the batch dimensions (leading shapes) must broadcast: n inertias with n positions, ...
+    batch_shape(inertia_kg_m2=(inertia, 2), r_m=(r, 1), dcm_body_from_frame=(dcm, 2))
     r2 = np.einsum("...i,...i->...", r, r)
     if r2.size and r2.min() == 0.0:
         raise OutOfDomainError("gravity-gradient torque is undefined at the centre (r = 0)",

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validate import as_float_array, as_vectors, check_range, scalar_out
+from .._validate import as_float_array, as_vectors, batch_shape, check_range, scalar_out
 from ..constants import AU_M, SOLAR_PRESSURE_1AU_N_M2
 from ..errors import InputError
 from ..registry import ModelInfo, Parameter, lookup
@@ -55,6 +55,8 @@ def flat_plate(r_m, r_sun_m, normal, area_m2, reflectivity, shadow=1.0,
     xi = as_float_array("reflectivity", reflectivity)
     check_range("area_m2", area, 0.0, None, error=InputError)
     check_range("reflectivity", xi, 0.0, 1.0, error=InputError)
+    batch_shape(r_m=(r, 1), r_sun_m=(r_sun, 1), normal=(n, 1), area_m2=(area, 0),
+                reflectivity=(xi, 0), shadow=(np.asarray(shadow), 0))
     norm = np.linalg.norm(n, axis=-1, keepdims=True)
     if np.any(norm == 0):
         raise InputError("normal must be a non-zero vector", field="normal")
@@ -79,6 +81,8 @@ def cannonball(r_m, r_sun_m, area_m2, cr=1.3, shadow=1.0):
     cr = as_float_array("cr", cr)
     check_range("area_m2", area, 0.0, None, error=InputError)
     check_range("cr", cr, 0.0, 2.0, error=InputError)
+    batch_shape(r_m=(r, 1), r_sun_m=(r_sun, 1), area_m2=(area, 0), cr=(cr, 0),
+                shadow=(np.asarray(shadow), 0))
     p = pressure_N_m2(r, r_sun) * np.asarray(shadow, float)
     return (-p * cr * area)[..., None] * _sun_unit(r, r_sun)
 
@@ -124,9 +128,13 @@ def force(r_eci_m, epoch=None, *, model: str = "cannonball", area_m2=1.0, cr=1.3
     if mass_kg is not None:
         m = as_float_array("mass_kg", mass_kg)
         check_range("mass_kg", m, 1e-12, None, error=InputError)
+        batch_shape(r_eci_m=(r, 1), mass_kg=(m, 0))
         acc = f / m[..., None]
-    torque = None if cop_offset_m is None else np.cross(as_vectors("cop_offset_m",
-                                                                   cop_offset_m), f)
+    torque = None
+    if cop_offset_m is not None:
+        cop = as_vectors("cop_offset_m", cop_offset_m)
+        batch_shape(r_eci_m=(r, 1), cop_offset_m=(cop, 1))
+        torque = np.cross(cop, f)
     return SRPResult(force_N=f, acceleration_m_s2=acc, torque_N_m=torque,
                      shadow_factor=scalar_out(chi), pressure_N_m2=pressure_N_m2(r, r_sun),
                      sun_direction=_sun_unit(r, r_sun))

@@ -11,8 +11,8 @@ from envcore.errors import InputError
 from envcore.timescales import SCALES
 
 from .. import schemas as S
-from ..common import (VECTOR_DOC, MATRIX_DOC, answer, as_array, body_doc, environment, match_length, parse_epoch,
-                      query_vector, read_body)
+from ..common import (VECTOR_DOC, answer, as_array, batch, body_doc, env_q, environment,
+                      epoch_q, lat_q, match_length, parse_epoch, q, query_vector, scale_q)
 
 router = APIRouter()
 
@@ -42,12 +42,11 @@ def _time(t) -> dict:
 
 @router.get("/v1/time", response_model=S.TimeResponse, responses=S.ERRORS, tags=["time"])
 async def time_get(request: Request,
-                   epoch: Optional[str] = Query(None, description=S.EPOCH_DOC +
-                                                " (or now, when no environment is named)"),
-                   scale: str = "utc", environment_: Optional[str] = Query(
-                       None, alias="environment")):
+                   epoch: Optional[str] = epoch_q(S.EPOCH_DOC + " (or now, when no "
+                                                  "environment is named)"),
+                   scale: str = scale_q(), environment_: Optional[str] = env_q()):
     """One epoch in every time scale (UTC, TAI, TT, UT1, TDB), with ERA and GMST."""
-    env = environment(request, environment_) if environment_ else None
+    env = environment(request, environment_) if environment_ is not None else None
     return answer(request, _time(parse_epoch(epoch, scale, env)))
 
 
@@ -55,9 +54,11 @@ async def time_get(request: Request,
              openapi_extra=body_doc(S.TimeRequest))
 async def time_post(request: Request):
     """Many epochs at once (arrays of ISO strings or Julian dates)."""
-    b = await read_body(request, S.TimeRequest, ("epoch",))
-    env = environment(request, b.get("environment")) if b.get("environment") else None
-    return answer(request, _time(parse_epoch(b.get("epoch"), b.get("scale", "utc"), env)))
+    def compute(b):
+        name = b.get("environment")
+        env = environment(request, name) if name is not None else None
+        return _time(parse_epoch(b.get("epoch"), b.get("scale", "utc"), env))
+    return await batch(request, S.TimeRequest, ("epoch",), compute)
 
 
 # ------------------------------------------------------------------------------- frames
@@ -106,13 +107,17 @@ def _transform(request, from_frame, to_frame, r, v, epoch, scale, model, env_nam
 @router.get("/v1/frames/transform", response_model=S.TransformResponse, responses=S.ERRORS,
             tags=["frames"])
 async def transform_get(request: Request,
-                        from_frame: str = Query(..., description="gcrs|eci or itrs|ecef"),
-                        to_frame: str = Query(..., description="gcrs|eci or itrs|ecef"),
-                        r_m: str = Query(..., description="x,y,z in metres", json_schema_extra=VECTOR_DOC),
-                        v_m_s: Optional[str] = Query(None, description="vx,vy,vz in m/s", json_schema_extra=VECTOR_DOC),
-                        epoch: Optional[str] = Query(None, description=S.EPOCH_DOC),
-                        scale: str = "utc", model: Optional[str] = None,
-                        environment_: Optional[str] = Query(None, alias="environment")):
+                        from_frame: str = q(..., description="gcrs|eci or itrs|ecef",
+                                            enum=S.FRAMES),
+                        to_frame: str = q(..., description="gcrs|eci or itrs|ecef",
+                                          enum=S.FRAMES),
+                        r_m: str = q(..., description="x,y,z in metres", **VECTOR_DOC),
+                        v_m_s: Optional[str] = q(None, description="vx,vy,vz in m/s",
+                                                 **VECTOR_DOC),
+                        epoch: Optional[str] = epoch_q(), scale: str = scale_q(),
+                        model: Optional[str] = q(None, description="rotation model",
+                                                 enum=S.ROTATION_MODELS),
+                        environment_: Optional[str] = env_q()):
     """Position (and velocity) between GCRS (ECI) and ITRS (ECEF), with the rotation matrix."""
     return answer(request, _transform(request, from_frame, to_frame,
                                       query_vector(r_m, "r_m"),
@@ -123,10 +128,11 @@ async def transform_get(request: Request,
 @router.post("/v1/frames/transform", response_model=S.TransformResponse, responses=S.ERRORS,
              tags=["frames"], openapi_extra=body_doc(S.TransformRequest))
 async def transform_post(request: Request):
-    b = await read_body(request, S.TransformRequest, ("r_m", "v_m_s", "epoch"))
-    return answer(request, _transform(request, b["from_frame"], b["to_frame"], b["r_m"],
-                                      b.get("v_m_s"), b.get("epoch"), b.get("scale", "utc"),
-                                      b.get("model"), b.get("environment")))
+    return await batch(request, S.TransformRequest, ("r_m", "v_m_s", "epoch"),
+                       lambda b: _transform(request, b["from_frame"], b["to_frame"], b["r_m"],
+                                            b.get("v_m_s"), b.get("epoch"),
+                                            b.get("scale", "utc"), b.get("model"),
+                                            b.get("environment")))
 
 
 # ------------------------------------------------------------------------------ geodesy
@@ -139,13 +145,15 @@ def _ell(request, ellipsoid, env_name):
     return "wgs84"
 
 
-_ENV_Q = Query(None, alias="environment", description="take the ellipsoid from this "
-               "environment")
+_ENV_Q = env_q("take the ellipsoid from this environment")
+_ELL_Q = q(None, description="wgs84 or grs80 (default: the environment's, else wgs84)",
+           enum=S.ELLIPSOIDS)
 
 @router.get("/v1/geodesy/geodetic-to-ecef", response_model=S.EcefResponse, responses=S.ERRORS,
             tags=["geodesy"])
-async def to_ecef_get(request: Request, lat_deg: float, lon_deg: float, alt_m: float = 0.0,
-                      ellipsoid: Optional[str] = None, environment_: Optional[str] = _ENV_Q):
+async def to_ecef_get(request: Request, lat_deg: float = lat_q(), lon_deg: float = Query(...),
+                      alt_m: float = 0.0, ellipsoid: Optional[str] = _ELL_Q,
+                      environment_: Optional[str] = _ENV_Q):
     """Geodetic latitude, longitude (deg) and ellipsoidal height (m) -> ECEF (m)."""
     return answer(request, {"r_ecef_m": geodesy.geodetic_to_ecef(
         lat_deg, lon_deg, alt_m, _ell(request, ellipsoid, environment_))})
@@ -154,18 +162,19 @@ async def to_ecef_get(request: Request, lat_deg: float, lon_deg: float, alt_m: f
 @router.post("/v1/geodesy/geodetic-to-ecef", response_model=S.EcefResponse, responses=S.ERRORS,
              tags=["geodesy"], openapi_extra=body_doc(S.GeodeticRequest))
 async def to_ecef_post(request: Request):
-    b = await read_body(request, S.GeodeticRequest, ("lat_deg", "lon_deg", "alt_m"))
-    lat, lon, h = (as_array(k, b.get(k, 0.0)) for k in ("lat_deg", "lon_deg", "alt_m"))
-    match_length(lat_deg=lat, lon_deg=lon, alt_m=h)
-    return answer(request, {"r_ecef_m": geodesy.geodetic_to_ecef(
-        lat, lon, h, _ell(request, b.get("ellipsoid"), b.get("environment")))})
+    def compute(b):
+        lat, lon, h = (as_array(k, b.get(k, 0.0)) for k in ("lat_deg", "lon_deg", "alt_m"))
+        match_length(lat_deg=lat, lon_deg=lon, alt_m=h)
+        return {"r_ecef_m": geodesy.geodetic_to_ecef(
+            lat, lon, h, _ell(request, b.get("ellipsoid"), b.get("environment")))}
+    return await batch(request, S.GeodeticRequest, ("lat_deg", "lon_deg", "alt_m"), compute)
 
 
 @router.get("/v1/geodesy/ecef-to-geodetic", response_model=S.GeodeticResponse,
             responses=S.ERRORS, tags=["geodesy"])
 async def to_geodetic_get(request: Request,
-                          r_ecef_m: str = Query(..., description="x,y,z in metres", json_schema_extra=VECTOR_DOC),
-                          ellipsoid: Optional[str] = None,
+                          r_ecef_m: str = q(..., description="x,y,z in metres", **VECTOR_DOC),
+                          ellipsoid: Optional[str] = _ELL_Q,
                           environment_: Optional[str] = _ENV_Q):
     """ECEF (m) -> geodetic latitude, longitude (deg) and ellipsoidal height (m)."""
     lat, lon, h = geodesy.ecef_to_geodetic(query_vector(r_ecef_m, "r_ecef_m"),
@@ -176,16 +185,17 @@ async def to_geodetic_get(request: Request,
 @router.post("/v1/geodesy/ecef-to-geodetic", response_model=S.GeodeticResponse,
              responses=S.ERRORS, tags=["geodesy"], openapi_extra=body_doc(S.EcefRequest))
 async def to_geodetic_post(request: Request):
-    b = await read_body(request, S.EcefRequest, ("r_ecef_m",))
-    lat, lon, h = geodesy.ecef_to_geodetic(as_array("r_ecef_m", b["r_ecef_m"]),
-                                           _ell(request, b.get("ellipsoid"),
-                                                b.get("environment")))
-    return answer(request, {"lat_deg": lat, "lon_deg": lon, "alt_m": h})
+    def compute(b):
+        lat, lon, h = geodesy.ecef_to_geodetic(as_array("r_ecef_m", b["r_ecef_m"]),
+                                               _ell(request, b.get("ellipsoid"),
+                                                    b.get("environment")))
+        return {"lat_deg": lat, "lon_deg": lon, "alt_m": h}
+    return await batch(request, S.EcefRequest, ("r_ecef_m",), compute)
 
 
 @router.get("/v1/geodesy/ned-basis", response_model=S.NedBasisResponse, responses=S.ERRORS,
             tags=["geodesy"])
-async def ned_get(request: Request, lat_deg: float, lon_deg: float):
+async def ned_get(request: Request, lat_deg: float = lat_q(), lon_deg: float = Query(...)):
     """Rows North, East, Down in ECEF: v_ned = M v_ecef."""
     return answer(request, {"ned_basis": geodesy.ned_basis(lat_deg, lon_deg)})
 
@@ -193,10 +203,11 @@ async def ned_get(request: Request, lat_deg: float, lon_deg: float):
 @router.post("/v1/geodesy/ned-basis", response_model=S.NedBasisResponse, responses=S.ERRORS,
              tags=["geodesy"], openapi_extra=body_doc(S.LatLonRequest))
 async def ned_post(request: Request):
-    b = await read_body(request, S.LatLonRequest, ("lat_deg", "lon_deg"))
-    lat, lon = as_array("lat_deg", b["lat_deg"]), as_array("lon_deg", b["lon_deg"])
-    match_length(lat_deg=lat, lon_deg=lon)
-    return answer(request, {"ned_basis": geodesy.ned_basis(lat, lon)})
+    def compute(b):
+        lat, lon = as_array("lat_deg", b["lat_deg"]), as_array("lon_deg", b["lon_deg"])
+        match_length(lat_deg=lat, lon_deg=lon)
+        return {"ned_basis": geodesy.ned_basis(lat, lon)}
+    return await batch(request, S.LatLonRequest, ("lat_deg", "lon_deg"), compute)
 
 
 def _geoid(lat, lon):
@@ -207,7 +218,7 @@ def _geoid(lat, lon):
 
 @router.get("/v1/geodesy/geoid", response_model=S.GeoidResponse, responses=S.ERRORS,
             tags=["geodesy"])
-async def geoid_get(request: Request, lat_deg: float, lon_deg: float):
+async def geoid_get(request: Request, lat_deg: float = lat_q(), lon_deg: float = Query(...)):
     """EGM96 geoid height above the WGS84 ellipsoid (m)."""
     return answer(request, _geoid(lat_deg, lon_deg))
 
@@ -215,7 +226,8 @@ async def geoid_get(request: Request, lat_deg: float, lon_deg: float):
 @router.post("/v1/geodesy/geoid", response_model=S.GeoidResponse, responses=S.ERRORS,
              tags=["geodesy"], openapi_extra=body_doc(S.LatLonRequest))
 async def geoid_post(request: Request):
-    b = await read_body(request, S.LatLonRequest, ("lat_deg", "lon_deg"))
-    lat, lon = as_array("lat_deg", b["lat_deg"]), as_array("lon_deg", b["lon_deg"])
-    match_length(lat_deg=lat, lon_deg=lon)
-    return answer(request, _geoid(lat, lon))
+    def compute(b):
+        lat, lon = as_array("lat_deg", b["lat_deg"]), as_array("lon_deg", b["lon_deg"])
+        match_length(lat_deg=lat, lon_deg=lon)
+        return _geoid(lat, lon)
+    return await batch(request, S.LatLonRequest, ("lat_deg", "lon_deg"), compute)

@@ -19,8 +19,8 @@ from envcore.registry import lookup
 from .. import schemas as S
 from ..codec import flat_dict
 from ..catalogue import registry, require_domain
-from ..common import (VECTOR_DOC, MATRIX_DOC, answer, as_array, body_doc, environment, match_length, parse_epoch,
-                      query_vector, read_body)
+from ..common import (VECTOR_DOC, answer, as_array, batch, body_doc, env_q, environment,
+                      epoch_q, lat_q, match_length, parse_epoch, q, query_vector, scale_q)
 
 router = APIRouter()
 
@@ -119,12 +119,12 @@ def _fields(result) -> dict:
 @router.get("/v1/atmosphere", response_model=S.AtmosphereResponse, responses=S.ERRORS,
             tags=["atmosphere"])
 async def atmosphere_get(request: Request, alt_m: float,
-                         model: Optional[str] = Query(None, description="us76, isa2, isa3, "
-                                                      "nrlmsise00, ... (see /v1/models)"),
-                         lat_deg: float = 0.0, lon_deg: float = 0.0,
-                         epoch: Optional[str] = Query(None, description=S.EPOCH_DOC),
-                         scale: str = "utc",
-                         environment_: Optional[str] = Query(None, alias="environment")):
+                         model: Optional[str] = q(None, description="us76, isa2, isa3, "
+                                                  "nrlmsise00, ... (see /v1/models)",
+                                                  enum=S.ATMOSPHERE_MODELS),
+                         lat_deg: float = lat_q(0.0), lon_deg: float = 0.0,
+                         epoch: Optional[str] = epoch_q(), scale: str = scale_q(),
+                         environment_: Optional[str] = env_q()):
     """Atmosphere at one point; model options (f107, f107a, ap, ...) as further parameters."""
     return answer(request, _atmosphere(request, model, alt_m, lat_deg, lon_deg, epoch, scale,
                                        environment_, _extra_query(request, _ATM_Q)))
@@ -134,11 +134,11 @@ async def atmosphere_get(request: Request, alt_m: float,
              tags=["atmosphere"], openapi_extra=body_doc(S.AtmosphereRequest))
 async def atmosphere_post(request: Request):
     """Atmosphere at many points (arrays broadcast; JSON or msgpack)."""
-    b = await read_body(request, S.AtmosphereRequest, ("alt_m", "lat_deg", "lon_deg", "epoch"))
-    return answer(request, _atmosphere(request, b.get("model"), b["alt_m"],
-                                       b.get("lat_deg", 0.0), b.get("lon_deg", 0.0),
-                                       b.get("epoch"), b.get("scale", "utc"),
-                                       b.get("environment"), b.get("options", {})))
+    return await batch(request, S.AtmosphereRequest, ("alt_m", "lat_deg", "lon_deg", "epoch"),
+                       lambda b: _atmosphere(request, b.get("model"), b["alt_m"],
+                                             b.get("lat_deg", 0.0), b.get("lon_deg", 0.0),
+                                             b.get("epoch"), b.get("scale", "utc"),
+                                             b.get("environment"), b.get("options", {})))
 
 
 # ------------------------------------------------------------------------------ gravity
@@ -170,12 +170,13 @@ def _gravity(request, model, r, epoch, scale, env_name, options):
 @router.get("/v1/gravity", response_model=S.GravityResponse, responses=S.ERRORS,
             tags=["gravity"])
 async def gravity_get(request: Request,
-                      r_ecef_m: str = Query(..., description="x,y,z in metres (ECEF)", json_schema_extra=VECTOR_DOC),
-                      model: Optional[str] = Query(None, description="point, j2, zonal6, "
-                                                   "spherical_harmonics, ... (see /v1/models)"),
-                      epoch: Optional[str] = Query(None, description=S.EPOCH_DOC),
-                      scale: str = "utc",
-                      environment_: Optional[str] = Query(None, alias="environment")):
+                      r_ecef_m: str = q(..., description="x,y,z in metres (ECEF)",
+                                        **VECTOR_DOC),
+                      model: Optional[str] = q(None, description="point, j2, zonal6, "
+                                               "spherical_harmonics, ... (see /v1/models)",
+                                               enum=S.GRAVITY_MODELS),
+                      epoch: Optional[str] = epoch_q(), scale: str = scale_q(),
+                      environment_: Optional[str] = env_q()):
     """Gravitational acceleration (ECEF and NED, m/s^2) at one point; options (degree, ...) as
     further parameters."""
     return answer(request, _gravity(request, model, query_vector(r_ecef_m, "r_ecef_m"), epoch,
@@ -185,10 +186,10 @@ async def gravity_get(request: Request,
 @router.post("/v1/gravity", response_model=S.GravityResponse, responses=S.ERRORS,
              tags=["gravity"], openapi_extra=body_doc(S.GravityRequest))
 async def gravity_post(request: Request):
-    b = await read_body(request, S.GravityRequest, ("r_ecef_m", "epoch"))
-    return answer(request, _gravity(request, b.get("model"), b["r_ecef_m"], b.get("epoch"),
-                                    b.get("scale", "utc"), b.get("environment"),
-                                    b.get("options", {})))
+    return await batch(request, S.GravityRequest, ("r_ecef_m", "epoch"),
+                       lambda b: _gravity(request, b.get("model"), b["r_ecef_m"], b.get("epoch"),
+                                          b.get("scale", "utc"), b.get("environment"),
+                                          b.get("options", {})))
 
 
 # ----------------------------------------------------------------------------- magnetic
@@ -208,12 +209,12 @@ def _magnetic(request, model, lat, lon, alt, epoch, scale, env_name, options=Non
 
 @router.get("/v1/magnetic", response_model=S.MagneticResponse, responses=S.ERRORS,
             tags=["magnetic"])
-async def magnetic_get(request: Request, lat_deg: float, lon_deg: float, alt_m: float = 0.0,
-                       model: Optional[str] = Query(None, description="wmm2010, wmm2015, "
-                                                    "wmm2020, wmm2025"),
-                       epoch: Optional[str] = Query(None, description=S.EPOCH_DOC),
-                       scale: str = "utc",
-                       environment_: Optional[str] = Query(None, alias="environment")):
+async def magnetic_get(request: Request, lat_deg: float = lat_q(), lon_deg: float = Query(...),
+                       alt_m: float = 0.0,
+                       model: Optional[str] = q(None, description="wmm2010, wmm2015, "
+                                                "wmm2020, wmm2025", enum=S.MAGNETIC_MODELS),
+                       epoch: Optional[str] = epoch_q(), scale: str = scale_q(),
+                       environment_: Optional[str] = env_q()):
     """Geomagnetic field (NED components, intensity, inclination, declination) at one point."""
     return answer(request, _magnetic(request, model, lat_deg, lon_deg, alt_m, epoch, scale,
                                      environment_, _extra_query(request, _MAG_Q)))
@@ -222,10 +223,11 @@ async def magnetic_get(request: Request, lat_deg: float, lon_deg: float, alt_m: 
 @router.post("/v1/magnetic", response_model=S.MagneticResponse, responses=S.ERRORS,
              tags=["magnetic"], openapi_extra=body_doc(S.MagneticRequest))
 async def magnetic_post(request: Request):
-    b = await read_body(request, S.MagneticRequest, ("lat_deg", "lon_deg", "alt_m", "epoch"))
-    return answer(request, _magnetic(request, b.get("model"), b["lat_deg"], b["lon_deg"],
-                                     b.get("alt_m", 0.0), b.get("epoch"), b.get("scale", "utc"),
-                                     b.get("environment"), b.get("options", {})))
+    return await batch(request, S.MagneticRequest, ("lat_deg", "lon_deg", "alt_m", "epoch"),
+                       lambda b: _magnetic(request, b.get("model"), b["lat_deg"], b["lon_deg"],
+                                           b.get("alt_m", 0.0), b.get("epoch"),
+                                           b.get("scale", "utc"), b.get("environment"),
+                                           b.get("options", {})))
 
 
 # ---------------------------------------------------------------------------- ephemeris
@@ -251,10 +253,15 @@ def _ephemeris(request, body, epoch, scale, source, frame, env_name):
 
 @router.get("/v1/ephemeris", response_model=S.EphemerisResponse, responses=S.ERRORS,
             tags=["ephemeris"])
-async def ephemeris_get(request: Request, body: str = Query(..., description="sun or moon"),
-                        epoch: Optional[str] = Query(None, description=S.EPOCH_DOC),
-                        scale: str = "utc", source: Optional[str] = None, frame: str = "eci",
-                        environment_: Optional[str] = Query(None, alias="environment")):
+async def ephemeris_get(request: Request,
+                        body: str = q(..., description="sun or moon", enum=S.BODIES),
+                        epoch: Optional[str] = epoch_q(), scale: str = scale_q(),
+                        source: Optional[str] = q(None, description="analytic, de405, de421 "
+                                                  "(default: the environment's)",
+                                                  enum=S.EPHEMERIS_SOURCES),
+                        frame: str = q("eci", description="eci (GCRS) or ecef (ITRS)",
+                                       enum=["eci", "ecef"]),
+                        environment_: Optional[str] = env_q()):
     """Geocentric position of the Sun or the Moon (m), in ECI (GCRS) or ECEF (ITRS, with the
     environment's rotation model)."""
     return answer(request, _ephemeris(request, body, epoch, scale, source, frame, environment_))
@@ -263,7 +270,7 @@ async def ephemeris_get(request: Request, body: str = Query(..., description="su
 @router.post("/v1/ephemeris", response_model=S.EphemerisResponse, responses=S.ERRORS,
              tags=["ephemeris"], openapi_extra=body_doc(S.EphemerisRequest))
 async def ephemeris_post(request: Request):
-    b = await read_body(request, S.EphemerisRequest, ("epoch",))
-    return answer(request, _ephemeris(request, b["body"], b.get("epoch"), b.get("scale", "utc"),
-                                      b.get("source"), b.get("frame", "eci"),
-                                      b.get("environment")))
+    return await batch(request, S.EphemerisRequest, ("epoch",),
+                       lambda b: _ephemeris(request, b["body"], b.get("epoch"),
+                                            b.get("scale", "utc"), b.get("source"),
+                                            b.get("frame", "eci"), b.get("environment")))

@@ -18,8 +18,9 @@ from envcore.errors import InputError
 from .. import schemas as S
 from ..codec import flat_dict
 from ..catalogue import require_domain
-from ..common import (VECTOR_DOC, MATRIX_DOC, answer, as_array, body_doc, environment, match_length, parse_epoch,
-                      query_list, query_vector, read_body)
+from ..common import (MATRIX_DOC, VECTOR_DOC, answer, as_array, batch, body_doc, env_q,
+                      environment, epoch_q, lat_q, match_length, parse_epoch, q, query_list,
+                      query_vector, scale_q)
 from .domains import _extra_query, _fields, _model_and_options, _wants_bin
 
 router = APIRouter()
@@ -101,12 +102,11 @@ def _wind(request, model, alt, lat, lon, epoch, scale, env_name, options):
 
 @router.get("/v1/wind", response_model=S.WindResponse, responses=S.ERRORS, tags=["wind"])
 async def wind_get(request: Request, alt_m: float,
-                   model: Optional[str] = Query(None, description="none, constant, "
-                                                "log-profile, table"),
-                   lat_deg: float = 0.0, lon_deg: float = 0.0,
-                   epoch: Optional[str] = Query(None, description=S.EPOCH_DOC),
-                   scale: str = "utc",
-                   environment_: Optional[str] = Query(None, alias="environment")):
+                   model: Optional[str] = q(None, description="none, constant, log-profile, "
+                                            "table", enum=S.WIND_MODELS),
+                   lat_deg: float = lat_q(0.0), lon_deg: float = 0.0,
+                   epoch: Optional[str] = epoch_q(), scale: str = scale_q(),
+                   environment_: Optional[str] = env_q()):
     """Mean wind (NED, m/s; speed; direction it blows from). Turbulence is stateful per
     vehicle: it comes with the vehicle stream and the environment samples."""
     return answer(request, _wind(request, model, alt_m, lat_deg, lon_deg, epoch, scale,
@@ -116,10 +116,11 @@ async def wind_get(request: Request, alt_m: float,
 @router.post("/v1/wind", response_model=S.WindResponse, responses=S.ERRORS, tags=["wind"],
              openapi_extra=body_doc(S.WindRequest))
 async def wind_post(request: Request):
-    b = await read_body(request, S.WindRequest, ("alt_m", "lat_deg", "lon_deg"))
-    return answer(request, _wind(request, b.get("model"), b["alt_m"], b.get("lat_deg", 0.0),
-                                 b.get("lon_deg", 0.0), b.get("epoch"), b.get("scale", "utc"),
-                                 b.get("environment"), b.get("options", {})))
+    return await batch(request, S.WindRequest, ("alt_m", "lat_deg", "lon_deg"),
+                       lambda b: _wind(request, b.get("model"), b["alt_m"],
+                                       b.get("lat_deg", 0.0), b.get("lon_deg", 0.0),
+                                       b.get("epoch"), b.get("scale", "utc"),
+                                       b.get("environment"), b.get("options", {})))
 
 
 # ------------------------------------------------------------------------------- shadow
@@ -138,11 +139,15 @@ def _shadow(request, r, epoch, scale, model, occulters, env_name):
 
 @router.get("/v1/effects/shadow", response_model=S.ShadowResponse, responses=S.ERRORS,
             tags=["effects"])
-async def shadow_get(request: Request, r_eci_m: str = Query(..., description="x,y,z (m, GCRS)", json_schema_extra=VECTOR_DOC),
-                     epoch: Optional[str] = Query(None, description=S.EPOCH_DOC),
-                     scale: str = "utc", model: str = "conical",
-                     occulters: str = Query("earth,moon"),
-                     environment_: Optional[str] = Query(None, alias="environment")):
+async def shadow_get(request: Request,
+                     r_eci_m: str = q(..., description="x,y,z (m, GCRS), outside the Earth",
+                                      **VECTOR_DOC),
+                     epoch: Optional[str] = epoch_q(), scale: str = scale_q(),
+                     model: str = q("conical", description="conical or cylindrical",
+                                    enum=S.SHADOW_MODELS),
+                     occulters: str = Query("earth,moon", description="comma-separated: "
+                                            "earth, moon"),
+                     environment_: Optional[str] = env_q()):
     """Shadow factor (1 = full sunlight, 0 = umbra) with the Earth and the Moon occulting."""
     return answer(request, _shadow(request, query_vector(r_eci_m, "r_eci_m"), epoch, scale,
                                    model, query_list(occulters), environment_))
@@ -151,10 +156,11 @@ async def shadow_get(request: Request, r_eci_m: str = Query(..., description="x,
 @router.post("/v1/effects/shadow", response_model=S.ShadowResponse, responses=S.ERRORS,
              tags=["effects"], openapi_extra=body_doc(S.ShadowRequest))
 async def shadow_post(request: Request):
-    b = await read_body(request, S.ShadowRequest, ("r_eci_m", "epoch"))
-    return answer(request, _shadow(request, b["r_eci_m"], b.get("epoch"), b.get("scale", "utc"),
-                                   b.get("model", "conical"),
-                                   b.get("occulters", ["earth", "moon"]), b.get("environment")))
+    return await batch(request, S.ShadowRequest, ("r_eci_m", "epoch"),
+                       lambda b: _shadow(request, b["r_eci_m"], b.get("epoch"),
+                                         b.get("scale", "utc"), b.get("model", "conical"),
+                                         b.get("occulters", ["earth", "moon"]),
+                                         b.get("environment")))
 
 
 # ---------------------------------------------------------------------------------- srp
@@ -168,9 +174,17 @@ def _srp(request, b: dict):
         match_length(r_eci_m=r, epoch=ep)
     normal = b.get("normal")
     model = b.get("model", "cannonball")
-    res = mod.force(r, ep, model=model, area_m2=b.get("area_m2", 1.0), cr=b.get("cr", 1.3),
+    # every model's parameters within their ranges (each model checks only its own): the
+    # documented bounds hold whichever model is asked for
+    from envcore._validate import as_float_array, check_range
+    par = {}
+    for k, default, lo, hi in (("area_m2", 1.0, 0.0, None), ("cr", 1.3, 0.0, 2.0),
+                               ("reflectivity", 0.3, 0.0, 1.0)):
+        par[k] = as_float_array(k, b.get(k, default))
+        check_range(k, par[k], lo, hi, error=InputError)
+    res = mod.force(r, ep, model=model, area_m2=par["area_m2"], cr=par["cr"],
                     normal=None if normal is None else as_array("normal", normal),
-                    reflectivity=b.get("reflectivity", 0.3),
+                    reflectivity=par["reflectivity"],
                     two_sided=b.get("two_sided", True), mass_kg=b.get("mass_kg"),
                     shadow=b.get("shadow", "conical"),
                     ephemeris=env.config["ephemeris"]["source"])
@@ -179,13 +193,22 @@ def _srp(request, b: dict):
 
 @router.get("/v1/effects/srp", response_model=S.SrpResponse, responses=S.ERRORS,
             tags=["effects"])
-async def srp_get(request: Request, r_eci_m: str = Query(..., description="x,y,z (m, GCRS)", json_schema_extra=VECTOR_DOC),
-                  epoch: Optional[str] = Query(None, description=S.EPOCH_DOC),
-                  scale: str = "utc", model: str = "cannonball", area_m2: float = 1.0,
-                  cr: float = 1.3, normal: Optional[str] = Query(None, description="x,y,z", json_schema_extra=VECTOR_DOC),
-                  reflectivity: float = 0.3, two_sided: bool = True,
-                  mass_kg: Optional[float] = None, shadow: Optional[str] = "conical",
-                  environment_: Optional[str] = Query(None, alias="environment")):
+async def srp_get(request: Request,
+                  r_eci_m: str = q(..., description="x,y,z (m, GCRS), outside the Earth",
+                                   **VECTOR_DOC),
+                  epoch: Optional[str] = epoch_q(), scale: str = scale_q(),
+                  model: str = q("cannonball", description="cannonball or flat_plate",
+                                 enum=S.SRP_MODELS),
+                  area_m2: float = q(1.0, minimum=0.0), cr: float = q(1.3, minimum=0.0,
+                                                                       maximum=2.0),
+                  normal: Optional[str] = q(None, description="x,y,z", **VECTOR_DOC),
+                  reflectivity: float = q(0.3, minimum=0.0, maximum=1.0),
+                  two_sided: bool = True,
+                  mass_kg: Optional[float] = q(None, minimum=1e-12),
+                  shadow: Optional[str] = q("conical", description="conical, cylindrical or "
+                                            "none (always lit)",
+                                            enum=[*S.SHADOW_MODELS, "none", "null"]),
+                  environment_: Optional[str] = env_q()):
     """Solar radiation pressure force (N, ECI), with the shadow factor; acceleration with
     mass_kg. ``shadow=none`` for always lit."""
     return answer(request, _srp(request, {
@@ -200,8 +223,8 @@ async def srp_get(request: Request, r_eci_m: str = Query(..., description="x,y,z
 @router.post("/v1/effects/srp", response_model=S.SrpResponse, responses=S.ERRORS,
              tags=["effects"], openapi_extra=body_doc(S.SrpRequest))
 async def srp_post(request: Request):
-    return answer(request, _srp(request, await read_body(request, S.SrpRequest,
-                                                         ("r_eci_m", "epoch", "normal"))))
+    return await batch(request, S.SrpRequest, ("r_eci_m", "epoch", "normal"),
+                       lambda b: _srp(request, b))
 
 
 # --------------------------------------------------------------------------------- drag
@@ -219,10 +242,16 @@ def _drag(request, b: dict):
                          valid_range=["eci", "ecef"])
     atm = b.get("atmosphere")
     atm_model, atm_opts = (None, {})
-    if b.get("density_kg_m3") is None:
+    rho = b.get("density_kg_m3")
+    if rho is None:
         require_domain("atmosphere")
         atm_model, atm_opts = _model_and_options("atmosphere", atm, {}, env)
-    rho = b.get("density_kg_m3")
+        if atm is None:
+            # the environment's own air, with its policies (geoid heights, vacuum above the
+            # model's ceiling): what every vehicle sharing this environment feels
+            from envcore.rotation import gcrs_to_itrs
+            r_ecef = r if frame == "ecef" else gcrs_to_itrs(r, ep, env.rotation_model)
+            rho = env.at(ep, r_ecef, include=("atmosphere",)).atmosphere.density_kg_m3
     res = mod.drag(r, v, ep, cd=b.get("cd", 2.2), area_m2=b.get("area_m2", 1.0),
                    density_kg_m3=None if rho is None else as_array("density_kg_m3", rho),
                    atmosphere=atm_model or "us76", atmosphere_options=atm_opts,
@@ -232,15 +261,23 @@ def _drag(request, b: dict):
 
 @router.get("/v1/effects/drag", response_model=S.DragResponse, responses=S.ERRORS,
             tags=["effects"])
-async def drag_get(request: Request, r_m: str = Query(..., description="x,y,z (m)", json_schema_extra=VECTOR_DOC),
-                   v_m_s: str = Query(..., description="vx,vy,vz (m/s)", json_schema_extra=VECTOR_DOC),
-                   epoch: Optional[str] = Query(None, description=S.EPOCH_DOC),
-                   scale: str = "utc", frame: str = "eci", cd: float = 2.2,
-                   area_m2: float = 1.0, mass_kg: Optional[float] = None,
-                   density_kg_m3: Optional[float] = None, atmosphere: Optional[str] = None,
-                   environment_: Optional[str] = Query(None, alias="environment")):
+async def drag_get(request: Request,
+                   r_m: str = q(..., description="x,y,z (m), outside the Earth", **VECTOR_DOC),
+                   v_m_s: str = q(..., description="vx,vy,vz (m/s)", **VECTOR_DOC),
+                   epoch: Optional[str] = epoch_q(), scale: str = scale_q(),
+                   frame: str = q("eci", description="eci (GCRS) or ecef (ITRS)",
+                                  enum=["eci", "ecef"]),
+                   cd: float = q(2.2, minimum=0.0), area_m2: float = q(1.0, minimum=0.0),
+                   mass_kg: Optional[float] = q(None, minimum=1e-12),
+                   density_kg_m3: Optional[float] = q(None, minimum=0.0),
+                   atmosphere: Optional[str] = q(None, description="atmosphere model (default: "
+                                                 "the environment's)",
+                                                 enum=S.ATMOSPHERE_MODELS),
+                   environment_: Optional[str] = env_q()):
     """Aerodynamic drag force (N, in ``frame``) with the velocity relative to the rotating
-    atmosphere; density from the environment's atmosphere model unless given."""
+    atmosphere. Density: ``density_kg_m3`` if given, else the ``atmosphere`` model if named,
+    else the environment's air with its policies (geoid heights, and above the model's
+    ceiling vacuum - zero drag - or an error, as its ``atmosphere.above_top`` says)."""
     return answer(request, _drag(request, {
         "r_m": query_vector(r_m, "r_m"), "v_m_s": query_vector(v_m_s, "v_m_s"),
         "epoch": epoch, "scale": scale, "frame": frame, "cd": cd, "area_m2": area_m2,
@@ -251,8 +288,8 @@ async def drag_get(request: Request, r_m: str = Query(..., description="x,y,z (m
 @router.post("/v1/effects/drag", response_model=S.DragResponse, responses=S.ERRORS,
              tags=["effects"], openapi_extra=body_doc(S.DragRequest))
 async def drag_post(request: Request):
-    return answer(request, _drag(request, await read_body(
-        request, S.DragRequest, ("r_m", "v_m_s", "epoch", "density_kg_m3"))))
+    return await batch(request, S.DragRequest, ("r_m", "v_m_s", "epoch", "density_kg_m3"),
+                       lambda b: _drag(request, b))
 
 
 # ---------------------------------------------------------------------- gravity gradient
@@ -273,13 +310,15 @@ def _gg(request, b: dict):
 @router.get("/v1/effects/gravity-gradient", response_model=S.GravityGradientResponse,
             responses=S.ERRORS, tags=["effects"])
 async def gg_get(request: Request,
-                 inertia_kg_m2: str = Query(..., description="Ixx,Ixy,Ixz,Iyx,...,Izz", json_schema_extra=MATRIX_DOC),
-                 r_m: str = Query(..., description="x,y,z (m)", json_schema_extra=VECTOR_DOC),
-                 dcm_body_from_frame: Optional[str] = Query(None, description="nine numbers", json_schema_extra=MATRIX_DOC),
-                 model: str = "point",
-                 epoch: Optional[str] = Query(None, description=S.EPOCH_DOC),
-                 scale: str = "utc",
-                 environment_: Optional[str] = Query(None, alias="environment")):
+                 inertia_kg_m2: str = q(..., description="Ixx,Ixy,Ixz,Iyx,...,Izz",
+                                        **MATRIX_DOC),
+                 r_m: str = q(..., description="x,y,z (m), outside the Earth", **VECTOR_DOC),
+                 dcm_body_from_frame: Optional[str] = q(None, description="nine numbers",
+                                                        **MATRIX_DOC),
+                 model: str = q("point", description="point, or any gravity model (r in "
+                                "ECEF)", enum=S.GRAVITY_MODELS),
+                 epoch: Optional[str] = epoch_q(), scale: str = scale_q(),
+                 environment_: Optional[str] = env_q()):
     """Gravity-gradient torque (N m, body axes) on a rigid body."""
     return answer(request, _gg(request, {
         "inertia_kg_m2": _matrix(inertia_kg_m2, "inertia_kg_m2"),
@@ -292,9 +331,9 @@ async def gg_get(request: Request,
              responses=S.ERRORS, tags=["effects"],
              openapi_extra=body_doc(S.GravityGradientRequest))
 async def gg_post(request: Request):
-    return answer(request, _gg(request, await read_body(
-        request, S.GravityGradientRequest, ("inertia_kg_m2", "r_m", "dcm_body_from_frame",
-                                            "epoch"))))
+    return await batch(request, S.GravityGradientRequest,
+                       ("inertia_kg_m2", "r_m", "dcm_body_from_frame", "epoch"),
+                       lambda b: _gg(request, b))
 
 
 # ---------------------------------------------------------------------------------- TLE
@@ -304,9 +343,10 @@ def _tle(request, b: dict):
     mod = importlib.import_module("envcore.orbits.tle")
     if b.get("tles"):
         tles = b["tles"]
-        if len(tles) > 1000:
+        if len(tles) > S.MAX_TLES:
             from ..errors import PayloadTooLarge
-            raise PayloadTooLarge("at most 1000 TLEs per request", field="tles", limit=1000)
+            raise PayloadTooLarge(f"at most {S.MAX_TLES} TLEs per request", field="tles",
+                                  limit=S.MAX_TLES)
         for i, t in enumerate(tles):
             if "line1" not in t or "line2" not in t:
                 raise InputError(f"tles[{i}] needs line1 and line2", field="tles", index=i)
@@ -329,10 +369,15 @@ def _tle(request, b: dict):
 
 @router.get("/v1/orbits/tle", response_model=S.TleResponse, responses=S.ERRORS,
             tags=["orbits"])
-async def tle_get(request: Request, line1: str, line2: str,
-                  epoch: Optional[str] = Query(None, description=S.EPOCH_DOC),
-                  scale: str = "utc", frame: str = "gcrs", name: Optional[str] = None,
-                  environment_: Optional[str] = Query(None, alias="environment")):
+async def tle_get(request: Request,
+                  line1: str = q(..., description="TLE line 1", pattern=S.TLE_LINE1_PATTERN,
+                                 examples=[S.TLE_EXAMPLE[0]]),
+                  line2: str = q(..., description="TLE line 2", pattern=S.TLE_LINE2_PATTERN,
+                                 examples=[S.TLE_EXAMPLE[1]]),
+                  epoch: Optional[str] = epoch_q(), scale: str = scale_q(),
+                  frame: str = q("gcrs", description="teme, itrs (ECEF) or gcrs (ECI)",
+                                 enum=S.TLE_FRAMES),
+                  name: Optional[str] = None, environment_: Optional[str] = env_q()):
     """SGP4 state (m, m/s) of one TLE at one epoch, in TEME, ITRS (ECEF) or GCRS (ECI)."""
     return answer(request, _tle(request, {"line1": line1, "line2": line2, "name": name,
                                           "epoch": epoch, "scale": scale, "frame": frame,
@@ -343,9 +388,10 @@ async def tle_get(request: Request, line1: str, line2: str,
              tags=["orbits"], openapi_extra=body_doc(S.TleRequest))
 async def tle_post(request: Request):
     """SGP4 states of one or several TLEs at one or many epochs."""
-    b = await read_body(request, S.TleRequest, ("epoch",))
-    limit = request.app.state.settings.max_points
-    from ..codec import check_points
-    n_t = 1 if not isinstance(b.get("epoch"), (list, np.ndarray)) else len(b["epoch"])
-    check_points(n_t * max(1, len(b.get("tles") or [1])), limit, "epoch")
-    return answer(request, _tle(request, b))
+    def compute(b):
+        from ..codec import check_points
+        n_t = 1 if not isinstance(b.get("epoch"), (list, np.ndarray)) else len(b["epoch"])
+        check_points(n_t * max(1, len(b.get("tles") or [1])),
+                     request.app.state.settings.max_points, "epoch")
+        return _tle(request, b)
+    return await batch(request, S.TleRequest, ("epoch",), compute)

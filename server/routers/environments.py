@@ -10,13 +10,15 @@ from envcore import geodesy
 from envcore.errors import InputError
 
 from .. import schemas as S
-from ..common import (VECTOR_DOC, MATRIX_DOC, answer, as_array, body_doc, check_table_sizes,
-                      match_length, parse_epoch, query_list,
-                      query_vector, read_body, require_key)
+from ..common import (VECTOR_DOC, answer, as_array, batch, body_doc, check_table_sizes,
+                      epoch_q, lat_q, match_length, parse_epoch, q, query_list, query_vector,
+                      require_key, scale_q)
+from ..offload import of
 from ..errors import ServiceError
 
 router = APIRouter(tags=["environments"])
-NAME = Path(description="environment name (letters, digits, '-', '_', '.')", examples=["default"])
+NAME = Path(description="environment name (letters, digits, '-', '_', '.')", examples=["default"],
+            json_schema_extra={"pattern": S.ENV_NAME_PATTERN})
 
 
 @router.get("/v1/environments", response_model=S.EnvironmentList)
@@ -48,18 +50,21 @@ async def create_environment(request: Request):
         raise PayloadTooLarge(f"an environment configuration of {len(raw)} bytes exceeds "
                               f"{settings.max_environment_bytes} (ENVCORE_MAX_ENVIRONMENT_BYTES)",
                               field="body", limit=settings.max_environment_bytes)
-    if codec.is_msgpack(request.headers.get("content-type")):
-        doc = codec.unpack(raw)
-    else:
-        doc = codec.loads_json(raw)
-    if not isinstance(doc, dict):
-        raise InputError("the body must be a JSON object (an environment configuration)",
-                         field="body")
-    if "name" not in doc:
-        raise InputError("name is required", field="name")
-    check_table_sizes(doc, settings.max_table_rows)
-    full, created = request.app.state.store.put(doc)
-    return answer(request, full, status_code=201 if created else 200)
+
+    def work():     # in a compute thread: decoding, validation, a probe, an fsynced write
+        if codec.is_msgpack(request.headers.get("content-type")):
+            doc = codec.unpack(raw)
+        else:
+            doc = codec.loads_json(raw)
+        if not isinstance(doc, dict):
+            raise InputError("the body must be a JSON object (an environment configuration)",
+                             field="body")
+        if "name" not in doc:
+            raise InputError("name is required", field="name")
+        check_table_sizes(doc, settings.max_table_rows)
+        full, created = request.app.state.store.put(doc)
+        return answer(request, full, status_code=201 if created else 200)
+    return await of(request.app).run(work)
 
 
 @router.get("/v1/environments/{name}", response_model=S.EnvironmentConfig,
@@ -73,7 +78,7 @@ async def get_environment(request: Request, name: str = NAME):
                responses={**S.ERRORS, 409: {"model": S.ErrorBody}},
                dependencies=[Depends(require_key)])
 async def delete_environment(request: Request, name: str = NAME):
-    request.app.state.store.delete(name)
+    await of(request.app).run(lambda: request.app.state.store.delete(name))  # fsynced write
     return {"deleted": name}
 
 
@@ -125,19 +130,22 @@ def _bin(request):
 @router.get("/v1/environments/{name}/sample", response_model=S.SampleResponse,
             responses=S.ERRORS)
 async def sample_get(request: Request, name: str = NAME,
-                     t: Optional[float] = Query(None, description="seconds since the "
-                                                "environment's epoch"),
-                     epoch: Optional[str] = Query(None, description="absolute epoch instead "
-                                                  "of t"),
-                     scale: str = "utc",
-                     r_ecef_m: Optional[str] = Query(None, description="x,y,z (m)", json_schema_extra=VECTOR_DOC),
-                     v_ecef_m_s: Optional[str] = Query(None, description="vx,vy,vz (m/s)", json_schema_extra=VECTOR_DOC),
-                     lat_deg: Optional[float] = None, lon_deg: Optional[float] = None,
+                     t: Optional[float] = q(None, description="seconds since the "
+                                            "environment's epoch",
+                                            minimum=-S.TIME_OFFSET_LIMIT_S,
+                                            maximum=S.TIME_OFFSET_LIMIT_S),
+                     epoch: Optional[str] = epoch_q("absolute epoch instead of t"),
+                     scale: str = scale_q(),
+                     r_ecef_m: Optional[str] = q(None, description="x,y,z (m)", **VECTOR_DOC),
+                     v_ecef_m_s: Optional[str] = q(None, description="vx,vy,vz (m/s)",
+                                                   **VECTOR_DOC),
+                     lat_deg: Optional[float] = lat_q(None), lon_deg: Optional[float] = None,
                      alt_m: Optional[float] = None,
                      include: Optional[str] = Query(None, description="comma-separated "
                                                     "fields (default all)"),
-                     vehicle: Optional[str] = Query(None, description="vehicle id: steps its "
-                                                    "turbulence (stateful per vehicle)")):
+                     vehicle: Optional[str] = q(None, minLength=1, maxLength=128,
+                                                description="vehicle id: steps its "
+                                                "turbulence (stateful per vehicle)")):
     """Everything a vehicle needs at one state: geodetic position, atmosphere, wind, gravity
     (ECEF, NED), magnetic field, Sun and Moon, shadow."""
     return answer(request, _sample(request, name, t, epoch, scale,
@@ -149,9 +157,10 @@ async def sample_get(request: Request, name: str = NAME,
 @router.post("/v1/environments/{name}/sample", response_model=S.SampleResponse,
              responses=S.ERRORS, openapi_extra=body_doc(S.SampleRequest))
 async def sample_post(request: Request, name: str = NAME):
-    b = await read_body(request, S.SampleRequest, ("t", "epoch", "r_ecef_m", "v_ecef_m_s",
-                                                   "lat_deg", "lon_deg", "alt_m"))
-    return answer(request, _sample(request, name, b.get("t"), b.get("epoch"),
-                                   b.get("scale", "utc"), b.get("r_ecef_m"),
-                                   b.get("v_ecef_m_s"), b.get("lat_deg"), b.get("lon_deg"),
-                                   b.get("alt_m"), b.get("include"), b.get("vehicle")))
+    return await batch(request, S.SampleRequest, ("t", "epoch", "r_ecef_m", "v_ecef_m_s",
+                                                  "lat_deg", "lon_deg", "alt_m"),
+                       lambda b: _sample(request, name, b.get("t"), b.get("epoch"),
+                                         b.get("scale", "utc"), b.get("r_ecef_m"),
+                                         b.get("v_ecef_m_s"), b.get("lat_deg"),
+                                         b.get("lon_deg"), b.get("alt_m"), b.get("include"),
+                                         b.get("vehicle")))

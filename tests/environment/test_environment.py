@@ -152,3 +152,18 @@ def test_sunlit_shortcut_equals_the_shadow_model():
         s = env.at(float(k) * 60.0, r, include=["shadow", "ephemeris"])
         want = shadow.factor(r, model="conical", r_sun_m=s.sun_ecef_m, r_moon_m=s.moon_ecef_m)
         assert s.shadow_factor == float(want), k
+
+
+@pytest.mark.parametrize("config, field", [
+    # found by schemathesis: an object where a model name belongs was a TypeError (500), and
+    # an object as the third bodies' ephemeris was stored as if valid
+    ({"rotation": {}}, "rotation"),
+    ({"planet": ["earth"]}, "planet"),
+    ({"ellipsoid": {"a": 1}}, "ellipsoid"),
+    ({"gravity": {"ephemeris": {}}}, "gravity.ephemeris"),
+    ({"gravity": {"ephemeris": "de999"}}, "gravity.ephemeris"),
+])
+def test_wrongly_typed_model_names_are_input_errors(config, field):
+    with pytest.raises(InputError) as exc:
+        validate_config({"name": "x", **config})
+    assert exc.value.field == field

@@ -25,16 +25,21 @@ def test_schemathesis_finds_no_failure(capsys):
         for r in rows:
             print(f"  {r[0]:42s} {r[1]:5d} {r[2]:5d} {r[3]:5d} {r[4]:3d}")
     assert res["exit_code"] == 0 and not res["failures"] and not res["errors"], \
-        json.dumps(res["failures"], indent=1)[:4000] + res["output"]
+        (json.dumps(res["failures"], indent=1)[:4000] + res["output"]
+         + res["server_log_errors"])
     assert res["operations"].get("tested") == len(res["documented"])
     assert res["server_alive"] and res["server_log_tracebacks"] == 0
     statuses = {s for c in res["requests"].values() for s in c}
     assert not any(s >= 500 for s in statuses), res["requests"]
     # every documented operation was exercised, the parameterless ones once or twice, the
-    # others with a few hundred requests
+    # others with a few hundred requests (DELETE's only input is a name matching a pattern:
+    # fewer distinct cases exist, ~80 at 150 examples)
     for op, n, *_ in rows:
         assert n >= 1, op
-        if op not in ("GET /healthz", "GET /readyz", "GET /v1/models", "GET /v1/environments"):
+        if op == "DELETE /v1/environments/{name}":
+            assert n >= 0.3 * EXAMPLES, (op, n)
+        elif op not in ("GET /healthz", "GET /readyz", "GET /v1/models",
+                        "GET /v1/environments"):
             assert n >= 0.6 * EXAMPLES, (op, n)
 
 

@@ -109,3 +109,30 @@ def test_tle(client, expect_error):
 def test_effects_inside_the_earth_are_out_of_domain(client, expect_error, path, params):
     _need("effects.srp")
     expect_error(client.get(path, params=params), 422, "OutOfDomainError")
+
+
+@pytest.mark.parametrize("path, body, field", [
+    # found by schemathesis: per-point arrays whose batch sizes differ were a numpy
+    # broadcasting ValueError (500); each is the named field's 422 now
+    ("/v1/effects/srp", {"r_eci_m": [[7e6, 0, 0]] * 2, "normal": [[1.0, 0, 0]] * 4,
+                         "model": "flat_plate"}, "normal"),
+    ("/v1/effects/drag", {"r_m": [[7e6, 0, 0]] * 2, "v_m_s": [[0, 7.5e3, 0]] * 2,
+                          "density_kg_m3": [1e-12] * 5}, "density_kg_m3"),
+    ("/v1/effects/gravity-gradient", {"inertia_kg_m2": [np.eye(3).tolist()] * 7,
+                                      "r_m": [[7e6, 0, 0]] * 8}, "r_m"),
+])
+def test_batch_sizes_that_do_not_match_are_input_errors(client, expect_error, path, body,
+                                                        field):
+    expect_error(client.post(path, json=body), 422, "InputError", field)
+
+
+def test_drag_follows_the_environments_vacuum_policy(client):
+    # above us76's 1000 km ceiling the default environment's air is vacuum (above_top), so
+    # its drag is exactly zero; naming the model explicitly asks for the model itself, whose
+    # domain ends at 1000 km
+    _need("effects.drag")
+    body = {"r_m": [9.0e6, 0.0, 0.0], "v_m_s": [0.0, 6650.0, 0.0], "epoch": EPOCH}
+    b = client.post("/v1/effects/drag", json=body).json()
+    assert b["density_kg_m3"] == 0.0 and b["force_N"] == [0.0, 0.0, 0.0]
+    r = client.post("/v1/effects/drag", json={**body, "atmosphere": "us76"})
+    assert r.status_code == 422 and r.json()["type"] == "OutOfDomainError"

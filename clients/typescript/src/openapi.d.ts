@@ -78,7 +78,9 @@ export interface paths {
         /**
          * Drag Get
          * @description Aerodynamic drag force (N, in ``frame``) with the velocity relative to the rotating
-         *     atmosphere; density from the environment's atmosphere model unless given.
+         *     atmosphere. Density: ``density_kg_m3`` if given, else the ``atmosphere`` model if named,
+         *     else the environment's air with its policies (geoid heights, and above the model's
+         *     ceiling vacuum - zero drag - or an error, as its ``atmosphere.above_top`` says).
          */
         get: operations["drag_get_v1_effects_drag_get"];
         put?: never;
@@ -551,7 +553,7 @@ export interface components {
              * @description us76, isa2, isa3, nrlmsise00, ... (default: the environment's)
              * @default null
              */
-            model: string | null;
+            model: ("constant" | "table" | "isa2" | "isa3" | "us76" | "nrlmsise00" | "nrlmsis21") | null;
             /**
              * Options
              * @description model parameters, e.g. f107, f107a, ap
@@ -562,8 +564,9 @@ export interface components {
             /**
              * Scale
              * @default utc
+             * @enum {string}
              */
-            scale: string;
+            scale: "utc" | "tai" | "tt" | "ut1" | "tdb";
         };
         /** AtmosphereResponse */
         AtmosphereResponse: {
@@ -577,6 +580,28 @@ export interface components {
             speed_of_sound_m_s: number | number[];
             /** Temperature K */
             temperature_K: number | number[];
+        } & {
+            [key: string]: unknown;
+        };
+        /** AtmosphereSection */
+        AtmosphereSection: {
+            /**
+             * Above Top
+             * @default vacuum
+             * @enum {string}
+             */
+            above_top: "vacuum" | "error";
+            /**
+             * Geoid
+             * @default false
+             */
+            geoid: boolean;
+            /**
+             * Model
+             * @default us76
+             * @enum {string}
+             */
+            model: "constant" | "table" | "isa2" | "isa3" | "us76" | "nrlmsise00" | "nrlmsis21";
         } & {
             [key: string]: unknown;
         };
@@ -610,7 +635,7 @@ export interface components {
              * @description atmosphere model (default: the environment's)
              * @default null
              */
-            atmosphere: string | null;
+            atmosphere: ("constant" | "table" | "isa2" | "isa3" | "us76" | "nrlmsise00" | "nrlmsis21") | null;
             /**
              * Cd
              * @default 2.2
@@ -621,7 +646,7 @@ export interface components {
              * @description instead of the model
              * @default null
              */
-            density_kg_m3: number | number[] | null;
+            density_kg_m3: (number | number[]) | null;
             /**
              * Environment
              * @default null
@@ -637,8 +662,9 @@ export interface components {
              * Frame
              * @description eci (GCRS) or ecef (ITRS)
              * @default eci
+             * @enum {string}
              */
-            frame: string;
+            frame: "eci" | "ecef";
             /**
              * Mass Kg
              * @default null
@@ -646,14 +672,15 @@ export interface components {
             mass_kg: number | null;
             /**
              * R M
-             * @description position(s), m, in `frame`
+             * @description position(s), m, in `frame`, outside the Earth
              */
             r_m: number[] | number[][];
             /**
              * Scale
              * @default utc
+             * @enum {string}
              */
-            scale: string;
+            scale: "utc" | "tai" | "tt" | "ut1" | "tdb";
             /**
              * V M S
              * @description velocity(ies), m/s, in `frame` (ECEF: over the Earth)
@@ -678,7 +705,7 @@ export interface components {
              * @description wgs84 or grs80 (default: the environment's, else wgs84)
              * @default null
              */
-            ellipsoid: string | null;
+            ellipsoid: ("wgs84" | "grs80") | null;
             /**
              * Environment
              * @default null
@@ -697,46 +724,56 @@ export interface components {
         /**
          * EnvironmentConfig
          * @description An environment configuration (shared/DESIGN.md section 4); every key but `name` has a
-         *     default. See GET /v1/environments/default for the complete default document.
+         *     default. See GET /v1/environments/default for the complete default document. A section
+         *     is an object of its model and that model's options (see /v1/models), or just the model's
+         *     name. Checked by envcore.environment.validate_config (422 naming the key).
          */
         EnvironmentConfig: {
             /** Atmosphere */
-            atmosphere?: string | {
-                [key: string]: unknown;
-            } | null;
-            /** Description */
-            description?: string | null;
-            /** Ellipsoid */
-            ellipsoid?: string | null;
+            atmosphere?: ("constant" | "table" | "isa2" | "isa3" | "us76" | "nrlmsise00" | "nrlmsis21") | components["schemas"]["AtmosphereSection"];
+            /**
+             * Description
+             * @default
+             */
+            description: string;
+            /**
+             * Ellipsoid
+             * @default wgs84
+             * @enum {string}
+             */
+            ellipsoid: "wgs84" | "grs80";
             /** Ephemeris */
-            ephemeris?: string | {
-                [key: string]: unknown;
-            } | null;
-            /** Epoch */
-            epoch?: string | null;
+            ephemeris?: ("analytic" | "de405" | "de421") | components["schemas"]["EphemerisSection"];
+            /**
+             * Epoch
+             * @description ISO-8601 UTC
+             * @default 2026-01-01T00:00:00Z
+             * @example 2026-12-12T12:00:00Z
+             */
+            epoch: string;
             /** Gravity */
-            gravity?: string | {
-                [key: string]: unknown;
-            } | null;
+            gravity?: ("none" | "uniform" | "point" | "j2" | "zonal6" | "spherical_harmonics" | "egm2008" | "egm96") | components["schemas"]["GravitySection"];
             /** Magnetic */
-            magnetic?: string | {
-                [key: string]: unknown;
-            } | null;
+            magnetic?: ("wmm2010" | "wmm2015" | "wmm2020" | "wmm2025" | "wmm") | components["schemas"]["MagneticSection"];
             /**
              * Name
-             * @description letters, digits, '.', '_', '-' (1-64 characters)
+             * @description letters, digits, '.', '_', '-' (1-64 characters, the first a letter or digit)
+             * @example ascent-2026
              */
             name: string;
-            /** Planet */
-            planet?: string | null;
-            /** Rotation */
-            rotation?: string | null;
-            /** Wind */
-            wind?: {
-                [key: string]: unknown;
-            } | null;
-        } & {
-            [key: string]: unknown;
+            /**
+             * Planet
+             * @default earth
+             * @enum {string}
+             */
+            planet: "earth";
+            /**
+             * Rotation
+             * @default iau2006
+             * @enum {string}
+             */
+            rotation: "era" | "iau2006";
+            wind?: components["schemas"]["WindSection"];
         };
         /** EnvironmentList */
         EnvironmentList: {
@@ -758,8 +795,9 @@ export interface components {
             /**
              * Body
              * @description sun or moon
+             * @enum {string}
              */
-            body: string;
+            body: "sun" | "moon";
             /**
              * Environment
              * @default null
@@ -775,19 +813,21 @@ export interface components {
              * Frame
              * @description eci (GCRS) or ecef (ITRS)
              * @default eci
+             * @enum {string}
              */
-            frame: string;
+            frame: "eci" | "ecef";
             /**
              * Scale
              * @default utc
+             * @enum {string}
              */
-            scale: string;
+            scale: "utc" | "tai" | "tt" | "ut1" | "tdb";
             /**
              * Source
              * @description analytic or de405 (default: the environment's)
              * @default null
              */
-            source: string | null;
+            source: ("analytic" | "de405" | "de421") | null;
         };
         /** EphemerisResponse */
         EphemerisResponse: {
@@ -799,6 +839,17 @@ export interface components {
             position_m: number[] | number[][];
             /** Source */
             source: string;
+        } & {
+            [key: string]: unknown;
+        };
+        /** EphemerisSection */
+        EphemerisSection: {
+            /**
+             * Source
+             * @default analytic
+             * @enum {string}
+             */
+            source: "analytic" | "de405" | "de421";
         } & {
             [key: string]: unknown;
         };
@@ -833,7 +884,7 @@ export interface components {
              * @description wgs84 or grs80 (default: the environment's, else wgs84)
              * @default null
              */
-            ellipsoid: string | null;
+            ellipsoid: ("wgs84" | "grs80") | null;
             /**
              * Environment
              * @default null
@@ -868,7 +919,7 @@ export interface components {
              * Dcm Body From Frame
              * @default null
              */
-            dcm_body_from_frame: number[][] | number[][][] | null;
+            dcm_body_from_frame: (number[][] | number[][][]) | null;
             /**
              * Environment
              * @default null
@@ -889,18 +940,20 @@ export interface components {
              * Model
              * @description point, or any gravity model (r in ECEF)
              * @default point
+             * @enum {string}
              */
-            model: string;
+            model: "none" | "uniform" | "point" | "j2" | "zonal6" | "spherical_harmonics" | "egm2008" | "egm96";
             /**
              * R M
-             * @description position(s) of the centre of mass, m (ECEF unless model=point)
+             * @description position(s) of the centre of mass, m (ECEF unless model=point), outside the Earth
              */
             r_m: number[] | number[][];
             /**
              * Scale
              * @default utc
+             * @enum {string}
              */
-            scale: string;
+            scale: "utc" | "tai" | "tt" | "ut1" | "tdb";
         };
         /** GravityGradientResponse */
         GravityGradientResponse: {
@@ -929,7 +982,7 @@ export interface components {
              * @description point, j2, zonal6, spherical_harmonics, ...
              * @default null
              */
-            model: string | null;
+            model: ("none" | "uniform" | "point" | "j2" | "zonal6" | "spherical_harmonics" | "egm2008" | "egm96") | null;
             /**
              * Options
              * @description model parameters, e.g. degree
@@ -942,8 +995,9 @@ export interface components {
             /**
              * Scale
              * @default utc
+             * @enum {string}
              */
-            scale: string;
+            scale: "utc" | "tai" | "tt" | "ut1" | "tdb";
         };
         /** GravityResponse */
         GravityResponse: {
@@ -953,6 +1007,25 @@ export interface components {
             acceleration_ned_m_s2: number[] | number[][];
             /** Model */
             model: string;
+        } & {
+            [key: string]: unknown;
+        };
+        /** GravitySection */
+        GravitySection: {
+            /**
+             * Ephemeris
+             * @default analytic
+             * @enum {string}
+             */
+            ephemeris: "analytic" | "de405" | "de421";
+            /**
+             * Model
+             * @default j2
+             * @enum {string}
+             */
+            model: "none" | "uniform" | "point" | "j2" | "zonal6" | "spherical_harmonics" | "egm2008" | "egm96";
+            /** Third Bodies */
+            third_bodies?: ("sun" | "moon")[];
         } & {
             [key: string]: unknown;
         };
@@ -995,7 +1068,7 @@ export interface components {
              * @description wmm2010, wmm2015, wmm2020, wmm2025
              * @default null
              */
-            model: string | null;
+            model: ("wmm2010" | "wmm2015" | "wmm2020" | "wmm2025" | "wmm") | null;
             /**
              * Options
              * @description model parameters, e.g. allow_extrapolation
@@ -1006,8 +1079,9 @@ export interface components {
             /**
              * Scale
              * @default utc
+             * @enum {string}
              */
-            scale: string;
+            scale: "utc" | "tai" | "tt" | "ut1" | "tdb";
         };
         /** MagneticResponse */
         MagneticResponse: {
@@ -1019,6 +1093,23 @@ export interface components {
             model: string;
             /** North Nt */
             north_nT: number | number[];
+        } & {
+            [key: string]: unknown;
+        };
+        /** MagneticSection */
+        MagneticSection: {
+            /**
+             * Above Top
+             * @default extrapolate
+             * @enum {string}
+             */
+            above_top: "extrapolate" | "error";
+            /**
+             * Model
+             * @default wmm2025
+             * @enum {string}
+             */
+            model: "wmm2010" | "wmm2015" | "wmm2020" | "wmm2025" | "wmm";
         } & {
             [key: string]: unknown;
         };
@@ -1048,7 +1139,7 @@ export interface components {
              * Alt M
              * @default null
              */
-            alt_m: number | number[] | null;
+            alt_m: (number | number[]) | null;
             /**
              * Epoch
              * @description absolute epoch(s) instead of t
@@ -1060,48 +1151,49 @@ export interface components {
              * @description fields to compute: geodetic, atmosphere, wind, gravity, magnetic, ephemeris, shadow (default all)
              * @default null
              */
-            include: string[] | null;
+            include: ("geodetic" | "atmosphere" | "wind" | "gravity" | "magnetic" | "ephemeris" | "shadow")[] | null;
             /**
              * Lat Deg
              * @description instead of r_ecef_m
              * @default null
              */
-            lat_deg: number | number[] | null;
+            lat_deg: (number | number[]) | null;
             /**
              * Lon Deg
              * @default null
              */
-            lon_deg: number | number[] | null;
+            lon_deg: (number | number[]) | null;
             /**
              * R Ecef M
              * @description ECEF position(s), m
              * @default null
              */
-            r_ecef_m: number[] | number[][] | null;
+            r_ecef_m: (number[] | number[][]) | null;
             /**
              * Scale
              * @default utc
+             * @enum {string}
              */
-            scale: string;
+            scale: "utc" | "tai" | "tt" | "ut1" | "tdb";
             /**
              * T
              * @description seconds since the environment's epoch
              * @default null
              */
-            t: number | number[] | null;
+            t: (number | number[]) | null;
             /**
              * V Ecef M S
              * @description ECEF velocity(ies), m/s
              * @default null
              */
-            v_ecef_m_s: number[] | number[][] | null;
+            v_ecef_m_s: (number[] | number[][]) | null;
             /**
              * Vehicle
              * @description vehicle id: steps its turbulence (stateful per vehicle, in the order of the points)
              * @default null
              */
             vehicle: string | null;
-        };
+        } | unknown | unknown;
         /** SampleResponse */
         SampleResponse: {
             /** Alt M */
@@ -1166,8 +1258,9 @@ export interface components {
              * Model
              * @description conical or cylindrical
              * @default conical
+             * @enum {string}
              */
-            model: string;
+            model: "cylindrical" | "conical";
             /**
              * Occulters
              * @description earth and/or moon
@@ -1176,17 +1269,18 @@ export interface components {
              *       "moon"
              *     ]
              */
-            occulters: string[];
+            occulters: ("earth" | "moon")[];
             /**
              * R Eci M
-             * @description geocentric GCRS position(s), m
+             * @description geocentric GCRS position(s), m, outside the Earth
              */
             r_eci_m: number[] | number[][];
             /**
              * Scale
              * @default utc
+             * @enum {string}
              */
-            scale: string;
+            scale: "utc" | "tai" | "tt" | "ut1" | "tdb";
         };
         /** ShadowResponse */
         ShadowResponse: {
@@ -1229,17 +1323,18 @@ export interface components {
              * Model
              * @description cannonball or flat_plate
              * @default cannonball
+             * @enum {string}
              */
-            model: string;
+            model: "cannonball" | "flat_plate";
             /**
              * Normal
              * @description plate normal (ECI), flat_plate
              * @default null
              */
-            normal: number[] | number[][] | null;
+            normal: (number[] | number[][]) | null;
             /**
              * R Eci M
-             * @description geocentric GCRS position(s), m
+             * @description geocentric GCRS position(s), m, outside the Earth
              */
             r_eci_m: number[] | number[][];
             /**
@@ -1250,14 +1345,15 @@ export interface components {
             /**
              * Scale
              * @default utc
+             * @enum {string}
              */
-            scale: string;
+            scale: "utc" | "tai" | "tt" | "ut1" | "tdb";
             /**
              * Shadow
              * @description conical, cylindrical or null
              * @default conical
              */
-            shadow: string | null;
+            shadow: ("cylindrical" | "conical") | null;
             /**
              * Two Sided
              * @default true
@@ -1292,8 +1388,9 @@ export interface components {
              * Scale
              * @description time scale of numeric epochs: utc, tai, tt, ut1, tdb
              * @default utc
+             * @enum {string}
              */
-            scale: string;
+            scale: "utc" | "tai" | "tt" | "ut1" | "tdb";
         };
         /** TimeResponse */
         TimeResponse: {
@@ -1339,8 +1436,9 @@ export interface components {
              * Frame
              * @description teme, itrs (ECEF) or gcrs (ECI)
              * @default gcrs
+             * @enum {string}
              */
-            frame: string;
+            frame: "teme" | "itrs" | "gcrs";
             /**
              * Line1
              * @default null
@@ -1359,17 +1457,24 @@ export interface components {
             /**
              * Scale
              * @default utc
+             * @enum {string}
              */
-            scale: string;
+            scale: "utc" | "tai" | "tt" | "ut1" | "tdb";
             /**
              * Tles
-             * @description several: [{line1, line2, name}] instead of line1/line2
+             * @description several (at most 1000): [{line1, line2, name}] instead of line1/line2
              * @default null
              */
-            tles: {
+            tles: ({
+                /** @example 1 25544U 98067A   08264.51782528 -.00002182  00000-0 -11606-4 0  2927 */
+                line1: string;
+                /** @example 2 25544  51.6416 247.4627 0006703 130.5360 325.0288 15.72125391563537 */
+                line2: string;
+                name?: string;
+            } & {
                 [key: string]: string;
-            }[] | null;
-        };
+            })[] | null;
+        } | unknown | unknown;
         /** TleResponse */
         TleResponse: {
             /** Error Code */
@@ -1402,14 +1507,15 @@ export interface components {
             /**
              * From Frame
              * @description gcrs (= eci) or itrs (= ecef)
+             * @enum {string}
              */
-            from_frame: string;
+            from_frame: "gcrs" | "eci" | "itrs" | "ecef";
             /**
              * Model
              * @description rotation model: iau2006 or era (default: the environment's)
              * @default null
              */
-            model: string | null;
+            model: ("era" | "iau2006") | null;
             /**
              * R M
              * @description position(s), (3,) or (n, 3), metres
@@ -1418,19 +1524,21 @@ export interface components {
             /**
              * Scale
              * @default utc
+             * @enum {string}
              */
-            scale: string;
+            scale: "utc" | "tai" | "tt" | "ut1" | "tdb";
             /**
              * To Frame
              * @description gcrs (= eci) or itrs (= ecef)
+             * @enum {string}
              */
-            to_frame: string;
+            to_frame: "gcrs" | "eci" | "itrs" | "ecef";
             /**
              * V M S
              * @description velocity(ies), m/s (optional)
              * @default null
              */
-            v_m_s: number[] | number[][] | null;
+            v_m_s: (number[] | number[][]) | null;
         };
         /** TransformResponse */
         TransformResponse: {
@@ -1479,7 +1587,7 @@ export interface components {
              * @description mean wind: none, constant, log-profile, table (default: the environment's)
              * @default null
              */
-            model: string | null;
+            model: ("none" | "constant" | "log-profile" | "table") | null;
             /**
              * Options
              * @description model parameters, e.g. speed_ref_m_s
@@ -1490,8 +1598,9 @@ export interface components {
             /**
              * Scale
              * @default utc
+             * @enum {string}
              */
-            scale: string;
+            scale: "utc" | "tai" | "tt" | "ut1" | "tdb";
         };
         /** WindResponse */
         WindResponse: {
@@ -1503,6 +1612,28 @@ export interface components {
             speed_m_s: number | number[];
             /** Wind Ned M S */
             wind_ned_m_s: number[] | number[][];
+        } & {
+            [key: string]: unknown;
+        };
+        /** WindSection */
+        WindSection: {
+            /**
+             * Mean
+             * @default none
+             * @enum {string}
+             */
+            mean: "none" | "constant" | "log-profile" | "table";
+            /**
+             * Seed
+             * @default 0
+             */
+            seed: number;
+            /**
+             * Turbulence
+             * @default none
+             * @enum {string}
+             */
+            turbulence: "none" | "dryden";
         } & {
             [key: string]: unknown;
         };
@@ -1560,12 +1691,14 @@ export interface operations {
             query: {
                 alt_m: number;
                 /** @description us76, isa2, isa3, nrlmsise00, ... (see /v1/models) */
-                model?: string | null;
+                model?: ("constant" | "table" | "isa2" | "isa3" | "us76" | "nrlmsise00" | "nrlmsis21") | null;
+                /** @description geodetic latitude, deg */
                 lat_deg?: number;
                 lon_deg?: number;
                 /** @description ISO-8601 UTC string(s) ('2026-12-12T12:00:00Z') or Julian date(s) in `scale`; default: the environment's epoch */
                 epoch?: string | null;
-                scale?: string;
+                /** @description time scale of numeric epochs */
+                scale?: "utc" | "tai" | "tt" | "ut1" | "tdb";
                 environment?: string | null;
             };
             header?: never;
@@ -1722,19 +1855,22 @@ export interface operations {
     drag_get_v1_effects_drag_get: {
         parameters: {
             query: {
-                /** @description x,y,z (m) */
+                /** @description x,y,z (m), outside the Earth */
                 r_m: string;
                 /** @description vx,vy,vz (m/s) */
                 v_m_s: string;
                 /** @description ISO-8601 UTC string(s) ('2026-12-12T12:00:00Z') or Julian date(s) in `scale`; default: the environment's epoch */
                 epoch?: string | null;
-                scale?: string;
-                frame?: string;
+                /** @description time scale of numeric epochs */
+                scale?: "utc" | "tai" | "tt" | "ut1" | "tdb";
+                /** @description eci (GCRS) or ecef (ITRS) */
+                frame?: "eci" | "ecef";
                 cd?: number;
                 area_m2?: number;
                 mass_kg?: number | null;
                 density_kg_m3?: number | null;
-                atmosphere?: string | null;
+                /** @description atmosphere model (default: the environment's) */
+                atmosphere?: ("constant" | "table" | "isa2" | "isa3" | "us76" | "nrlmsise00" | "nrlmsis21") | null;
                 environment?: string | null;
             };
             header?: never;
@@ -1893,14 +2029,16 @@ export interface operations {
             query: {
                 /** @description Ixx,Ixy,Ixz,Iyx,...,Izz */
                 inertia_kg_m2: string;
-                /** @description x,y,z (m) */
+                /** @description x,y,z (m), outside the Earth */
                 r_m: string;
                 /** @description nine numbers */
                 dcm_body_from_frame?: string | null;
-                model?: string;
+                /** @description point, or any gravity model (r in ECEF) */
+                model?: "none" | "uniform" | "point" | "j2" | "zonal6" | "spherical_harmonics" | "egm2008" | "egm96";
                 /** @description ISO-8601 UTC string(s) ('2026-12-12T12:00:00Z') or Julian date(s) in `scale`; default: the environment's epoch */
                 epoch?: string | null;
-                scale?: string;
+                /** @description time scale of numeric epochs */
+                scale?: "utc" | "tai" | "tt" | "ut1" | "tdb";
                 environment?: string | null;
             };
             header?: never;
@@ -2057,12 +2195,15 @@ export interface operations {
     shadow_get_v1_effects_shadow_get: {
         parameters: {
             query: {
-                /** @description x,y,z (m, GCRS) */
+                /** @description x,y,z (m, GCRS), outside the Earth */
                 r_eci_m: string;
                 /** @description ISO-8601 UTC string(s) ('2026-12-12T12:00:00Z') or Julian date(s) in `scale`; default: the environment's epoch */
                 epoch?: string | null;
-                scale?: string;
-                model?: string;
+                /** @description time scale of numeric epochs */
+                scale?: "utc" | "tai" | "tt" | "ut1" | "tdb";
+                /** @description conical or cylindrical */
+                model?: "cylindrical" | "conical";
+                /** @description comma-separated: earth, moon */
                 occulters?: string;
                 environment?: string | null;
             };
@@ -2220,12 +2361,14 @@ export interface operations {
     srp_get_v1_effects_srp_get: {
         parameters: {
             query: {
-                /** @description x,y,z (m, GCRS) */
+                /** @description x,y,z (m, GCRS), outside the Earth */
                 r_eci_m: string;
                 /** @description ISO-8601 UTC string(s) ('2026-12-12T12:00:00Z') or Julian date(s) in `scale`; default: the environment's epoch */
                 epoch?: string | null;
-                scale?: string;
-                model?: string;
+                /** @description time scale of numeric epochs */
+                scale?: "utc" | "tai" | "tt" | "ut1" | "tdb";
+                /** @description cannonball or flat_plate */
+                model?: "cannonball" | "flat_plate";
                 area_m2?: number;
                 cr?: number;
                 /** @description x,y,z */
@@ -2233,7 +2376,8 @@ export interface operations {
                 reflectivity?: number;
                 two_sided?: boolean;
                 mass_kg?: number | null;
-                shadow?: string | null;
+                /** @description conical, cylindrical or none (always lit) */
+                shadow?: ("cylindrical" | "conical" | "none" | "null") | null;
                 environment?: string | null;
             };
             header?: never;
@@ -2675,11 +2819,13 @@ export interface operations {
                 t?: number | null;
                 /** @description absolute epoch instead of t */
                 epoch?: string | null;
-                scale?: string;
+                /** @description time scale of numeric epochs */
+                scale?: "utc" | "tai" | "tt" | "ut1" | "tdb";
                 /** @description x,y,z (m) */
                 r_ecef_m?: string | null;
                 /** @description vx,vy,vz (m/s) */
                 v_ecef_m_s?: string | null;
+                /** @description geodetic latitude, deg */
                 lat_deg?: number | null;
                 lon_deg?: number | null;
                 alt_m?: number | null;
@@ -2849,12 +2995,15 @@ export interface operations {
         parameters: {
             query: {
                 /** @description sun or moon */
-                body: string;
+                body: "sun" | "moon";
                 /** @description ISO-8601 UTC string(s) ('2026-12-12T12:00:00Z') or Julian date(s) in `scale`; default: the environment's epoch */
                 epoch?: string | null;
-                scale?: string;
-                source?: string | null;
-                frame?: string;
+                /** @description time scale of numeric epochs */
+                scale?: "utc" | "tai" | "tt" | "ut1" | "tdb";
+                /** @description analytic, de405, de421 (default: the environment's) */
+                source?: ("analytic" | "de405" | "de421") | null;
+                /** @description eci (GCRS) or ecef (ITRS) */
+                frame?: "eci" | "ecef";
                 environment?: string | null;
             };
             header?: never;
@@ -3012,17 +3161,19 @@ export interface operations {
         parameters: {
             query: {
                 /** @description gcrs|eci or itrs|ecef */
-                from_frame: string;
+                from_frame: "gcrs" | "eci" | "itrs" | "ecef";
                 /** @description gcrs|eci or itrs|ecef */
-                to_frame: string;
+                to_frame: "gcrs" | "eci" | "itrs" | "ecef";
                 /** @description x,y,z in metres */
                 r_m: string;
                 /** @description vx,vy,vz in m/s */
                 v_m_s?: string | null;
                 /** @description ISO-8601 UTC string(s) ('2026-12-12T12:00:00Z') or Julian date(s) in `scale`; default: the environment's epoch */
                 epoch?: string | null;
-                scale?: string;
-                model?: string | null;
+                /** @description time scale of numeric epochs */
+                scale?: "utc" | "tai" | "tt" | "ut1" | "tdb";
+                /** @description rotation model */
+                model?: ("era" | "iau2006") | null;
                 environment?: string | null;
             };
             header?: never;
@@ -3181,7 +3332,8 @@ export interface operations {
             query: {
                 /** @description x,y,z in metres */
                 r_ecef_m: string;
-                ellipsoid?: string | null;
+                /** @description wgs84 or grs80 (default: the environment's, else wgs84) */
+                ellipsoid?: ("wgs84" | "grs80") | null;
                 /** @description take the ellipsoid from this environment */
                 environment?: string | null;
             };
@@ -3339,10 +3491,12 @@ export interface operations {
     to_ecef_get_v1_geodesy_geodetic_to_ecef_get: {
         parameters: {
             query: {
+                /** @description geodetic latitude, deg */
                 lat_deg: number;
                 lon_deg: number;
                 alt_m?: number;
-                ellipsoid?: string | null;
+                /** @description wgs84 or grs80 (default: the environment's, else wgs84) */
+                ellipsoid?: ("wgs84" | "grs80") | null;
                 /** @description take the ellipsoid from this environment */
                 environment?: string | null;
             };
@@ -3500,6 +3654,7 @@ export interface operations {
     geoid_get_v1_geodesy_geoid_get: {
         parameters: {
             query: {
+                /** @description geodetic latitude, deg */
                 lat_deg: number;
                 lon_deg: number;
             };
@@ -3657,6 +3812,7 @@ export interface operations {
     ned_get_v1_geodesy_ned_basis_get: {
         parameters: {
             query: {
+                /** @description geodetic latitude, deg */
                 lat_deg: number;
                 lon_deg: number;
             };
@@ -3817,10 +3973,11 @@ export interface operations {
                 /** @description x,y,z in metres (ECEF) */
                 r_ecef_m: string;
                 /** @description point, j2, zonal6, spherical_harmonics, ... (see /v1/models) */
-                model?: string | null;
+                model?: ("none" | "uniform" | "point" | "j2" | "zonal6" | "spherical_harmonics" | "egm2008" | "egm96") | null;
                 /** @description ISO-8601 UTC string(s) ('2026-12-12T12:00:00Z') or Julian date(s) in `scale`; default: the environment's epoch */
                 epoch?: string | null;
-                scale?: string;
+                /** @description time scale of numeric epochs */
+                scale?: "utc" | "tai" | "tt" | "ut1" | "tdb";
                 environment?: string | null;
             };
             header?: never;
@@ -3977,14 +4134,16 @@ export interface operations {
     magnetic_get_v1_magnetic_get: {
         parameters: {
             query: {
+                /** @description geodetic latitude, deg */
                 lat_deg: number;
                 lon_deg: number;
                 alt_m?: number;
                 /** @description wmm2010, wmm2015, wmm2020, wmm2025 */
-                model?: string | null;
+                model?: ("wmm2010" | "wmm2015" | "wmm2020" | "wmm2025" | "wmm") | null;
                 /** @description ISO-8601 UTC string(s) ('2026-12-12T12:00:00Z') or Julian date(s) in `scale`; default: the environment's epoch */
                 epoch?: string | null;
-                scale?: string;
+                /** @description time scale of numeric epochs */
+                scale?: "utc" | "tai" | "tt" | "ut1" | "tdb";
                 environment?: string | null;
             };
             header?: never;
@@ -4318,12 +4477,16 @@ export interface operations {
     tle_get_v1_orbits_tle_get: {
         parameters: {
             query: {
+                /** @description TLE line 1 */
                 line1: string;
+                /** @description TLE line 2 */
                 line2: string;
                 /** @description ISO-8601 UTC string(s) ('2026-12-12T12:00:00Z') or Julian date(s) in `scale`; default: the environment's epoch */
                 epoch?: string | null;
-                scale?: string;
-                frame?: string;
+                /** @description time scale of numeric epochs */
+                scale?: "utc" | "tai" | "tt" | "ut1" | "tdb";
+                /** @description teme, itrs (ECEF) or gcrs (ECI) */
+                frame?: "teme" | "itrs" | "gcrs";
                 name?: string | null;
                 environment?: string | null;
             };
@@ -4483,7 +4646,8 @@ export interface operations {
             query?: {
                 /** @description ISO-8601 UTC string(s) ('2026-12-12T12:00:00Z') or Julian date(s) in `scale`; default: the environment's epoch (or now, when no environment is named) */
                 epoch?: string | null;
-                scale?: string;
+                /** @description time scale of numeric epochs */
+                scale?: "utc" | "tai" | "tt" | "ut1" | "tdb";
                 environment?: string | null;
             };
             header?: never;
@@ -4642,12 +4806,14 @@ export interface operations {
             query: {
                 alt_m: number;
                 /** @description none, constant, log-profile, table */
-                model?: string | null;
+                model?: ("none" | "constant" | "log-profile" | "table") | null;
+                /** @description geodetic latitude, deg */
                 lat_deg?: number;
                 lon_deg?: number;
                 /** @description ISO-8601 UTC string(s) ('2026-12-12T12:00:00Z') or Julian date(s) in `scale`; default: the environment's epoch */
                 epoch?: string | null;
-                scale?: string;
+                /** @description time scale of numeric epochs */
+                scale?: "utc" | "tai" | "tt" | "ut1" | "tdb";
                 environment?: string | null;
             };
             header?: never;
