@@ -193,9 +193,9 @@ def field(model: str = "wmm", lat_deg=0.0, lon_deg=0.0, alt_m=0.0, epoch=None, *
             raise DataUnavailableError(f"{exc.message} (the magnetic field itself needs no "
                                        "Earth-orientation data: rotation=None skips b_eci_nT)",
                                        field="epoch", index=exc.index) from None
-    res = _evaluate(model if names is None else names.ravel(), *flat,
-                    scalar_year=years.ndim == 0, with_rates=secular_variation,
-                    rot=m if m is not None and m.ndim == 2 else None)
+    res = _evaluate_split(model if names is None else names.ravel(), flat,
+                          scalar_year=years.ndim == 0, with_rates=secular_variation,
+                          rot=m if m is not None and m.ndim == 2 else None)
     out = {k: _scalar(res[k].reshape(shape)) if k in res else None for k in _ELEMENTS + _RATES}
     b_ecef = res["b_ecef_nT"].reshape(shape + (3,))
     b_eci = None
@@ -390,6 +390,41 @@ def _evaluate(names, lat, lon, alt, years, scalar_year: bool, with_rates: bool,
 
         kern.evaluate(*args[:5], post=post)
     return res
+
+
+# Large batches run on up to this many threads, a contiguous share of the points each: the
+# compiled synthesis and elements release the GIL, so the shares run on separate cores (the
+# peer wmm-calculator also uses more than one core, through numpy's BLAS). Below
+# _SPLIT_MIN_POINTS a thread's start-up and the final copy cost more than they save.
+_SPLIT_MIN_POINTS = 40_000
+_SPLIT_THREADS = 2
+_pool = None
+
+
+def _evaluate_split(names, flat, **kw) -> dict:
+    """:func:`_evaluate` on ``flat`` (lat, lon, alt, years), split over threads when large."""
+    global _pool
+    n = flat[0].size
+    threads = min(_SPLIT_THREADS, _cores(), n // (_SPLIT_MIN_POINTS // 2) or 1)
+    if threads < 2 or _synth.BACKEND != "c":
+        return _evaluate(names, *flat, **kw)
+    if _pool is None:
+        from concurrent.futures import ThreadPoolExecutor
+        _pool = ThreadPoolExecutor(_SPLIT_THREADS, thread_name_prefix="envcore-wmm")
+    cuts = np.linspace(0, n, threads + 1).astype(int)
+    shares = [(names if isinstance(names, str) else names[a:b], *(x[a:b] for x in flat))
+              for a, b in zip(cuts[:-1], cuts[1:])]
+    parts = list(_pool.map(lambda share: _evaluate(*share, **kw), shares))
+    return {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+
+
+@lru_cache(maxsize=1)
+def _cores() -> int:
+    import os
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
 
 
 def _compiled_elements(chunk, dt, pts, with_rates, block, vectors, where):

@@ -52,6 +52,21 @@ def test_wmm2025_official_test_values():
     _check_table("wmm2025", _table("wmm2025_test_values.csv"), check_gv=False)
 
 
+def test_official_test_values_through_the_threaded_split():
+    # a batch above magnetic._SPLIT_MIN_POINTS is shared between threads (when the compiled
+    # kernels are built and the machine has two cores): NOAA's 100 points repeated 500 times,
+    # each copy to the same published rounding, and every copy identical to the first
+    d = _table("wmm2025_test_values.csv")
+    reps = magnetic._SPLIT_MIN_POINTS // len(d["lat"]) + 100
+    big = {k: np.tile(v, reps) for k, v in d.items()}
+    _check_table("wmm2025", big, check_gv=False)
+    f = magnetic.field("wmm2025", big["lat"], big["lon"], big["alt"] * 1000.0,
+                       decimal_year=big["date"])
+    n = len(d["lat"])
+    np.testing.assert_array_equal(f.total_rate_nT_yr.reshape(reps, n),
+                                  np.tile(f.total_rate_nT_yr[:n], (reps, 1)))
+
+
 def test_wmm2015_official_test_values():
     d = _table("wmm2015_test_values.csv")
     # The first 12 rows are the WMM2015 report's test-value table (2015.0 and 2017.5, 0 and
