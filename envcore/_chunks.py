@@ -8,9 +8,21 @@ chunks, not points: each pass is still fully vectorised.
 """
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 CHUNK = 16384
+
+
+@lru_cache(maxsize=1)
+def usable_cores() -> int:
+    """The cores this process may run on (its CPU affinity), at least 1."""
+    import os
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
 
 
 def map_chunks(kernel, *arrays: np.ndarray, chunk: int = CHUNK):

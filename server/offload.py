@@ -20,7 +20,6 @@ are touched on the loop only.
 """
 from __future__ import annotations
 
-import os
 from typing import Callable, TypeVar
 
 import anyio.to_thread
@@ -34,11 +33,8 @@ OFFLOAD_POINTS = 256      # stream messages / scene batches with this many point
 
 def default_threads() -> int:
     """ENVCORE_COMPUTE_THREADS' default: the cores this process may use, at most 8."""
-    try:
-        n = len(os.sched_getaffinity(0))
-    except (AttributeError, OSError):
-        n = os.cpu_count() or 1
-    return max(1, min(8, n))
+    from envcore._chunks import usable_cores
+    return max(1, min(8, usable_cores()))
 
 
 class Offloader:

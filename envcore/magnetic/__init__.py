@@ -24,6 +24,7 @@ from functools import lru_cache, partial
 
 import numpy as np
 
+from .._chunks import usable_cores
 from .._validate import as_float_array, broadcast, check_latitude, check_range, first_index
 from ..constants import WGS84_E2
 from ..errors import DataUnavailableError, InputError, OutOfDomainError
@@ -405,7 +406,7 @@ def _evaluate_split(names, flat, **kw) -> dict:
     """:func:`_evaluate` on ``flat`` (lat, lon, alt, years), split over threads when large."""
     global _pool
     n = flat[0].size
-    threads = min(_SPLIT_THREADS, _cores(), n // (_SPLIT_MIN_POINTS // 2) or 1)
+    threads = min(_SPLIT_THREADS, usable_cores(), n // (_SPLIT_MIN_POINTS // 2) or 1)
     if threads < 2 or _synth.BACKEND != "c":
         return _evaluate(names, *flat, **kw)
     if _pool is None:
@@ -416,15 +417,6 @@ def _evaluate_split(names, flat, **kw) -> dict:
               for a, b in zip(cuts[:-1], cuts[1:])]
     parts = list(_pool.map(lambda share: _evaluate(*share, **kw), shares))
     return {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
-
-
-@lru_cache(maxsize=1)
-def _cores() -> int:
-    import os
-    try:
-        return len(os.sched_getaffinity(0))
-    except (AttributeError, OSError):
-        return os.cpu_count() or 1
 
 
 def _compiled_elements(chunk, dt, pts, with_rates, block, vectors, where):
