@@ -98,6 +98,7 @@ def run(max_examples: int = 100, seed: int = 20261212, workers: int = 2,
             "server_alive": alive, "server_log_tracebacks": log.count("Traceback"),
             "server_log_errors": _error_blocks(log),
             "output": proc.stdout[-6000:] + proc.stderr[-2000:],
+            "output_full": proc.stdout + proc.stderr,
             "documented": sorted(f"{m.upper()} {p}" for p, ops in doc["paths"].items()
                                  for m in ops)}
 

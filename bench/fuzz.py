@@ -50,6 +50,8 @@ def main() -> None:
                  "closes", "abrupt disconnects", "bystander samples", "problems", "s"],
                 ws_rows, note=f"server tracebacks: {tracebacks}")
     if res["failures"] or res["errors"] or res["exit_code"] or problems or tracebacks:
+        print(res["output_full"][-200_000:])          # every failing case with its curl line
+        print(res["server_log_errors"])
         raise RuntimeError(f"fuzz failures: {res['failures'][:3]} {problems[:5]}\n"
                            f"{res['output'][-3000:]}")
 

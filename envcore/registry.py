@@ -46,11 +46,11 @@ class ModelInfo:
                 "outputs": list(self.outputs)}
 
 
-def lookup(models: dict, name, domain: str):
-    """``models[name]`` or an UnknownModelError listing the valid names."""
+def lookup(models: dict, name, domain: str, field: str = "model"):
+    """``models[name]`` or an UnknownModelError (naming ``field``) listing the valid names."""
     try:
         return models[name]
     except (KeyError, TypeError):
         raise UnknownModelError(f"unknown {domain} model {name!r}; valid: "
-                                f"{', '.join(models)}", field="model",
+                                f"{', '.join(models)}", field=field,
                                 valid_range=list(models)) from None

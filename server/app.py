@@ -97,9 +97,12 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     errors.install(app)
     from .routers import basics, catalogue, domains, effects, environments
     from . import streams
+    from fastapi import Depends
+    from .common import check_query
     for r in (basics.router, catalogue.router, domains.router, effects.router,
-              environments.router, streams.router):
-        app.include_router(r)
+              environments.router):
+        app.include_router(r, dependencies=[Depends(check_query)])
+    app.include_router(streams.router)
     docs.install(app)
     _request_schemas_in_openapi(app)
     app.add_middleware(BodyLimitMiddleware, max_body_bytes=settings.max_body_bytes)

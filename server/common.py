@@ -76,6 +76,33 @@ def lat_q(default=...):
     return q(default, description="geodetic latitude, deg", minimum=-90.0, maximum=90.0)
 
 
+def check_names(values, where: str = "") -> None:
+    """The environment name and the time scale of a request, checked even where the request
+    does not use them (an explicit ellipsoid needs no environment, seconds ``t`` no scale): a
+    malformed one is an error, never silently ignored."""
+    from envcore.environment import NAME_RE
+    name = values.get("environment")
+    if name is not None and (not isinstance(name, str) or not NAME_RE.match(name)):
+        raise InputError(f"environment must be 1-64 characters of letters, digits, '.', '_' "
+                         f"or '-', starting with a letter or digit{where}; got {name!r:.80}",
+                         field="environment")
+    scale = values.get("scale")
+    if scale is not None and (not isinstance(scale, str) or scale.lower() not in SCALES):
+        raise InputError(f"scale must be one of {', '.join(SCALES)}{where}; got {scale!r:.80}",
+                         field="scale", valid_range=list(SCALES))
+
+
+async def check_query(request: Request) -> None:
+    """Every HTTP route's query (a router dependency): no empty parameter (``?source=`` is
+    no value; leave it out for the default), and check_names. Async: FastAPI runs a plain
+    function dependency in a worker thread, ~50 us per request."""
+    for key, value in request.query_params.multi_items():
+        if not value.strip():
+            raise InputError(f"query parameter {key} is empty: give a value, or leave it out "
+                             "for its default", field=key)
+    check_names(request.query_params)
+
+
 def settings(request: Request):
     return request.app.state.settings
 
@@ -227,6 +254,7 @@ def parse_body(request: Request, raw: bytes, model, array_fields: tuple = ()) ->
             b = from_validation(errs)
             raise InputError(b["detail"], field=b["field"], index=b["index"]) from None
         out = obj.model_dump(exclude_unset=True)
+    check_names(out)
     if isinstance(out.get("options"), dict):
         check_table_sizes(out["options"], request.app.state.settings.max_table_rows, "options")
     limit = request.app.state.settings.max_points

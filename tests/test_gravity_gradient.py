@@ -92,3 +92,9 @@ def test_bad_input():
         gg.torque(np.eye(3), [7e6, 0, 0], degree=4)
     with pytest.raises(InputError, match=r"centrifugal=True is not meaningful"):
         gg.torque(np.eye(3), [7e6, 0, 0], model="j2", centrifugal=True)
+
+
+def test_dcm_must_be_a_rotation():
+    # found by schemathesis: a "DCM" of 1e16 entries overflowed the torque to inf
+    with pytest.raises(InputError, match="dcm_body_from_frame must be a rotation matrix"):
+        gg.torque(np.diag([1.0, 2.0, 3.0]), [7e6, 0, 0], np.diag([1.0, 2.0, 1.0]))

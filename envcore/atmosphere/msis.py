@@ -141,14 +141,24 @@ def compute(version, alt_m, lat_deg, lon_deg, epoch, shape, *, f107=None, f107a=
         kwargs["geomagnetic_activity"] = -1.0          # storm-time mode uses the 3-h history
     options = pymsis.msis.create_options(**kwargs)
     alt_km = alt_m * 1e-3
-    with LOCK:
-        out = pymsis.calculate(dates, lon_deg, lat_deg, alt_km, f107s, f107as, aps,
-                               options=options, version=version)
-        tex = None
-        if exospheric_temperature:
-            # the neutral temperature at 5000 km equals T_inf to < 1e-6 K (Bates profile)
-            tex = pymsis.calculate(dates, lon_deg, lat_deg, np.full(n, 5000.0), f107s, f107as,
-                                   aps, options=options, version=version)[:, _T]
+    # pymsis takes float32: a longitude of 1e300 deg (the same meridian as its remainder)
+    # would overflow to inf there, so beyond one turn it gets the remainder (within one turn
+    # the value itself, not perturbed by the arithmetic)
+    lon_deg = np.asarray(lon_deg, float)
+    if lon_deg.size and np.abs(lon_deg).max() > 360.0:
+        lon_deg = np.where(np.abs(lon_deg) > 360.0, np.remainder(lon_deg, 360.0), lon_deg)
+    tex = None
+    if n == 0:              # pymsis rejects empty arrays; an empty batch has an empty answer
+        out = np.empty((0, 11))
+        tex = np.empty(0) if exospheric_temperature else None
+    else:
+        with LOCK:
+            out = pymsis.calculate(dates, lon_deg, lat_deg, alt_km, f107s, f107as, aps,
+                                   options=options, version=version)
+            if exospheric_temperature:
+                # the neutral temperature at 5000 km equals T_inf to < 1e-6 K (Bates profile)
+                tex = pymsis.calculate(dates, lon_deg, lat_deg, np.full(n, 5000.0), f107s,
+                                       f107as, aps, options=options, version=version)[:, _T]
     # float32 (n, 11) -> float64 (11, n) in one pass: contiguous rows, no later copies
     out = np.ascontiguousarray(np.asarray(out).reshape(n, 11).T, dtype=np.float64)
     t = out[_T]

@@ -69,8 +69,11 @@ def torque(inertia_kg_m2, r_m, dcm_body_from_frame=None, model="point", epoch=No
     (identity if None). Other ``options`` go to the gravity model (e.g. ``degree``)."""
     inertia = _matrices("inertia_kg_m2", inertia_kg_m2)
     r = as_vectors("r_m", r_m)
-    dcm = np.eye(3) if dcm_body_from_frame is None else _matrices("dcm_body_from_frame",
-                                                                   dcm_body_from_frame)
+    # a DCM is a rotation (envcore.attitude's check): any other matrix would silently scale
+    # or shear the torque
+    from ..attitude import _as_dcms
+    dcm = np.eye(3) if dcm_body_from_frame is None else _as_dcms("dcm_body_from_frame",
+                                                                  dcm_body_from_frame)
     # the batch dimensions (leading shapes) must broadcast: n inertias with n positions, ...
     batch_shape(inertia_kg_m2=(inertia, 2), r_m=(r, 1), dcm_body_from_frame=(dcm, 2))
     r2 = np.einsum("...i,...i->...", r, r)

@@ -76,7 +76,7 @@ def _frame(name, field):
 def _transform(request, from_frame, to_frame, r, v, epoch, scale, model, env_name):
     env = environment(request, env_name)
     f, t = _frame(from_frame, "from_frame"), _frame(to_frame, "to_frame")
-    model = model or env.rotation_model
+    model = env.rotation_model if model is None else model
     if model not in rotation.MODELS:
         from envcore.errors import UnknownModelError
         raise UnknownModelError(f"unknown rotation model {model!r}; valid: "

@@ -240,10 +240,10 @@ def _ephemeris(request, body, epoch, scale, source, frame, env_name):
     if frame not in ("eci", "ecef"):
         raise InputError(f"frame must be 'eci' or 'ecef'; got {frame!r}", field="frame",
                          valid_range=["eci", "ecef"])
-    source = source or env.config["ephemeris"]["source"]
+    source = env.config["ephemeris"]["source"] if source is None else source
     models = getattr(mod, "MODELS", None)
     if isinstance(models, dict):
-        lookup(models, source, "ephemeris")
+        lookup(models, source, "ephemeris", field="source")
     ep = parse_epoch(epoch, scale, env)
     pos = np.asarray(mod.position(body, ep, source=source, frame=frame,
                                   rotation=env.rotation_model))

@@ -36,7 +36,28 @@ def _effect(name: str):
                            "of this build", field="model") from None
 
 
+def _finite(name: str, value) -> None:
+    """InputError when an output overflowed: inputs that are each allowed (an area, Cd, a
+    density, an inertia: no upper bound is physical law) can still multiply beyond the
+    largest double, and inf/NaN is no answer (JSON has no number for it)."""
+    a = np.asarray(value)
+    if a.dtype.kind != "f" or not a.size or np.isfinite(a.sum()):
+        return
+    bad = ~np.isfinite(a)
+    if not bad.any():
+        return
+    from envcore._validate import first_index
+    idx = first_index(bad)
+    raise InputError(f"the inputs are too large for a finite {name} (it overflows"
+                     + (f" at index {idx}" if idx is not None else "") + "): give physically "
+                     "sized parameters", field=name,
+                     index=list(idx) if isinstance(idx, tuple) else idx)
+
+
 def _result(request, model, res) -> dict:
+    import dataclasses
+    for f in dataclasses.fields(res):
+        _finite(f.name, getattr(res, f.name))
     body = _fields(res) if _wants_bin(request) else flat_dict(res)
     return {"model": model, **body} if model is not None else body
 
@@ -304,6 +325,7 @@ def _gg(request, b: dict):
     ep = parse_epoch(b.get("epoch"), b.get("scale", "utc"), env)
     model = b.get("model", "point")
     tq = mod.torque(inertia, r, dcm, model=model, epoch=ep)
+    _finite("torque_N_m", tq)
     return {"model": model, "torque_N_m": tq}
 
 
@@ -343,14 +365,21 @@ def _tle(request, b: dict):
     mod = importlib.import_module("envcore.orbits.tle")
     if b.get("tles"):
         tles = b["tles"]
+        # a malformed entry is a 422 whatever the count: the entries within the limit (and
+        # one more) are parsed before the count is checked
+        sats = []
+        for i, t in enumerate(tles[:S.MAX_TLES + 1]):
+            if "line1" not in t or "line2" not in t:
+                raise InputError(f"tles[{i}] needs line1 and line2", field="tles", index=i)
+            try:
+                sats.append(mod.parse(t["line1"], t["line2"], t.get("name")))
+            except InputError as exc:
+                raise InputError(f"tles[{i}]: {exc.message}", field=f"tles.{exc.field}",
+                                 index=i) from None
         if len(tles) > S.MAX_TLES:
             from ..errors import PayloadTooLarge
             raise PayloadTooLarge(f"at most {S.MAX_TLES} TLEs per request", field="tles",
                                   limit=S.MAX_TLES)
-        for i, t in enumerate(tles):
-            if "line1" not in t or "line2" not in t:
-                raise InputError(f"tles[{i}] needs line1 and line2", field="tles", index=i)
-        sats = [mod.parse(t["line1"], t["line2"], t.get("name")) for t in tles]
     else:
         if not b.get("line1") or not b.get("line2"):
             raise InputError("give line1 and line2 (or tles)", field="line1")

@@ -218,3 +218,26 @@ def test_utc_dates_for_msis():
     assert np.abs(d).max() <= 1000
     s = ["2015-09-19T07:36:45Z", "2017-01-01T00:00:00Z", "1970-06-27T18:00:00Z"]
     np.testing.assert_array_equal(_utc_dates(Epoch(s)), Epoch(s).datetime64())
+
+
+def test_longitudes_beyond_a_turn_and_empty_batches(msis00):
+    # found by schemathesis (500s): pymsis casts to float32, so a longitude of 1.8e308 deg
+    # became inf there; and it rejects empty arrays. The official cases with their longitudes
+    # shifted by whole turns give the same published temperatures, the largest double the
+    # same state as its remainder, and an empty batch an empty answer.
+    rows, col, state = msis00
+    for turns in (10.0, -10.0):
+        shifted = atmosphere.evaluate(
+            "nrlmsise00", col("alt_km") * 1000.0, col("lat_deg"), col("lon_deg") + 360.0 * turns,
+            [r["utc"] for r in rows], f107=col("f107"), f107a=col("f107a"), ap=col("ap"))
+        err = np.abs(shifted.temperature_K - col("T_K"))
+        assert err.max() < T_TOL_K, (turns, err.max())
+    huge = 1.7976931348623157e308
+    for model in ("nrlmsise00", "nrlmsis21"):
+        a = atmosphere.evaluate(model, 4e5, 10.0, huge, "2026-01-01T00:00:00Z")
+        b = atmosphere.evaluate(model, 4e5, 10.0, np.remainder(huge, 360.0),
+                                "2026-01-01T00:00:00Z")
+        assert np.isfinite(a.density_kg_m3) and a.density_kg_m3 == b.density_kg_m3
+        empty = atmosphere.evaluate(model, [], 0.0, 0.0, "2026-01-01T00:00:00Z",
+                                    exospheric_temperature=True)
+        assert empty.density_kg_m3.shape == (0,) and empty.exospheric_temperature_K.shape == (0,)
