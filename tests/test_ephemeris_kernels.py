@@ -5,7 +5,6 @@ against the term-by-term series, the C kernels' input checks, blocks and GIL rel
 The published accuracy (analytic against DE405, DE405 against ERFA and jplephem) is checked on
 both kernels by tests/test_ephemeris.py.
 """
-import importlib
 import threading
 import time
 
@@ -16,18 +15,6 @@ from envcore import Epoch, _compiled, ephemeris
 from envcore.ephemeris import analytic, jpl
 
 RNG = np.random.default_rng(19790601)
-
-
-def ckernels():
-    """The extension; a build without it fails here (the numpy path still works) unless the
-    compiled kernels are disabled on purpose with ENVCORE_NO_CKERNELS=1."""
-    if _compiled.disabled():
-        pytest.skip("ENVCORE_NO_CKERNELS is set")
-    try:
-        return importlib.import_module("envcore._ckernels")
-    except ImportError as exc:
-        pytest.fail(f"envcore._ckernels is not built ({exc}); reinstall with `pip install -e .` "
-                    "(needs a C compiler) or set ENVCORE_NO_CKERNELS=1 to test without it")
 
 
 def _need_de405():
@@ -73,12 +60,11 @@ def test_program_equals_term_by_term_series(body):
 
 
 @pytest.mark.parametrize("body", ["sun", "moon"])
-def test_analytic_c_and_numpy_agree(body):
+def test_analytic_c_and_numpy_agree(body, ckernels):
     # The same program; the C kernel takes the few sines and cosines (arguments, longitude,
     # latitude, obliquity, precession) from its own polynomial in revolutions, numpy from libm:
     # each within ~2 ulp, observed <= 2e-15 relative in position; bound 1e-14. Epochs over
     # +-200 centuries and at J2000.0 exactly.
-    ckernels()
     days = np.concatenate([RNG.uniform(-73050.0, 73050.0, 5000), RNG.uniform(-7.3e5, 7.3e5, 500),
                            [0.0, 1e-9, -0.5, 0.25]])
     r_c = analytic._direct(body, days, "c")
@@ -87,10 +73,9 @@ def test_analytic_c_and_numpy_agree(body):
     assert rel.max() < 1e-14, (int(np.argmax(rel)), rel.max())
 
 
-def test_analytic_c_blocks():
+def test_analytic_c_blocks(ckernels):
     # Epochs go in blocks of 16 lanes, the last padded: counts at block edges give the same
     # bits as the whole array.
-    ckernels()
     days = RNG.uniform(-36525.0, 36525.0, 70)
     whole = analytic._direct("moon", days, "c")
     for k in (0, 1, 15, 16, 17, 33):
@@ -113,10 +98,9 @@ def _tdb_cases(eph):
 
 
 @pytest.mark.parametrize("body", ["sun", "moon"])
-def test_chebyshev_c_and_numpy_agree(body):
+def test_chebyshev_c_and_numpy_agree(body, ckernels):
     # The same Chebyshev sums in the same order (the numpy fallback's few-granule path sums by
     # einsum in its own order): observed <= 6e-16 relative; bound 1e-14 of |r| and |v|.
-    ckernels()
     _need_de405()
     eph = jpl.kernel("de405")
     b1, b2 = _tdb_cases(eph)
@@ -169,11 +153,11 @@ def test_memoised_moon_is_not_shared_with_the_caller():
     assert np.all(v2 != 0.0)
 
 
-def test_backend_selection():
+def test_backend_selection(request):
     if _compiled.disabled():
         assert analytic.BACKENDS == ("numpy",) and jpl.BACKENDS == ("numpy",)
     else:
-        ckernels()
+        request.getfixturevalue("ckernels")
         assert analytic.BACKEND == "c" and jpl.BACKEND == "c"
     with pytest.raises(ValueError, match="backend must be one of"):
         analytic._direct("sun", np.zeros(3), "numba")
@@ -182,8 +166,8 @@ def test_backend_selection():
         jpl.geocentric("sun", "de405", np.full(2, 2451545.0), 0.0, backend="numba")
 
 
-def test_kernel_input_checks():
-    ck = ckernels()
+def test_kernel_input_checks(ckernels):
+    ck = ckernels
     plan = analytic._PLANS["sun"]
     days, out = np.zeros(4), np.zeros(12)
     good = (plan.a0, plan.a1, plan.ops, plan.acc, plan.consts, plan.base, plan.unit_m)
@@ -235,11 +219,11 @@ def test_kernel_input_checks():
         ck.cheb_position(*args, tdb, np.zeros(3), 1.0, res, 0.0, b"x" * 72, 0.0, None, None)
 
 
-def test_kernels_release_the_gil():
+def test_kernels_release_the_gil(ckernels):
     # While one long call runs in a worker thread, the main thread keeps running Python: it
     # records iterations in the middle half of the call's time window, impossible if the call
     # held the GIL. No speed is asserted.
-    ck = ckernels()
+    ck = ckernels
     plan = analytic._PLANS["moon"]
     days = RNG.uniform(-36525.0, 36525.0, 1_500_000)
     out = np.empty(3 * days.size)

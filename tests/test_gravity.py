@@ -22,23 +22,10 @@ from envcore.gravity import third_body
 harmonics = importlib.import_module("envcore.gravity._harmonics")
 
 
-def ckernels():
-    """The extension; a build without it fails here (the numpy path still works) unless the
-    compiled kernels are disabled on purpose with ENVCORE_NO_CKERNELS=1."""
-    from envcore import _compiled
-    if _compiled.disabled():
-        pytest.skip("ENVCORE_NO_CKERNELS is set")
-    try:
-        return importlib.import_module("envcore._ckernels")
-    except ImportError as exc:
-        pytest.fail(f"envcore._ckernels is not built ({exc}); reinstall with `pip install -e .` "
-                    "(needs a C compiler) or set ENVCORE_NO_CKERNELS=1 to test without it")
-
-
 @pytest.fixture(autouse=True, params=["c", "numpy"])
 def sh_backend(request, monkeypatch):
     if request.param == "c":
-        ckernels()
+        request.getfixturevalue("ckernels")
     monkeypatch.setattr(harmonics, "BACKEND", request.param)
     return request.param
 

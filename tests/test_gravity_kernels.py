@@ -18,18 +18,6 @@ harmonics = importlib.import_module("envcore.gravity._harmonics")
 RNG = np.random.default_rng(20261213)
 
 
-def ckernels():
-    """The extension; a build without it fails here (the numpy path still works) unless the
-    compiled kernels are disabled on purpose with ENVCORE_NO_CKERNELS=1."""
-    if _compiled.disabled():
-        pytest.skip("ENVCORE_NO_CKERNELS is set")
-    try:
-        return importlib.import_module("envcore._ckernels")
-    except ImportError as exc:
-        pytest.fail(f"envcore._ckernels is not built ({exc}); reinstall with `pip install -e .` "
-                    "(needs a C compiler) or set ENVCORE_NO_CKERNELS=1 to test without it")
-
-
 def _points(n, r_lo=6.36e6, r_hi=4.3e7):
     v = RNG.normal(size=(n, 3))
     v /= np.linalg.norm(v, axis=1)[:, None]
@@ -55,11 +43,10 @@ def _axis_and_poles():
     ("egm2008", 0, 0), ("egm2008", 1, 1), ("egm2008", 2, 0), ("egm2008", 9, 4),
     ("egm2008", 8, 8), ("egm2008", 70, 70), ("egm2008", 120, 120), ("egm96", 180, 30),
     ("egm96", 360, 360)])
-def test_c_and_numpy_agree_to_1e13(coefficients, n, m):
+def test_c_and_numpy_agree_to_1e13(coefficients, n, m, ckernels):
     # The same sums of the same coefficients in a different order (the numpy kernel sums over
     # degree by BLAS products): they agree to a few ulp of |a| and |U|, observed <= 1e-15
     # relative; 1e-13 leaves room for the summation order at degree 360.
-    ckernels()
     field = gravity.get_field(coefficients)
     r = np.concatenate([_points(300 if n > 200 else 1000), _axis_and_poles()])
     a_c, u_c = harmonics.evaluate(field, r, n, m, potential=True, backend="c")
@@ -72,10 +59,9 @@ def test_c_and_numpy_agree_to_1e13(coefficients, n, m):
     np.testing.assert_array_equal(harmonics.evaluate(field, r, n, m, backend="c"), a_c)
 
 
-def test_c_kernel_blocks_and_shapes():
+def test_c_kernel_blocks_and_shapes(ckernels):
     # Points go in blocks of 8 or 16 lanes, the last one padded: every count near a block
     # boundary gives the per-point results, and shapes are kept.
-    ckernels()
     field = gravity.get_field("egm2008")
     r = _points(70)
     whole = harmonics.evaluate(field, r, 12, 12, backend="c")
@@ -94,8 +80,8 @@ def test_c_kernel_blocks_and_shapes():
                                   whole[::2])
 
 
-def test_kernel_input_checks():
-    ck = ckernels()
+def test_kernel_input_checks(ckernels):
+    ck = ckernels
     field = gravity.get_field("egm2008")
     table, sect, jrows, kcols = harmonics._ctable(field, 4, 4, False)
     r, acc = np.zeros(6) + 7e6, np.zeros(6)
@@ -124,7 +110,7 @@ def test_kernel_input_checks():
     ck.sh_gravity(table, sect, *args, np.zeros(0), np.zeros(0), None)     # no points
 
 
-def test_backend_selection():
+def test_backend_selection(request):
     # The compiled kernel is the default whenever the extension imports (and is not
     # disabled); asking for it when it is missing names the reason.
     if _compiled.disabled():
@@ -133,19 +119,19 @@ def test_backend_selection():
             harmonics.evaluate(gravity.get_field("egm2008"), np.ones((1, 3)) * 7e6, 2, 2,
                                backend="c")
     else:
-        ckernels()
+        request.getfixturevalue("ckernels")
         assert harmonics.BACKEND == "c" and harmonics.BACKENDS == ("c", "numpy")
     with pytest.raises(ValueError, match="backend must be one of"):
         harmonics.evaluate(gravity.get_field("egm2008"), np.ones((1, 3)) * 7e6, 2, 2,
                            backend="numba")
 
 
-def test_kernel_releases_the_gil():
+def test_kernel_releases_the_gil(ckernels):
     # While one long sh_gravity call runs in a worker thread, the main thread keeps running
     # Python: it records iterations in the middle half of the call's time window, impossible if
     # the call held the GIL. No speed is asserted; the window (degree 120 at 3e4 points,
     # ~0.1-0.5 s) is just long enough to sample.
-    ck = ckernels()
+    ck = ckernels
     field = gravity.get_field("egm2008")
     table, sect, jrows, kcols = harmonics._ctable(field, 120, 120, False)
     r = _points(30_000).ravel()

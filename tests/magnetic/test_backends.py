@@ -5,13 +5,12 @@ Published values: tests/reference/wmm2025_test_values.csv and wmm2015_test_value
 WMM reports' test-value tables, verbatim with their provenance lines).
 """
 import importlib
-import os
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from envcore import magnetic
+from envcore import _compiled, magnetic
 from envcore.constants import WGS84_A_M, WGS84_E2
 
 synth = importlib.import_module("envcore.magnetic._synthesis")
@@ -19,25 +18,11 @@ REF = Path(__file__).parents[1] / "reference"
 NT_TOL = 0.1          # the published rounding of the components (0.1 nT) ...
 DEG_TOL = 0.01        # ... and of the angles (0.01 deg), as in test_wmm.py
 
-DISABLED = os.environ.get("ENVCORE_NO_CKERNELS", "").strip() not in ("", "0")
-
-
-def _ckernels():
-    """The extension; a build without it fails here (the numpy path still works) unless the
-    compiled kernels are disabled on purpose with ENVCORE_NO_CKERNELS=1."""
-    if DISABLED:
-        pytest.skip("ENVCORE_NO_CKERNELS is set")
-    try:
-        return importlib.import_module("envcore._ckernels")
-    except ImportError as exc:
-        pytest.fail(f"envcore._ckernels is not built ({exc}); reinstall with `pip install -e .` "
-                    "(needs a C compiler) or set ENVCORE_NO_CKERNELS=1 to test without it")
-
 
 @pytest.fixture(params=["c", "numpy"])
 def backend(request, monkeypatch):
     if request.param == "c":
-        _ckernels()
+        request.getfixturevalue("ckernels")
     monkeypatch.setattr(synth, "BACKEND", request.param)
     return request.param
 
@@ -75,13 +60,12 @@ _DEG = ("inclination_deg", "declination_deg", "grid_variation_deg", "inclination
         "declination_rate_deg_yr")
 
 
-def test_c_and_numpy_agree(monkeypatch):
+def test_c_and_numpy_agree(monkeypatch, ckernels):
     # Two float64 evaluations of the same sums in different orders, and the same element
     # formulas (C's atan2 vs numpy's, the ECI rotation as einsum vs in C): they agree to
     # ~1e-10 nT (1e-15 of a 6e4 nT field); 1e-7 nT, 1e-7 nT/yr and 1e-9 deg (deg/yr) leave
     # room for the rounding. Every output, on one epoch, per-point epochs and the model chosen
     # per point ("wmm": several models gathered by index).
-    _ckernels()
     rng = np.random.default_rng(11)
     n = 20_000
     lat, lon = rng.uniform(-90, 90, n), rng.uniform(-180, 180, n)
@@ -112,8 +96,8 @@ def test_c_and_numpy_agree(monkeypatch):
         assert np.all(np.asarray(fc.model) == np.asarray(fn.model))
 
 
-def test_elements_kernel_input_checks():
-    ck = _ckernels()
+def test_elements_kernel_input_checks(ckernels):
+    ck = ckernels
     m, n = 4, 6
     pts = [np.full(m, 0.5)] * 6
     b1, b2 = np.ones((1, 3, m)), np.ones((2, 3, m))
@@ -152,11 +136,11 @@ def _kernel_at(ck, g, h, lat_deg, lon_deg, alt_m, *, nmax=12, a_ref=6371200.0,
     return out
 
 
-def test_exact_poles_take_the_limit():
+def test_exact_poles_take_the_limit(ckernels):
     # cos(phi') = 0 exactly: the east component is the 0/0 limit, computed as NOAA's
     # MAG_SummationSpecial does. It equals the field 1e-6 deg away (the field changes there
     # by ~1e-3 nT; 0.01 nT bound) and the numpy path's limit at the same points.
-    ck = _ckernels()
+    ck = ckernels
     c = magnetic.coefficients("wmm2025")
     for lat in (90.0, -90.0):
         lon = np.array([0.0, 30.0, -120.0, 179.0])
@@ -170,12 +154,12 @@ def test_exact_poles_take_the_limit():
         np.testing.assert_allclose(pole, ref, rtol=0, atol=1e-8)
 
 
-def test_dipole_closed_form():
+def test_dipole_closed_form(ckernels):
     # Degree 1 on a sphere (e^2 = 0, ellipsoid radius = a): with P10 = sin(phi), P11 = cos(phi),
     # the WMM report's eqs. 10-12 give X = (a/r)^3 (-g10 cos(phi) + (g11 cos(l) + h11 sin(l))
     # sin(phi)), Y = (a/r)^3 (g11 sin(l) - h11 cos(l)), Z = -2 (a/r)^3 (g10 sin(phi) + (g11
     # cos(l) + h11 sin(l)) cos(phi)). Exact formulas: agreement to float64 rounding (1e-9 nT).
-    ck = _ckernels()
+    ck = ckernels
     g, h = np.zeros((2, 2)), np.zeros((2, 2))
     g[1, 0], g[1, 1], h[1, 1] = -29351.8, -1410.8, 4545.4
     a = 6371200.0
@@ -195,8 +179,8 @@ def test_dipole_closed_form():
     np.testing.assert_allclose(pole, want[:, [0, -1]], rtol=0, atol=1e-9)
 
 
-def test_kernel_input_checks():
-    ck = _ckernels()
+def test_kernel_input_checks(ckernels):
+    ck = ckernels
     z = np.zeros((1, 13, 13))
     pts = [np.zeros(3)] * 5
     args = (12, 6371200.0, WGS84_A_M, WGS84_E2)
@@ -215,24 +199,24 @@ def test_kernel_input_checks():
     ck.wmm_synthesis(z, z, *args, *[np.zeros(0)] * 5, np.zeros(0))    # no points: no work
 
 
-def test_backend_selection():
+def test_backend_selection(request):
     # The compiled path is the default whenever the extension imports (and is not disabled).
-    if DISABLED:
+    if _compiled.disabled():
         assert synth.BACKEND == "numpy" and "c" not in synth.BACKENDS
     else:
-        _ckernels()
+        request.getfixturevalue("ckernels")
         assert synth.BACKEND == "c" and synth.Synthesis is synth.CSynthesis
     assert synth.BACKENDS["numpy"] is synth.NumpySynthesis
 
 
-def test_kernel_releases_the_gil():
+def test_kernel_releases_the_gil(ckernels):
     # While one long wmm_synthesis call runs in a worker thread, the main thread keeps running
     # Python: it records iterations in the middle half of the call's time window, impossible if
     # the call held the GIL (the interpreter could switch only before or after it). No speed is
     # asserted; the window is just long enough (8 sets x 3e5 points, ~0.2-1 s) to sample.
     import threading
     import time
-    ck = _ckernels()
+    ck = ckernels
     c = magnetic.coefficients("wmm2025")
     n = 300_000
     rng = np.random.default_rng(2)
