@@ -27,7 +27,6 @@ from __future__ import annotations
 import json
 import multiprocessing as mp
 import os
-import socket
 import subprocess
 import sys
 import tempfile
@@ -35,18 +34,14 @@ import threading
 import time
 from pathlib import Path
 
+from server.testing import free_port, wait_until_up
+
 from ._table import print_table
 
 RATE_HZ = 10.0
 WARMUP_S = 4.0
 WINDOW_S = 10.0
 COUNTS = (0, 1, 100, 1000)
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def _cpu_s(pid: int) -> float:
@@ -137,7 +132,7 @@ def main() -> None:
     import httpx
 
     from web.proxy import viser_subprotocol
-    port = _free_port()
+    port = free_port()
     data = tempfile.mkdtemp(prefix="bench-scene-")
     env = dict(os.environ, ENVCORE_DATA_DIR=data, ENVCORE_MAX_WS_CONNECTIONS="1024")
     root = Path(__file__).resolve().parents[1]
@@ -147,14 +142,7 @@ def main() -> None:
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     url = f"http://127.0.0.1:{port}"
     try:
-        deadline = time.monotonic() + 60
-        while time.monotonic() < deadline:
-            try:
-                if httpx.get(url + "/dashboard/", timeout=1).status_code == 200:
-                    break
-            except httpx.HTTPError:
-                time.sleep(0.2)
-        else:
+        if not wait_until_up(url + "/dashboard/", 60, proc):
             raise RuntimeError("the dashboard did not start")
         client = _Client(f"ws://127.0.0.1:{port}/dashboard", viser_subprotocol())
         client.th.start()

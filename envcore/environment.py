@@ -248,17 +248,13 @@ def _wind_infos(sec: dict):
     """(mean ModelInfo, turbulence ModelInfo or None) of a wind section (envcore.wind)."""
     from .registry import lookup
     mod = domain("wind")
-    try:
-        mean = lookup(mod.MODELS, sec.get("mean"), "wind")
-    except UnknownModelError as exc:
-        raise UnknownModelError(exc.message, field="wind.mean",
-                                valid_range=exc.valid_range) from None
+    mean = lookup(mod.MODELS, sec.get("mean"), "wind", field="wind.mean")
     turb = sec.get("turbulence")
     if turb == "none":
         return mean, None
     try:
         return mean, lookup(mod.TURBULENCE, turb, "turbulence")
-    except UnknownModelError as exc:
+    except UnknownModelError:
         valid = ["none"] + list(mod.TURBULENCE)
         raise UnknownModelError(f"unknown turbulence model {turb!r}; valid: "
                                 f"{', '.join(valid)}", field="wind.turbulence",

@@ -218,7 +218,6 @@ def parse_body(request: Request, raw: bytes, model, array_fields: tuple = ()) ->
         if not isinstance(data, dict):
             raise InputError("the msgpack body must be a map of the request's fields",
                              field="body")
-        plain = {k: v for k, v in data.items() if not isinstance(v, np.ndarray)}
         arrays = {k: v for k, v in data.items() if isinstance(v, np.ndarray)}
         unknown = [k for k in arrays if k not in model.model_fields]
         if unknown:

@@ -16,8 +16,7 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
-from envcore.errors import (DataUnavailableError, EnvcoreError, OutOfDomainError,
-                            UnknownModelError)
+from envcore.errors import DataUnavailableError, EnvcoreError, UnknownModelError
 
 log = logging.getLogger("envcore.server")
 

@@ -34,6 +34,10 @@ from envcore import environment as _environment
 from envcore import geodesy, rotation
 from envcore.timescales import SCALES
 
+# the service's bounds on vectors and time offsets (checked by common.check_bounds)
+from .common import POSITION_LIMIT_M, SPEED_LIMIT_M_S, TIME_OFFSET_LIMIT_S
+from .settings import Settings
+
 # Response fields (anything the models answer).
 FloatOrList = Union[float, list[float]]
 Vectors = Union[list[float], list[list[float]]]
@@ -43,11 +47,8 @@ EPOCH_DOC = ("ISO-8601 UTC string(s) ('2026-12-12T12:00:00Z') or Julian date(s) 
 EPOCH_EXAMPLE = "2026-12-12T12:00:00Z"
 
 # ----------------------------------------------------------------------- request constraints
-MAX_POINTS = 1_000_000          # = Settings.max_points' default (the committed document's)
+MAX_POINTS = Settings.max_points   # the default (the committed document's)
 LIMIT_KEY = "x-envcore-limit"   # marks a maxItems that is ENVCORE_MAX_POINTS in the served doc
-POSITION_LIMIT_M = 1e13         # = server.common's service bounds (checked by check_bounds)
-SPEED_LIMIT_M_S = 299792458.0
-TIME_OFFSET_LIMIT_S = 1e11
 
 # model and option names, from envcore's registries
 ATMOSPHERE_MODELS = list(envcore.atmosphere.MODELS)

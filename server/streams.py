@@ -45,7 +45,6 @@ import hmac
 import json
 import math
 import time
-from typing import Any
 
 import msgpack
 import msgspec
@@ -55,13 +54,11 @@ from fastapi import APIRouter, WebSocket, WebSocketDisconnect
 from envcore.errors import EnvcoreError, InputError
 
 from . import codec
+from .common import POSITION_LIMIT_M, SPEED_LIMIT_M_S, TIME_OFFSET_LIMIT_S
 from .errors import ServiceError, envcore_body
 from .offload import OFFLOAD_BYTES, OFFLOAD_POINTS, Offloader, of
 
 router = APIRouter()
-TIME_OFFSET_LIMIT_S = 1e11    # = server.common.TIME_OFFSET_LIMIT_S
-_POSITION_LIMIT_M = 1e13      # = server.common.POSITION_LIMIT_M
-_SPEED_LIMIT_M_S = 299792458.0   # = server.common.SPEED_LIMIT_M_S
 _msgspec_json = msgspec.json.Encoder()
 MAX_VEHICLES_PER_ENVIRONMENT = 10000
 
@@ -287,7 +284,7 @@ def _vec(name: str, value, required: bool):
           and all(type(c) is float or (isinstance(c, (int, float)) and not isinstance(c, bool))
                   for c in value)):
         # one vector of plain numbers (every step of a flight): checked in plain Python
-        lim = _POSITION_LIMIT_M if name.startswith("r_") else _SPEED_LIMIT_M_S
+        lim = POSITION_LIMIT_M if name.startswith("r_") else SPEED_LIMIT_M_S
         for c in value:
             if not math.isfinite(c):
                 raise InputError(f"{name} must be finite; got {value}", field=name)
@@ -395,7 +392,7 @@ def _prepare(ws, env, payload, binary, key_ok) -> _Job:
         r = _vec("r_ecef_m", msg.get("r_ecef_m"), True)
         v = _vec("v_ecef_m_s", msg.get("v_ecef_m_s"), False)
         if v is not None and _ndim(r) != _ndim(v):
-            raise InputError(f"v_ecef_m_s must have the shape of r_ecef_m", field="v_ecef_m_s")
+            raise InputError("v_ecef_m_s must have the shape of r_ecef_m", field="v_ecef_m_s")
         when = _when(env, msg)
         include = msg.get("include")
         if include is not None and not (isinstance(include, list)
@@ -620,7 +617,6 @@ def _scene_vec(name: str, value, required: bool):
     if not (isinstance(value, list) and len(value) == 3):
         raise InputError(f"{name} must be one vector of 3 numbers; got {str(value)[:80]}",
                          field=name, valid_range=[3, 3])
-    from .common import POSITION_LIMIT_M, SPEED_LIMIT_M_S
     lim = POSITION_LIMIT_M if name.startswith("r_") else SPEED_LIMIT_M_S
     for i, c in enumerate(value):
         if isinstance(c, bool) or not isinstance(c, (int, float)) or not math.isfinite(c):

@@ -9,13 +9,50 @@ import os
 import socket
 import subprocess
 import sys
+import threading
 import time
+from contextlib import contextmanager
 
 
 def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
+
+
+def wait_until_up(url: str, timeout_s: float, proc=None, ready=None) -> bool:
+    """Poll ``GET url`` until it answers 200 (and ``ready()``, when given, is true): True;
+    False when ``timeout_s`` passes; RuntimeError when ``proc`` (a Popen) exits first."""
+    import httpx
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if proc is not None and proc.poll() is not None:
+            raise RuntimeError(f"the service exited at start-up (code {proc.returncode})")
+        try:
+            if httpx.get(url, timeout=1.0).status_code == 200 and (ready is None or ready()):
+                return True
+        except httpx.HTTPError:
+            pass
+        time.sleep(0.05)
+    return False
+
+
+@contextmanager
+def serve_in_thread(app, port: int, ready=None, timeout_s: float = 30.0):
+    """``app`` on uvicorn in a daemon thread on 127.0.0.1:``port`` until the block ends, once
+    /healthz answers (and ``ready()``)."""
+    import uvicorn
+    server = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=port,
+                                           log_level="warning", ws_per_message_deflate=False))
+    th = threading.Thread(target=server.run, daemon=True)
+    th.start()
+    try:
+        if not wait_until_up(f"http://127.0.0.1:{port}/healthz", timeout_s, ready=ready):
+            raise RuntimeError(f"the service on port {port} did not start in {timeout_s} s")
+        yield server
+    finally:
+        server.should_exit = True
+        th.join(15)
 
 
 class LiveServer:
@@ -49,17 +86,11 @@ class LiveServer:
              "--ws-per-message-deflate", "false", *self.args],
             env=env, stdout=self._log if self.access_log else subprocess.DEVNULL,
             stderr=self._log)
-        deadline = time.monotonic() + self.timeout_s
-        import httpx
-        while time.monotonic() < deadline:
-            if self.proc.poll() is not None:
-                raise RuntimeError(f"the service exited at start-up:\n{self.log()[-2000:]}")
-            try:
-                if httpx.get(self.url + "/healthz", timeout=1.0).status_code == 200:
-                    return self
-            except httpx.HTTPError:
-                pass
-            time.sleep(0.05)
+        try:
+            if wait_until_up(self.url + "/healthz", self.timeout_s, self.proc):
+                return self
+        except RuntimeError:
+            raise RuntimeError(f"the service exited at start-up:\n{self.log()[-2000:]}") from None
         self.stop()
         raise RuntimeError(f"the service did not answer on {self.url} within {self.timeout_s} s")
 

@@ -40,6 +40,12 @@ def service_url(settings) -> str:
     return f"http://{host}:{settings.port}"
 
 
+def dashboard_ready(app) -> bool:
+    """The app's dashboard has started its viser server (the service answers before it)."""
+    dash = getattr(app.state, "dashboard", None)
+    return dash is not None and bool(dash.viser_port)
+
+
 def create_app(settings=None, options: DashboardOptions | None = None) -> FastAPI:
     from server.app import create_app as create_service
     from server.settings import Settings

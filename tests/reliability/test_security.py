@@ -8,7 +8,6 @@ import sys
 import time
 from pathlib import Path
 
-import httpx
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -50,7 +49,7 @@ def test_keys_are_compared_in_constant_time():
 
 
 def _serve(tmp_path, host, extra_env):
-    from server.testing import free_port
+    from server.testing import free_port, wait_until_up
     port = free_port()
     env = dict(os.environ, ENVCORE_DATA_DIR=str(tmp_path), **extra_env)
     env.pop("ENVCORE_API_KEY", None) if "ENVCORE_API_KEY" not in extra_env else None
@@ -58,13 +57,7 @@ def _serve(tmp_path, host, extra_env):
                              "--port", str(port), "--log-level", "warning"], env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        deadline = time.monotonic() + 60
-        while time.monotonic() < deadline:
-            try:
-                if httpx.get(f"http://127.0.0.1:{port}/healthz", timeout=1).status_code == 200:
-                    break
-            except httpx.HTTPError:
-                time.sleep(0.1)
+        wait_until_up(f"http://127.0.0.1:{port}/healthz", 60, proc)
     finally:
         proc.terminate()
         out, err = proc.communicate(timeout=20)

@@ -5,7 +5,6 @@ import numpy as np
 import pytest
 
 from envcore import Epoch
-from envcore.environment import domain
 
 EPOCH = "2026-12-12T12:00:00Z"
 ISS = ("1 25544U 98067A   08264.51782528 -.00002182  00000-0 -11606-4 0  2927",

@@ -4,7 +4,6 @@ each case here is one schemathesis found accepted or crashing (1000 examples per
 seed 20261212), answered now with the documented error."""
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 from envcore.timescales import SCALES

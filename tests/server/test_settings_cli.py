@@ -4,13 +4,12 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
-import time
 
 import httpx
 import pytest
 
 from server import Settings, create_app
-from server.testing import free_port
+from server.testing import free_port, wait_until_up
 
 
 def test_settings_from_environment():
@@ -53,14 +52,7 @@ def test_envcore_serve(tmp_path):
                              "--log-level", "warning"], env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
     try:
-        deadline = time.monotonic() + 30
-        while time.monotonic() < deadline:
-            try:
-                if httpx.get(f"http://127.0.0.1:{port}/healthz", timeout=1).status_code == 200:
-                    break
-            except httpx.HTTPError:
-                time.sleep(0.1)
-        else:
+        if not wait_until_up(f"http://127.0.0.1:{port}/healthz", 30, proc):
             pytest.fail("envcore serve did not answer")
         assert httpx.get(f"http://127.0.0.1:{port}/v1/environments").status_code == 200
     finally:
@@ -78,14 +70,7 @@ def test_two_workers_share_the_store(tmp_path):
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     url = f"http://127.0.0.1:{port}"
     try:
-        deadline = time.monotonic() + 60
-        while time.monotonic() < deadline:
-            try:
-                if httpx.get(url + "/healthz", timeout=1).status_code == 200:
-                    break
-            except httpx.HTTPError:
-                time.sleep(0.2)
-        else:
+        if not wait_until_up(url + "/healthz", 60, proc):
             pytest.fail("envcore serve --workers 2 did not answer")
         with httpx.Client(base_url=url, timeout=10) as c:
             for i in range(12):

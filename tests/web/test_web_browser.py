@@ -6,7 +6,6 @@ installs it). Screenshots go to the test's temporary folder, or to $ENVCORE_SCRE
 """
 import json
 import os
-import shutil
 import threading
 import time
 from pathlib import Path
@@ -114,7 +113,7 @@ def test_dashboard_renders_the_scene(browser, live_dashboard, tmp_path):
     assert lit.mean() > 0.01, f"the canvas looks blank ({lit.mean():.4f} of pixels lit)"
     assert scene.std() > 10
     # the textured Earth: ocean-blue and land (sand/green) pixels, not a flat colour
-    r, g, b = scene[..., 0], scene[..., 1], scene[..., 2]
+    r, b = scene[..., 0], scene[..., 2]
     blueish = ((b > r + 15) & (lum > 60)).sum()
     landish = ((r > b + 15) & (lum > 120)).sum()
     assert blueish > 200 and landish > 200, (blueish, landish)

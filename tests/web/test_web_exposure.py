@@ -3,8 +3,6 @@ configured for a non-loopback bind (ENVCORE_HOST=0.0.0.0) with ENVCORE_API_KEY s
 on 127.0.0.1 only, and its /dashboard proxy refuses every client without the key - loopback
 included - and lets the key (query, header or the HMAC cookie) through. (Served here on
 127.0.0.1: no traffic leaves the machine.)"""
-import threading
-import time
 
 import httpx
 import pytest
@@ -14,32 +12,15 @@ pytest.importorskip("viser")
 
 @pytest.fixture(scope="module")
 def keyed_dashboard(tmp_path_factory):
-    import uvicorn
-
     from server.settings import Settings
-    from server.testing import free_port
-    from web.app import DashboardOptions, create_app
+    from server.testing import free_port, serve_in_thread
+    from web.app import DashboardOptions, create_app, dashboard_ready
     port = free_port()
     data = tmp_path_factory.mktemp("keyed-dash")
     settings = Settings(host="0.0.0.0", port=port, data_dir=str(data), api_key="k3y")
     app = create_app(settings, DashboardOptions(demo=False, flights_dir=str(data / "f")))
-    server = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=port,
-                                           log_level="warning", ws_per_message_deflate=False))
-    th = threading.Thread(target=server.run, daemon=True)
-    th.start()
-    deadline = time.monotonic() + 30
-    while time.monotonic() < deadline:
-        try:
-            if httpx.get(f"http://127.0.0.1:{port}/healthz", timeout=1).status_code == 200 \
-                    and getattr(app.state, "dashboard", None) is not None \
-                    and app.state.dashboard.viser_port:
-                break
-        except httpx.HTTPError:
-            pass
-        time.sleep(0.1)
-    yield app, port
-    server.should_exit = True
-    th.join(15)
+    with serve_in_thread(app, port, ready=lambda: dashboard_ready(app)):
+        yield app, port
 
 
 def test_viser_on_loopback_only_and_the_proxy_needs_the_key(keyed_dashboard):
