@@ -516,11 +516,10 @@ async def vehicle_stream(ws: WebSocket, environment: str):
                         closed = True
                         break
                     items.append(nxt)
-                if any(len(p) >= OFFLOAD_BYTES for p, _ in items):   # decode in a thread
-                    jobs = await offload.run(lambda: [_prepare(ws, env, p, b, key_ok)
-                                                      for p, b in items])
-                else:
-                    jobs = [_prepare(ws, env, p, b, key_ok) for p, b in items]
+                # large messages are decoded in a compute thread
+                jobs = await offload.run(
+                    lambda: [_prepare(ws, env, p, b, key_ok) for p, b in items],
+                    heavy=any(len(p) >= OFFLOAD_BYTES for p, _ in items))
                 await _run(ws, env, jobs, hub, published, offload)
         except (WebSocketDisconnect, RuntimeError, OSError):
             pass
@@ -530,15 +529,13 @@ async def vehicle_stream(ws: WebSocket, environment: str):
                 hub.remove(env.name, vid)
 
 
-async def _run(ws, env, jobs, hub, published, offload=None) -> None:
+async def _run(ws, env, jobs, hub, published, offload: Offloader) -> None:
     """Evaluate and answer ``jobs`` in order; runs of at least MIN_BATCH batchable jobs with
     the same ``include`` go through one vectorised Environment.at (its fixed cost, ~1 ms for
     the default environment, is ~15 one-point calls: measured, bench/service.py), shorter
     runs through the one-point path, state by state. A run of OFFLOAD_POINTS states, and a
     message of as many points (with its encoding), are evaluated in a compute thread
     (server/offload.py); one-point messages, the stream's every step, stay on the loop."""
-    if offload is None:
-        offload = getattr(ws.app.state, "offload", None) or Offloader(1)
     i = 0
     while i < len(jobs):
         job = jobs[i]

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from envcore import Environment
+from server.offload import Offloader
 
 R = [6378137.0 + 5000.0, 0.0, 1000.0]
 V = [0.0, 300.0, 50.0]
@@ -252,7 +253,7 @@ def test_short_runs_take_the_one_point_path(monkeypatch, binary):
         jobs = [streams._prepare(ws, env, pack({"seq": i, "t": i * 0.5, "r_ecef_m": R,
                                                 "v_ecef_m_s": V}), binary, True)
                 for i in range(n)]
-        asyncio.run(streams._run(ws, env, jobs, streams.SceneHub(), set()))
+        asyncio.run(streams._run(ws, env, jobs, streams.SceneHub(), set(), Offloader(1)))
     assert calls == [streams.MIN_BATCH, 40]
     assert len(ws.sent) == sum(sizes)
     for m in ws.sent[:1 + streams.MIN_BATCH - 1] + ws.sent[-3:]:
