@@ -30,6 +30,11 @@ def _optional(name, value):
     return None if value is None else as_float_array(name, value)
 
 
+def _gcrs_to_itrs_m(epoch, rotation):
+    from ..rotation import gcrs_to_itrs_matrix
+    return gcrs_to_itrs_matrix(epoch, rotation)
+
+
 def force_N(v_rel_m_s, density_kg_m3, cd, area_m2):
     """Drag force (..., 3) N, eq. (6): -1/2 rho Cd A |v_rel| v_rel."""
     v = as_vectors("v_rel_m_s", v_rel_m_s)
@@ -48,8 +53,9 @@ def torque_N_m(force, cop_offset_m):
 
 
 def relative_velocity(r_m, v_m_s, epoch=None, frame: str = "eci", wind_ned_m_s=None,
-                      rotation: str = "iau2006"):
-    """Velocity relative to the local air, (..., 3) m/s, in ``frame`` ("eci" or "ecef")."""
+                      rotation: str = "iau2006", gcrs_to_itrs_m=None):
+    """Velocity relative to the local air, (..., 3) m/s, in ``frame`` ("eci" or "ecef").
+    ``gcrs_to_itrs_m``: the epoch's GCRS -> ITRS matrix when the caller has it already."""
     r = as_vectors("r_m", r_m)
     v = as_vectors("v_m_s", v_m_s)
     if frame not in ("eci", "ecef"):
@@ -58,9 +64,11 @@ def relative_velocity(r_m, v_m_s, epoch=None, frame: str = "eci", wind_ned_m_s=N
     if frame == "ecef":
         r_ecef, v_rel = r, v
     elif epoch is not None:
-        from ..rotation import gcrs_to_itrs_matrix, gcrs_to_itrs
-        r_ecef, v_rel = gcrs_to_itrs(r, epoch, rotation, v_eci_m_s=v)
-        m = gcrs_to_itrs_matrix(epoch, rotation)
+        m = _gcrs_to_itrs_m(epoch, rotation) if gcrs_to_itrs_m is None else gcrs_to_itrs_m
+        r_ecef = np.einsum("...ij,...j->...i", m, r)
+        # the velocity over the rotating Earth, ECEF axes: M v - omega x r_ecef
+        v_rel = (np.einsum("...ij,...j->...i", m, v)
+                 - np.cross([0.0, 0.0, EARTH_ROTATION_RATE_RAD_S], r_ecef))
     else:
         omega = np.array([0.0, 0.0, EARTH_ROTATION_RATE_RAD_S])
         v_rel = v - np.cross(omega, r)
@@ -97,7 +105,8 @@ def drag(r_m, v_m_s, epoch=None, *, cd=2.2, area_m2=1.0, density_kg_m3=None,
 
     Density: ``density_kg_m3`` if given, else ``envcore.atmosphere.evaluate(atmosphere,
     alt_m, lat_deg, lon_deg, epoch, **atmosphere_options)`` at the geodetic point (which needs
-    ``epoch`` in ECI). ``wind_ned_m_s``: the wind (air velocity over the rotating Earth) in the
+    ``epoch`` in ECI); ``atmosphere`` may also be a callable ``(r_ecef_m, epoch) -> density``
+    (e.g. an Environment's air, with its policies). ``wind_ned_m_s``: the wind (air velocity over the rotating Earth) in the
     local NED frame. ``cop_offset_m``: centre of pressure minus centre of mass, in ``frame``.
     """
     r = as_vectors("r_m", r_m)
@@ -108,21 +117,22 @@ def drag(r_m, v_m_s, epoch=None, *, cd=2.2, area_m2=1.0, density_kg_m3=None,
                 mass_kg=(_optional("mass_kg", mass_kg), 0),
                 wind_ned_m_s=(_optional("wind_ned_m_s", wind_ned_m_s), 1),
                 cop_offset_m=(_optional("cop_offset_m", cop_offset_m), 1))
-    v_rel = relative_velocity(r, v_m_s, epoch, frame, wind_ned_m_s, rotation)
+    # the GCRS -> ITRS matrix once, for the relative velocity and the density's position
+    m = _gcrs_to_itrs_m(epoch, rotation) if frame == "eci" and epoch is not None else None
+    v_rel = relative_velocity(r, v_m_s, epoch, frame, wind_ned_m_s, rotation, m)
     if density_kg_m3 is None:
-        if frame == "eci":
-            if epoch is None:
-                raise InputError("the density from an atmosphere model needs the epoch in "
-                                 "ECI (or pass density_kg_m3=)", field="epoch")
-            from ..rotation import gcrs_to_itrs
-            r_ecef = gcrs_to_itrs(r, epoch, rotation)
+        if frame == "eci" and epoch is None:
+            raise InputError("the density from an atmosphere model needs the epoch in "
+                             "ECI (or pass density_kg_m3=)", field="epoch")
+        r_ecef = r if m is None else np.einsum("...ij,...j->...i", m, r)
+        if callable(atmosphere):
+            rho = atmosphere(r_ecef, epoch)
         else:
-            r_ecef = r
-        from .. import atmosphere as atm
-        from ..geodesy import ecef_to_geodetic
-        lat, lon, alt = ecef_to_geodetic(r_ecef)
-        rho = atm.evaluate(atmosphere, alt, lat, lon, epoch,
-                           **dict(atmosphere_options or {})).density_kg_m3
+            from .. import atmosphere as atm
+            from ..geodesy import ecef_to_geodetic
+            lat, lon, alt = ecef_to_geodetic(r_ecef)
+            rho = atm.evaluate(atmosphere, alt, lat, lon, epoch,
+                               **dict(atmosphere_options or {})).density_kg_m3
     else:
         rho = as_float_array("density_kg_m3", density_kg_m3)
     f = force_N(v_rel, rho, cd, area_m2)

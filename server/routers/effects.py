@@ -262,7 +262,7 @@ def _drag(request, b: dict):
         raise InputError(f"frame must be 'eci' or 'ecef'; got {frame!r}", field="frame",
                          valid_range=["eci", "ecef"])
     atm = b.get("atmosphere")
-    atm_model, atm_opts = (None, {})
+    atm_model, atm_opts, air = None, {}, None
     rho = b.get("density_kg_m3")
     if rho is None:
         require_domain("atmosphere")
@@ -270,12 +270,12 @@ def _drag(request, b: dict):
         if atm is None:
             # the environment's own air, with its policies (geoid heights, vacuum above the
             # model's ceiling): what every vehicle sharing this environment feels
-            from envcore.rotation import gcrs_to_itrs
-            r_ecef = r if frame == "ecef" else gcrs_to_itrs(r, ep, env.rotation_model)
-            rho = env.at(ep, r_ecef, include=("atmosphere",)).atmosphere.density_kg_m3
+            def env_air(r_ecef, t):
+                return env.at(t, r_ecef, include=("atmosphere",)).atmosphere.density_kg_m3
+            air = env_air
     res = mod.drag(r, v, ep, cd=b.get("cd", 2.2), area_m2=b.get("area_m2", 1.0),
                    density_kg_m3=None if rho is None else as_array("density_kg_m3", rho),
-                   atmosphere=atm_model or "us76", atmosphere_options=atm_opts,
+                   atmosphere=air or atm_model or "us76", atmosphere_options=atm_opts,
                    mass_kg=b.get("mass_kg"), frame=frame, rotation=env.rotation_model)
     return {"atmosphere": atm_model, **_result(request, None, res)}
 
