@@ -137,7 +137,7 @@ def main() -> None:
     env = dict(os.environ, ENVCORE_DATA_DIR=data, ENVCORE_MAX_WS_CONNECTIONS="1024")
     root = Path(__file__).resolve().parents[1]
     env["PYTHONPATH"] = str(root) + os.pathsep + env.get("PYTHONPATH", "")
-    proc = subprocess.Popen([sys.executable, "-m", "envcore.cli", "dashboard", "--port",
+    proc = subprocess.Popen([sys.executable, "-m", "envcli", "dashboard", "--port",
                              str(port), "--no-demo", "--rate", str(RATE_HZ)], env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     url = f"http://127.0.0.1:{port}"

@@ -16,6 +16,7 @@ RUN apt-get update \
 WORKDIR /src
 COPY pyproject.toml setup.py README.md ./
 COPY envcore ./envcore
+COPY envcli ./envcli
 COPY server ./server
 COPY web ./web
 COPY clients/python ./clients/python

@@ -38,18 +38,20 @@ names = zipfile.ZipFile(wheels[-1]).namelist()
 need = {"compiled kernel": lambda n: n.startswith("envcore/_ckernels") and n.endswith(".so"),
         "data files": lambda n: n.startswith("envcore/data/"),
         "dashboard assets": lambda n: n.startswith("web/assets/"),
-        "service": lambda n: n == "server/app.py"}
+        "service": lambda n: n == "server/app.py",
+        "command line": lambda n: n == "envcli/__main__.py",
+        "type marker": lambda n: n == "envcore/py.typed"}
 missing = [k for k, f in need.items() if not any(f(n) for n in names)]
 assert not missing, f"{wheels[-1].name} lacks: {missing}"
 assert sorted(d.glob("envclient-*.whl")), f"no envclient wheel in {d}"
 print(f"{wheels[-1].name}: compiled kernel, {sum(n.startswith('envcore/data/') for n in names)} "
-      "data files, dashboard assets")
+      "data files, dashboard assets, the envcore command, py.typed")
 PYEOF
     ;;
 install)
     "$PY" -m pip install --quiet --no-cache-dir --no-index --find-links "$dir" \
         "envcore[$EXTRAS]" "envclient[jsbsim]"
-    "$PY" -c "import envcore._ckernels, envcore, server, web, envclient.jsbsim; print('envcore', envcore.__version__, 'with its compiled kernels')"
+    "$PY" -c "import envcore._ckernels, envcore, envcli, server, web, envclient.jsbsim; print('envcore', envcore.__version__, 'with its compiled kernels')"
     if [ "$(id -u)" = 0 ] && ! id envcore >/dev/null 2>&1; then
         useradd --system --uid 10001 --home-dir /data --shell /usr/sbin/nologin envcore
         mkdir -p /data && chown envcore /data

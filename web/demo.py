@@ -3,7 +3,7 @@
 Each flight is the JSBSim adapter's own command in a child process (a crash of JSBSim cannot
 take the dashboard down, and it is exactly what a user runs)::
 
-    python -m envcore.cli fly --server URL --environment ENV --realtime PACE --vehicle-id J246
+    python -m envcli fly --server URL --environment ENV --realtime PACE --vehicle-id J246
                               --out FLIGHTS/flight-N --no-progress
 
 so its atmosphere, wind and gravity come from the service each step and its state is published
@@ -77,7 +77,7 @@ class DemoFlights:
         return self.proc is not None and self.proc.poll() is None
 
     def command(self, out: Path) -> list[str]:
-        cmd = [sys.executable, "-m", "envcore.cli", "fly", "--server", self.service_url,
+        cmd = [sys.executable, "-m", "envcli", "fly", "--server", self.service_url,
                "--environment", self.environment, "--script", self.script,
                "--vehicle-id", self.vehicle_id, "--out", str(out), "--no-progress",
                "--no-plots"]

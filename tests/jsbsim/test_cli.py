@@ -5,7 +5,7 @@ import json
 
 import pytest
 
-from envcore.cli import main
+from envcli import main
 
 
 def test_fly_local_writes_log_summary_and_plots(tmp_path, capsys):

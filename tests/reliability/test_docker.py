@@ -73,7 +73,7 @@ def test_entrypoint_serves_from_the_installed_wheel_and_is_healthy(installed):
     bindir = tmp / "bin"
     bindir.mkdir(exist_ok=True)
     launcher = bindir / "envcore"                   # what the wheel's console script does
-    launcher.write_text(f"#!/bin/sh\nexec {sys.executable} -m envcore.cli \"$@\"\n")
+    launcher.write_text(f"#!/bin/sh\nexec {sys.executable} -m envcli \"$@\"\n")
     launcher.chmod(0o755)
     env = dict(os.environ, ENVCORE_HOST="127.0.0.1", ENVCORE_PORT=str(port),
                ENVCORE_DATA_DIR=str(data), PYTHONPATH=str(target),

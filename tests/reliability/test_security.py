@@ -53,7 +53,7 @@ def _serve(tmp_path, host, extra_env):
     port = free_port()
     env = dict(os.environ, ENVCORE_DATA_DIR=str(tmp_path), **extra_env)
     env.pop("ENVCORE_API_KEY", None) if "ENVCORE_API_KEY" not in extra_env else None
-    proc = subprocess.Popen([sys.executable, "-m", "envcore.cli", "serve", "--host", host,
+    proc = subprocess.Popen([sys.executable, "-m", "envcli", "serve", "--host", host,
                              "--port", str(port), "--log-level", "warning"], env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:

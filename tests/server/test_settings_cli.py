@@ -48,7 +48,7 @@ def test_option_types_are_checked(client, expect_error):
 def test_envcore_serve(tmp_path):
     port = free_port()
     env = dict(os.environ, ENVCORE_DATA_DIR=str(tmp_path))
-    proc = subprocess.Popen([sys.executable, "-m", "envcore.cli", "serve", "--port", str(port),
+    proc = subprocess.Popen([sys.executable, "-m", "envcli", "serve", "--port", str(port),
                              "--log-level", "warning"], env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
     try:
@@ -65,7 +65,7 @@ def test_two_workers_share_the_store(tmp_path):
     """envcore serve --workers 2: each worker reads the other's writes (one JSON store)."""
     port = free_port()
     env = dict(os.environ, ENVCORE_DATA_DIR=str(tmp_path))
-    proc = subprocess.Popen([sys.executable, "-m", "envcore.cli", "serve", "--port", str(port),
+    proc = subprocess.Popen([sys.executable, "-m", "envcli", "serve", "--port", str(port),
                              "--workers", "2", "--log-level", "warning"], env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     url = f"http://127.0.0.1:{port}"
