@@ -5,8 +5,6 @@ against the term-by-term series, the C kernels' input checks, blocks and GIL rel
 The published accuracy (analytic against DE405, DE405 against ERFA and jplephem) is checked on
 both kernels by tests/test_ephemeris.py.
 """
-import threading
-import time
 
 import numpy as np
 import pytest
@@ -220,29 +218,18 @@ def test_kernel_input_checks(ckernels):
 
 
 def test_kernels_release_the_gil(ckernels):
-    # While one long call runs in a worker thread, the main thread keeps running Python: it
-    # records iterations in the middle half of the call's time window, impossible if the call
-    # held the GIL. No speed is asserted.
+    # While one long vfp_position call (the Moon at 1.5e6 epochs) runs in a worker thread, the
+    # main thread sees its output half written: impossible if the call held the GIL
+    # (tests/gil_probe.py). No time is measured.
+    from gil_probe import seen_mid_call
     ck = ckernels
     plan = analytic._PLANS["moon"]
     days = RNG.uniform(-36525.0, 36525.0, 1_500_000)
     out = np.empty(3 * days.size)
-    window = []
 
     def work():
-        t0 = time.perf_counter()
         ck.vfp_position(plan.a0, plan.a1, plan.ops, plan.acc, plan.consts, plan.base,
                         plan.unit_m, days, out)
-        window.extend([t0, time.perf_counter()])
 
-    stamps = []
-    worker = threading.Thread(target=work)
-    worker.start()
-    while worker.is_alive():
-        stamps.append(time.perf_counter())
-        time.sleep(0.001)
-    worker.join()
-    t0, t1 = window
-    quarter = 0.25 * (t1 - t0)
-    assert any(t0 + quarter < t < t1 - quarter for t in stamps), (t1 - t0, len(stamps))
+    assert seen_mid_call(work, out)
     assert np.all(np.isfinite(out))

@@ -6,8 +6,6 @@ The published values (J2, zonal6, Somigliana normal gravity, gradient of the pot
 checked on both kernels by tests/test_gravity.py.
 """
 import importlib
-import threading
-import time
 
 import numpy as np
 import pytest
@@ -127,30 +125,18 @@ def test_backend_selection(request):
 
 
 def test_kernel_releases_the_gil(ckernels):
-    # While one long sh_gravity call runs in a worker thread, the main thread keeps running
-    # Python: it records iterations in the middle half of the call's time window, impossible if
-    # the call held the GIL. No speed is asserted; the window (degree 120 at 3e4 points,
-    # ~0.1-0.5 s) is just long enough to sample.
+    # While one long sh_gravity call (degree 120 at 3e4 points, ~0.1-0.5 s) runs in a worker
+    # thread, the main thread sees its output half written: impossible if the call held the
+    # GIL (tests/gil_probe.py). No time is measured.
+    from gil_probe import seen_mid_call
     ck = ckernels
     field = gravity.get_field("egm2008")
     table, sect, jrows, kcols = harmonics._ctable(field, 120, 120, False)
     r = _points(30_000).ravel()
     acc = np.empty_like(r)
-    window = []
 
     def work():
-        t0 = time.perf_counter()
         ck.sh_gravity(table, sect, jrows, kcols, field.radius_m, field.gm_m3_s2, r, acc, None)
-        window.extend([t0, time.perf_counter()])
 
-    stamps = []
-    worker = threading.Thread(target=work)
-    worker.start()
-    while worker.is_alive():
-        stamps.append(time.perf_counter())
-        time.sleep(0.001)
-    worker.join()
-    t0, t1 = window
-    quarter = 0.25 * (t1 - t0)
-    assert any(t0 + quarter < t < t1 - quarter for t in stamps), (t1 - t0, len(stamps))
+    assert seen_mid_call(work, acc)
     assert np.all(np.isfinite(acc))

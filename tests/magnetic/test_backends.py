@@ -210,12 +210,10 @@ def test_backend_selection(request):
 
 
 def test_kernel_releases_the_gil(ckernels):
-    # While one long wmm_synthesis call runs in a worker thread, the main thread keeps running
-    # Python: it records iterations in the middle half of the call's time window, impossible if
-    # the call held the GIL (the interpreter could switch only before or after it). No speed is
-    # asserted; the window is just long enough (8 sets x 3e5 points, ~0.2-1 s) to sample.
-    import threading
-    import time
+    # While one long wmm_synthesis call (8 sets x 3e5 points, ~0.2-1 s) runs in a worker
+    # thread, the main thread sees its output half written: impossible if the call held the
+    # GIL (tests/gil_probe.py). No time is measured.
+    from gil_probe import seen_mid_call
     ck = ckernels
     c = magnetic.coefficients("wmm2025")
     n = 300_000
@@ -224,21 +222,9 @@ def test_kernel_releases_the_gil(ckernels):
     pts = [np.sin(lat), np.cos(lat), np.sin(lon), np.cos(lon), rng.uniform(0, 8e5, n)]
     g, h = np.repeat(c.g[None], 8, axis=0), np.repeat(c.h[None], 8, axis=0)
     out = np.empty((8, 3, n))
-    window = []
 
     def work():
-        t0 = time.perf_counter()
         ck.wmm_synthesis(g, h, 12, 6371200.0, WGS84_A_M, WGS84_E2, *pts, out)
-        window.extend([t0, time.perf_counter()])
 
-    stamps = []
-    worker = threading.Thread(target=work)
-    worker.start()
-    while worker.is_alive():
-        stamps.append(time.perf_counter())
-        time.sleep(0.001)
-    worker.join()
-    t0, t1 = window
-    quarter = 0.25 * (t1 - t0)
-    assert any(t0 + quarter < t < t1 - quarter for t in stamps), (t1 - t0, len(stamps))
+    assert seen_mid_call(work, out)
     assert np.all(np.isfinite(out))
