@@ -162,46 +162,8 @@ def atmosphere_kernel(model: str, options: dict):
 
 # ------------------------------------------------------------------ flight-loop values
 def flight_values(env, t, r, v, vehicle=None):
-    """``(T_K, p_Pa, rho_kg_m3, a_m_s, wind_ned_m_s, gravity_ecef_m_s2)`` of
-    ``env.at(t, r, v, vehicle=vehicle)`` for one point, as plain floats: what a flight loop writes
-    into its simulator each step, without building the sample. The same kernels and policies as
-    ``Environment.at``'s one-point path; wherever a kernel does not apply (NRLMSIS, geoid, wind
-    or turbulence models, third bodies, spherical harmonics, another ellipsoid, outside a
-    model's validity) the values come from ``env.at`` itself."""
-    atm_k = getattr(env, "_atm_point", None)
-    grav_k = getattr(env, "_grav_point", None)
-    fields = getattr(atm_k, "fields", None)
-    if (fields is not None and grav_k is not None and _calm(env)
-            and env.ellipsoid is _wgs84() and not env.config["atmosphere"]["geoid"]):
-        x, y, z = float(r[0]), float(r[1]), float(r[2])
-        from .environment import _geodetic_scalar
-        h = _geodetic_scalar(x, y, z)[2]
-        if atm_k.lo <= h <= atm_k.hi:
-            g = grav_k((x, y, z))
-            if g is not None:
-                f = fields(h)
-                return (f["temperature_K"], f["pressure_Pa"], f["density_kg_m3"],
-                        f["speed_of_sound_m_s"], (0.0, 0.0, 0.0),
-                        (float(g[0]), float(g[1]), float(g[2])))
-    s = env.at(t, r, v, vehicle=vehicle, include=("atmosphere", "wind", "gravity"))
-    atm = s.atmosphere
-    wind = [0.0, 0.0, 0.0] if s.wind_ned_m_s is None else [float(c) for c in s.wind_ned_m_s]
-    if s.turbulence_ned_m_s is not None:
-        wind = [wind[i] + float(s.turbulence_ned_m_s[i]) for i in range(3)]
-    g = s.gravity_ecef_m_s2
-    return (float(atm.temperature_K), float(atm.pressure_Pa), float(atm.density_kg_m3),
-            float(atm.speed_of_sound_m_s), tuple(wind), (float(g[0]), float(g[1]), float(g[2])))
-
-
-def _calm(env) -> bool:
-    """No mean wind model and no turbulence (the sample's wind is zeros)."""
-    w = getattr(env, "_wind", None)
-    return (w is None or w[1] == "none") and getattr(env, "_turb", None) is None
-
-
-def _wgs84():
-    from .geodesy import WGS84
-    return WGS84
+    """``env.flight_values(t, r, v, vehicle=vehicle)`` (kept for callers of this name)."""
+    return env.flight_values(t, r, v, vehicle=vehicle)
 
 
 def _one_point(fn):

@@ -5,6 +5,8 @@ Messages follow one pattern: the argument, what was expected, what was got and w
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .errors import InputError, OutOfDomainError
@@ -43,13 +45,51 @@ def as_float_array(name: str, value, *, allow_nan: bool = False) -> np.ndarray:
     return arr
 
 
-def as_vectors(name: str, value, *, allow_nan: bool = False) -> np.ndarray:
-    """``value`` as a float64 array of 3-vectors, shape (..., 3)."""
+def as_vectors(name: str, value, *, allow_nan: bool = False,
+               max_norm: float | None = None) -> np.ndarray:
+    """``value`` as a float64 array of 3-vectors, shape (..., 3): finite (unless
+    ``allow_nan``) and, with ``max_norm``, no longer than it; InputError naming ``name`` and
+    the index of the first bad vector otherwise."""
     arr = as_float_array(name, value, allow_nan=allow_nan)
     if arr.ndim == 0 or arr.shape[-1] != 3:
         raise InputError(f"{name} must have shape (..., 3) (x, y, z); got shape {arr.shape}",
                          field=name)
+    if max_norm is not None and arr.size:
+        norm = np.sqrt(np.einsum("...i,...i->...", arr, arr))
+        if not norm.max() <= max_norm:          # NaN (allow_nan) compares False: checked below
+            bad = norm > max_norm
+            if bad.any():
+                idx = first_index(bad)
+                got = float(norm[idx] if idx is not None else norm)
+                raise InputError(f"{name} must be at most {max_norm:g} long; got |{name}| = "
+                                 f"{got:g}{_where(idx)}", field=name, index=idx,
+                                 valid_range=(0.0, max_norm))
     return arr
+
+
+def vector3(name: str, value, *, max_norm: float | None = None) -> tuple[float, float, float]:
+    """One finite 3-vector as three plain floats: the one-point form of :func:`as_vectors`
+    (a flight loop's hot path: no array is built for a valid tuple, list or (3,) array).
+    Anything else gets the InputError of :func:`as_vectors` (or one saying it is not a single
+    vector)."""
+    try:
+        ok = len(value) == 3
+    except TypeError:
+        ok = False
+    if ok:
+        try:
+            a, b, c = float(value[0]), float(value[1]), float(value[2])
+        except (TypeError, ValueError):
+            pass
+        else:
+            if (math.isfinite(a) and math.isfinite(b) and math.isfinite(c)
+                    and (max_norm is None or math.sqrt(a * a + b * b + c * c) <= max_norm)):
+                return a, b, c
+    arr = as_vectors(name, value, max_norm=max_norm)       # raises, naming the index
+    if arr.shape != (3,):
+        raise InputError(f"{name} must be one 3-vector (x, y, z); got shape {arr.shape}",
+                         field=name)
+    return float(arr[0]), float(arr[1]), float(arr[2])
 
 
 def check_range(name: str, arr: np.ndarray, lo: float | None, hi: float | None, *,

@@ -66,15 +66,16 @@ import json
 import math
 import re
 import threading
+import zlib
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from . import geodesy, rotation
-from ._validate import as_float_array, as_vectors
-from .constants import WGS84_A_M, WGS84_E2, WGS84_F
+from ._validate import as_float_array, as_vectors, vector3
 from .errors import DataUnavailableError, EnvcoreError, InputError, UnknownModelError
+from .registry import resolve
 from .results import ResultMixin, to_jsonable
 from .timescales import Epoch
 
@@ -188,21 +189,14 @@ def _check_sections(out: dict) -> None:
     for section, allowed_keys in _SECTION_KEYS.items():
         sec = out[section]
         modname = _section_model_key(section)
+        options = _options(sec, allowed_keys)
         if section == "wind" and domain("wind") is not None:
-            info = _Options(*(i for i in _wind_infos(sec) if i is not None))
-        else:
-            info = _model_info(section, sec.get(modname))
-        option_names = {p.name for p in info.parameters} if info is not None else set()
-        for key, value in sec.items():
-            if key in allowed_keys:
-                continue
-            if info is None and domain(_DOMAIN_OF[section]) is None:
-                continue  # a domain this build lacks: options cannot be checked yet
-            if key not in option_names:
-                valid = sorted(allowed_keys | option_names)
-                raise _err(f"unknown {section} option {key!r} for model {sec.get(modname)!r}; "
-                           f"valid: {', '.join(valid)}", f"{section}.{key}", valid)
-            _check_parameter(section, info, key, value)
+            _check_wind_options(options, allowed_keys, *_wind_infos(sec))
+            continue
+        info = _model_info(section, sec.get(modname))
+        if info is None:
+            continue  # a domain this build lacks: options cannot be checked yet
+        resolve(info, options, field=section, domain=section, also_valid=allowed_keys)
     if out["magnetic"]["above_top"] not in ("extrapolate", "error"):
         raise _err("magnetic.above_top must be 'extrapolate' or 'error'", "magnetic.above_top",
                    ["extrapolate", "error"])
@@ -236,12 +230,18 @@ def _section_model_key(section: str) -> str:
     return {"ephemeris": "source", "wind": "mean"}.get(section, "model")
 
 
-class _Options:
-    """The parameters of several registry entries together (wind: mean model + turbulence)."""
-
-    def __init__(self, *infos):
-        self.parameters = tuple(p for i in infos for p in i.parameters if p.name != "seed")
-        self.validity = {}
+def _check_wind_options(options: dict, allowed_keys, mean, turb) -> None:
+    """A wind section's options: the mean model's parameters and the turbulence model's
+    (its seed is the section's own key), each checked by registry.resolve."""
+    turb_names = {p.name for p in turb.parameters} - {"seed"} if turb is not None else set()
+    mean_names = {p.name for p in mean.parameters}
+    rest = {k: v for k, v in options.items() if k not in turb_names}
+    # the mean model's options and the unknown names (resolve names them with every valid one)
+    resolve(mean, rest, field="wind", domain="wind", also_valid=set(allowed_keys) | turb_names)
+    if turb is not None:
+        resolve(turb, {k: v for k, v in options.items()
+                       if k in turb_names and k not in mean_names},
+                field="wind", domain="turbulence")
 
 
 def _wind_infos(sec: dict):
@@ -277,15 +277,6 @@ def _model_info(section: str, name):
     except UnknownModelError as exc:
         raise UnknownModelError(exc.message, field=f"{section}.{_section_model_key(section)}",
                                 valid_range=exc.valid_range) from None
-
-
-def _check_parameter(section: str, info, key: str, value) -> None:
-    param = next(p for p in info.parameters if p.name == key)
-    if param.valid_range and isinstance(value, (int, float)) and not isinstance(value, bool):
-        lo, hi = param.valid_range[0], param.valid_range[1]
-        if (lo is not None and value < lo) or (hi is not None and value > hi):
-            raise _err(f"{section}.{key} must be within [{lo}, {hi}]; got {value}",
-                       f"{section}.{key}", [lo, hi])
 
 
 def _options(section: dict, fixed: set) -> dict:
@@ -424,43 +415,11 @@ class _IsoDay:
 _ISO_DAY = _IsoDay()
 
 
-# ------------------------------------------------------------------------ scalar geodesy
-def _geodetic_scalar(x: float, y: float, z: float):
-    """ECEF -> geodetic (rad, rad, m) on WGS84 for one point: the same two Bowring passes as
-    :func:`envcore.geodesy.ecef_to_geodetic`, in plain floats."""
-    a = WGS84_A_M
-    b = a * (1.0 - WGS84_F)
-    e2 = WGS84_E2
-    ep2 = e2 / (1.0 - e2)
-    p = math.hypot(x, y)
-    lam = math.atan2(y, x)
-    sb, cb = a * z, b * p
-    n = math.hypot(sb, cb) or 1.0
-    sb, cb = sb / n, cb / n
-    num = z + ep2 * b * sb * sb * sb
-    den = p - e2 * a * cb * cb * cb
-    sb, cb = (1.0 - WGS84_F) * num, den
-    n = math.hypot(sb, cb) or 1.0
-    sb, cb = sb / n, cb / n
-    num = z + ep2 * b * sb * sb * sb
-    den = p - e2 * a * cb * cb * cb
-    n = math.hypot(num, den)
-    if n == 0.0:
-        return math.pi / 2, lam, -b
-    sphi, cphi = num / n, den / n
-    h = p * cphi + z * sphi - a * math.sqrt(1.0 - e2 * sphi * sphi)
-    return math.atan2(num, den), lam, h
-
-
-def _ned_rows_scalar(phi: float, lam: float):
-    sp, cp, sl, cl = math.sin(phi), math.cos(phi), math.sin(lam), math.cos(lam)
-    return ((-sp * cl, -sp * sl, cp), (-sl, cl, 0.0), (-cp * cl, -cp * sl, -sp))
-
-
-def _rot3(rows, v):
-    return np.array([rows[0][0] * v[0] + rows[0][1] * v[1] + rows[0][2] * v[2],
-                     rows[1][0] * v[0] + rows[1][1] * v[1] + rows[1][2] * v[2],
-                     rows[2][0] * v[0] + rows[2][1] * v[1] + rows[2][2] * v[2]])
+# The one-point geodesy lives in envcore.geodesy; these names are kept for callers that still
+# import them from here.
+_geodetic_scalar = geodesy.ecef_to_geodetic_point
+_ned_rows_scalar = geodesy.ned_rows_point
+_rot3 = geodesy.rotate_point
 
 
 _NUMBER = (int, float, np.floating, np.integer)
@@ -481,18 +440,7 @@ def _is_point(x) -> bool:
     return False
 
 
-def _point3(name: str, x):
-    """(x, y, z) floats of one finite 3-vector, or the InputError of ``as_vectors``."""
-    if len(x) == 3:
-        try:
-            a, b, c = float(x[0]), float(x[1]), float(x[2])
-        except (TypeError, ValueError):
-            a = math.nan
-        else:
-            if math.isfinite(a) and math.isfinite(b) and math.isfinite(c):
-                return a, b, c
-    arr = as_vectors(name, x)          # raises, naming the index
-    return float(arr[0]), float(arr[1]), float(arr[2])
+_point3 = vector3
 
 
 def _vacuum(state, zero):
@@ -530,7 +478,7 @@ class Environment:
         self.rotation_model = self.config["rotation"]
         self.ellipsoid = geodesy.ellipsoid(self.config["ellipsoid"])
         self.unavailable: dict[str, str] = {}
-        self._turbulence: dict = {}
+        self._sessions: dict = {}     # vehicle id -> VehicleSession (at(..., vehicle=))
         self._lock = threading.Lock()
         self._setup_domains()
         from ._fastframe import FrameCache
@@ -605,8 +553,6 @@ class Environment:
                 self._turb_opts = {k: v for k, v in wind.items() if k in names}
                 self._turb = wind_mod.DrydenTurbulence   # checked once here:
                 self._turb(0, seed=wind["seed"], **self._turb_opts)
-                self._turb_streams: dict = {}   # vehicle id -> DrydenTurbulence of one stream
-                self._turb_last: dict = {}      # vehicle id -> (TT seconds, gust NED)
         # plain-float kernels for one point (envcore._pointpath; None where not covered)
         from . import _pointpath
         self._atm_point = (_pointpath.atmosphere_kernel(self._atm[1], self._atm[2])
@@ -616,6 +562,14 @@ class Environment:
         self._atm_ceiling = self._atmosphere_top() if self._atm is not None else None
         self._atm_vacuum = (self._atm_ceiling is not None
                             and self.config["atmosphere"]["above_top"] == "vacuum")
+        # flight_values' plain-float path (calm air, WGS84, no geoid), decided once
+        fields = getattr(self._atm_point, "fields", None)
+        calm = (self._wind is None or self._wind[1] == "none") and self._turb is None
+        self._flight_kernels = (
+            (fields, self._atm_point.lo, self._atm_point.hi, self._grav_point)
+            if (fields is not None and self._grav_point is not None and calm
+                and self.ellipsoid is geodesy.WGS84 and not cfg["atmosphere"]["geoid"])
+            else None)
         self._shadow = None
         if domain("effects") is not None and importlib.util.find_spec("envcore.effects.shadow"):
             if self._eph is not None:
@@ -659,13 +613,75 @@ class Environment:
     def at(self, t, r_ecef_m, v_ecef_m_s=None, *, vehicle: str | None = None,
            include=None) -> EnvironmentSample:
         """Sample the environment at epoch(s) ``t`` and ECEF position(s) ``r_ecef_m`` (m) with
-        ECEF velocity ``v_ecef_m_s`` (m/s, default 0: needed for turbulence)."""
+        ECEF velocity ``v_ecef_m_s`` (m/s, default 0: needed for turbulence). With
+        ``vehicle``, that vehicle's turbulence advances (its session in this environment's
+        table of sessions, see :meth:`session`)."""
+        session = (self._table_session(vehicle)
+                   if vehicle is not None and self._turb is not None else None)
+        return self._sample(t, r_ecef_m, v_ecef_m_s, session, include)
+
+    def session(self, vehicle: str) -> VehicleSession:
+        """A new session of ``vehicle`` in this environment: its own turbulence stream
+        (seeded by (seed, crc32(vehicle)), as ``at(..., vehicle=)``), independent of every
+        other session and of the environment's own table of vehicles."""
+        return VehicleSession(self, vehicle)
+
+    def flight_values(self, t, r_ecef_m, v_ecef_m_s=None, *,
+                      vehicle: str | None = None) -> FlightValues:
+        """What a flight loop writes into its simulator each step, as plain floats: the
+        atmosphere, the wind (mean + the vehicle's turbulence) and gravity of
+        ``at(t, r, v, vehicle=vehicle)`` at one point, without building the sample."""
+        session = (self._table_session(vehicle)
+                   if vehicle is not None and self._turb is not None else None)
+        return self._flight_values(t, r_ecef_m, v_ecef_m_s, session)
+
+    def _table_session(self, vehicle) -> VehicleSession:
+        """The session of ``vehicle`` in this environment's bounded table (``at(vehicle=)``)."""
+        session = self._sessions.get(vehicle)
+        if session is None:
+            with self._lock:
+                session = self._sessions.get(vehicle)
+                if session is None:
+                    if len(self._sessions) >= _MAX_VEHICLES:
+                        raise InputError("too many vehicles with turbulence in this "
+                                         f"environment ({_MAX_VEHICLES})", field="vehicle")
+                    session = self._sessions[vehicle] = VehicleSession(self, vehicle)
+        return session
+
+    def _sample(self, t, r_ecef_m, v_ecef_m_s, session, include) -> EnvironmentSample:
         want = self._include(include)
         epoch = self.epoch_at(t)
         if (_is_point(r_ecef_m) and epoch.shape == ()
                 and (v_ecef_m_s is None or _is_point(v_ecef_m_s))):
-            return self._at_point(epoch, r_ecef_m, v_ecef_m_s, vehicle, want)
-        return self._at_array(epoch, r_ecef_m, v_ecef_m_s, vehicle, want)
+            return self._at_point(epoch, r_ecef_m, v_ecef_m_s, session, want)
+        return self._at_array(epoch, r_ecef_m, v_ecef_m_s, session, want)
+
+    def _flight_values(self, t, r, v, session) -> FlightValues:
+        """See :meth:`flight_values`. Where the plain-float kernels cover the configuration
+        (decided once, ``_flight_kernels``: calm air, WGS84, no geoid) and the point lies
+        within the atmosphere kernel's range, the kernels alone; otherwise the values of
+        ``at`` itself."""
+        kernels = self._flight_kernels
+        if kernels is not None:
+            fields, lo, hi, grav = kernels
+            x, y, z = float(r[0]), float(r[1]), float(r[2])
+            h = geodesy.ecef_to_geodetic_point(x, y, z)[2]
+            if lo <= h <= hi:
+                g = grav((x, y, z))
+                if g is not None:
+                    f = fields(h)
+                    return FlightValues(f["temperature_K"], f["pressure_Pa"],
+                                        f["density_kg_m3"], f["speed_of_sound_m_s"],
+                                        (0.0, 0.0, 0.0), (float(g[0]), float(g[1]), float(g[2])))
+        s = self._sample(t, r, v, session, _FLIGHT_FIELDS)
+        atm = s.atmosphere
+        wind = [0.0, 0.0, 0.0] if s.wind_ned_m_s is None else [float(c) for c in s.wind_ned_m_s]
+        if s.turbulence_ned_m_s is not None:
+            wind = [wind[i] + float(s.turbulence_ned_m_s[i]) for i in range(3)]
+        g = s.gravity_ecef_m_s2
+        return FlightValues(float(atm.temperature_K), float(atm.pressure_Pa),
+                            float(atm.density_kg_m3), float(atm.speed_of_sound_m_s),
+                            tuple(wind), (float(g[0]), float(g[1]), float(g[2])))
 
     def _include(self, include):
         if include is None:
@@ -686,21 +702,22 @@ class Environment:
             _INCLUDE_SETS[key] = want
         return want
 
-    def _at_point(self, epoch, r, v, vehicle, want):
-        x, y, z = _point3("r_ecef_m", r)
+    def _at_point(self, epoch, r, v, session, want):
+        x, y, z = vector3("r_ecef_m", r)
         r = np.array((x, y, z))
-        v = np.zeros(3) if v is None else np.array(_point3("v_ecef_m_s", v))
+        v = np.zeros(3) if v is None else np.array(vector3("v_ecef_m_s", v))
         if self.ellipsoid is geodesy.WGS84:
-            phi, lam, h = _geodetic_scalar(x, y, z)
+            phi, lam, h = geodesy.ecef_to_geodetic_point(x, y, z)
             lat, lon = math.degrees(phi), math.degrees(lam)
         else:
             lat, lon, h = (float(q) for q in geodesy.ecef_to_geodetic(r, self.ellipsoid))
             phi, lam = math.radians(lat), math.radians(lon)
-        ned = _ned_rows_scalar(phi, lam)
-        return self._fill(epoch, r, v, lat, lon, h, lambda vec: _rot3(ned, vec), vehicle,
+        ned = geodesy.ned_rows_point(phi, lam)
+        rotate = geodesy.rotate_point
+        return self._fill(epoch, r, v, lat, lon, h, lambda vec: rotate(ned, vec), session,
                           want, fast=True)
 
-    def _at_array(self, epoch, r, v, vehicle, want):
+    def _at_array(self, epoch, r, v, session, want):
         r = as_vectors("r_ecef_m", r)
         v = np.zeros_like(r) if v is None else as_vectors("v_ecef_m_s", v)
         try:
@@ -714,10 +731,10 @@ class Environment:
         lat, lon, h = np.asarray(lat), np.asarray(lon), np.asarray(h)
         basis = geodesy.ned_basis(lat, lon)
         return self._fill(epoch, r, v, lat, lon, h,
-                          lambda vec: (basis @ np.asarray(vec)[..., None])[..., 0], vehicle,
+                          lambda vec: (basis @ np.asarray(vec)[..., None])[..., 0], session,
                           want)
 
-    def _fill(self, epoch, r, v, lat, lon, h, to_ned, vehicle, want, fast=False):
+    def _fill(self, epoch, r, v, lat, lon, h, to_ned, session, want, fast=False):
         out: dict = {"epoch": epoch, "r_ecef_m": r, "v_ecef_m_s": v,
                      "lat_deg": lat, "lon_deg": lon, "alt_m": h, "alt_msl_m": h}
         if self.config["atmosphere"]["geoid"] and ("atmosphere" in want or "wind" in want):
@@ -728,7 +745,7 @@ class Environment:
             out["atmosphere"] = (state if state is not None
                                  else self._atmosphere(out["alt_msl_m"], lat, lon, epoch))
         if "wind" in want:
-            self._wind_fields(out, epoch, lat, lon, v, to_ned, vehicle, fast)
+            self._wind_fields(out, epoch, lat, lon, v, to_ned, session, fast)
         if "gravity" in want and self._grav is not None:
             mod, model, opts = self._grav
             # the Earth's fields are static (envcore.gravity): the epoch enters only with
@@ -762,7 +779,7 @@ class Environment:
                     out.pop(k)
         return EnvironmentSample(**out)
 
-    def _wind_fields(self, out, epoch, lat, lon, v, to_ned, vehicle, fast):
+    def _wind_fields(self, out, epoch, lat, lon, v, to_ned, session, fast):
         alt = out["alt_msl_m"]
         if self._wind is None or self._wind[1] == "none":
             w = np.zeros(np.shape(alt) + (3,))   # calm air: what envcore.wind's "none" gives
@@ -770,12 +787,12 @@ class Environment:
             mod, model, opts = self._wind
             w = np.asarray(mod.evaluate(model, alt, lat, lon, epoch, **opts).wind_ned_m_s)
         out["wind_ned_m_s"] = w
-        if self._turb is None or vehicle is None:
+        if self._turb is None or session is None:
             return                      # turbulence only for a named vehicle (it has a state)
         v_air = np.asarray(to_ned(v)) - w
-        with self._lock:
+        with session._lock:
             if fast:
-                out["turbulence_ned_m_s"] = self._gust(vehicle, epoch, float(alt), v_air)
+                out["turbulence_ned_m_s"] = session._gust(epoch, float(alt), v_air)
             else:
                 # one vehicle's states in the order given: its filter advances through them
                 flat_t = epoch.ravel() if epoch.shape else None
@@ -784,52 +801,8 @@ class Environment:
                 gust = np.empty_like(va)
                 for i in range(va.shape[0]):
                     ti = flat_t[i if flat_t.size > 1 else 0] if flat_t is not None else epoch
-                    gust[i] = self._gust(vehicle, ti, float(alts[i]), va[i])
+                    gust[i] = session._gust(ti, float(alts[i]), va[i])
                 out["turbulence_ned_m_s"] = gust.reshape(v_air.shape)
-
-    def _gust(self, vehicle, t, alt, v_air):
-        """Dryden gust (NED) of ``vehicle`` at ``t``: its stream advances by whole steps of
-        dt_s of the vehicle's own time since its previous call (the first call starts it);
-        a call within half a step of the previous one returns the same gust; a call back in
-        time is an error (a vehicle's turbulence has one history)."""
-        tt1, tt2 = t.jd2("tt")
-        sec = ((float(tt1) - 2451545.0) + float(tt2)) * 86400.0
-        turb = self._turb_streams.get(vehicle)
-        idx = 0
-        if turb is None:
-            if len(self._turb_streams) >= 10000:
-                raise InputError("too many vehicles with turbulence in this environment "
-                                 "(10000)", field="vehicle")
-            # the stream depends only on (seed, vehicle id), not on the other vehicles
-            import zlib
-            seed = self.config["wind"]["seed"] * 2 ** 32 + zlib.crc32(str(vehicle).encode())
-            turb = self._turb_streams[vehicle] = self._turb(1, seed=seed, **self._turb_opts)
-            steps = 1
-        else:
-            last_sec, last_gust = self._turb_last[vehicle]
-            steps = int(round((sec - last_sec) / turb.dt_s))
-            if steps < 0:
-                raise InputError(f"vehicle {vehicle!r} went back in time by {last_sec - sec:g} s;"
-                                 " its turbulence has one history (use another id to restart)",
-                                 field="t")
-            if steps == 0:
-                return last_gust
-            if steps > 100000:
-                turb.reset([idx])       # a long gap: the filter restarts from stationarity
-                steps = 1
-        airspeed = float(np.linalg.norm(v_air))
-        if steps <= _GUST_LOOP_STEPS:
-            for _ in range(steps):
-                state = turb.step(alt, airspeed, idx)
-        else:
-            # a gap of many steps at this state's conditions: the recursions in one pass
-            # (DrydenTurbulence.record: the same samples as that many step() calls, to
-            # rounding), of which the last is the gust now
-            rec = turb.record(steps, alt, airspeed, idx)
-            state = type(rec)(*(float(np.asarray(c)[-1]) for c in dataclasses.astuple(rec)))
-        gust = np.asarray(state.ned_m_s(v_air), float)
-        self._turb_last[vehicle] = (sec, gust)
-        return gust
 
     def _magnetic(self, lat, lon, h, epoch, fast, m=None):
         mod, model, opts, info = self._mag
@@ -941,6 +914,88 @@ class Environment:
 
 
 _GUST_LOOP_STEPS = 16          # up to this many turbulence steps per call: step() in a loop
+_MAX_VEHICLES = 10000          # vehicles with turbulence in one environment's table
+_FLIGHT_FIELDS = ("atmosphere", "wind", "gravity")
+
+
+class FlightValues(NamedTuple):
+    """The values a flight loop writes into its simulator each step (plain floats)."""
+    temperature_K: float
+    pressure_Pa: float
+    density_kg_m3: float
+    speed_of_sound_m_s: float
+    wind_ned_m_s: tuple          # mean wind + turbulence, NED, m/s
+    gravity_ecef_m_s2: tuple     # ECEF, m/s^2
+
+
+class VehicleSession:
+    """One vehicle in a shared :class:`Environment`: the vehicle's own mutable state (its
+    Dryden turbulence filter and the time and gust of its previous call) lives here, the
+    environment itself is read-only. ``at`` and ``flight_values`` are the environment's, with
+    this vehicle's turbulence.
+
+    The turbulence stream advances by whole steps of dt_s of the vehicle's own time since its
+    previous call (the first call starts it); a call within half a step of the previous one
+    returns the same gust; a call back in time is an error (a vehicle's turbulence has one
+    history)."""
+
+    def __init__(self, env: Environment, vehicle: str):
+        self.env = env
+        self.vehicle = vehicle
+        self._lock = threading.Lock()
+        self._turb = None          # DrydenTurbulence of one stream, made at the first gust
+        self._last = None          # (TT seconds, gust NED) of the previous call
+
+    def __repr__(self) -> str:
+        return f"VehicleSession({self.env.name!r}, {self.vehicle!r})"
+
+    def at(self, t, r_ecef_m, v_ecef_m_s=None, *, include=None) -> EnvironmentSample:
+        """``env.at(t, r_ecef_m, v_ecef_m_s, include=include)`` with this vehicle's
+        turbulence."""
+        return self.env._sample(t, r_ecef_m, v_ecef_m_s, self, include)
+
+    def flight_values(self, t, r_ecef_m, v_ecef_m_s=None) -> FlightValues:
+        """``env.flight_values(t, r_ecef_m, v_ecef_m_s)`` with this vehicle's turbulence."""
+        return self.env._flight_values(t, r_ecef_m, v_ecef_m_s, self)
+
+    def _gust(self, t, alt, v_air):
+        """The Dryden gust (NED) at ``t`` (see the class docstring); the caller holds
+        ``self._lock``."""
+        env = self.env
+        tt1, tt2 = t.jd2("tt")
+        sec = ((float(tt1) - 2451545.0) + float(tt2)) * 86400.0
+        turb = self._turb
+        idx = 0
+        if turb is None:
+            # the stream depends only on (seed, vehicle id), not on the other vehicles
+            seed = env.config["wind"]["seed"] * 2 ** 32 + zlib.crc32(str(self.vehicle).encode())
+            turb = self._turb = env._turb(1, seed=seed, **env._turb_opts)
+            steps = 1
+        else:
+            last_sec, last_gust = self._last
+            steps = int(round((sec - last_sec) / turb.dt_s))
+            if steps < 0:
+                raise InputError(f"vehicle {self.vehicle!r} went back in time by "
+                                 f"{last_sec - sec:g} s; its turbulence has one history (use "
+                                 "another id to restart)", field="t")
+            if steps == 0:
+                return last_gust
+            if steps > 100000:
+                turb.reset([idx])       # a long gap: the filter restarts from stationarity
+                steps = 1
+        airspeed = float(np.linalg.norm(v_air))
+        if steps <= _GUST_LOOP_STEPS:
+            for _ in range(steps):
+                state = turb.step(alt, airspeed, idx)
+        else:
+            # a gap of many steps at this state's conditions: the recursions in one pass
+            # (DrydenTurbulence.record: the same samples as that many step() calls, to
+            # rounding), of which the last is the gust now
+            rec = turb.record(steps, alt, airspeed, idx)
+            state = type(rec)(*(float(np.asarray(c)[-1]) for c in dataclasses.astuple(rec)))
+        gust = np.asarray(state.ned_m_s(v_air), float)
+        self._last = (sec, gust)
+        return gust
 
 
 def default_environment() -> Environment:

@@ -15,13 +15,14 @@ lat = 90 deg, lon = 0, h = -b is returned.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from ._chunks import map_chunks
 from ._validate import as_float_array, as_vectors, broadcast, check_latitude, scalar_out
-from .constants import GRS80_A_M, GRS80_INV_F, WGS84_A_M, WGS84_INV_F
+from .constants import GRS80_A_M, GRS80_INV_F, WGS84_A_M, WGS84_E2, WGS84_F, WGS84_INV_F
 from .errors import InputError
 
 _BOWRING_ITERATIONS = 2
@@ -285,3 +286,49 @@ def geoid_undulation_m(lat_deg, lon_deg):
     """EGM96 geoid height above the WGS84 ellipsoid (m); see envcore.geoid."""
     from .geoid import undulation_m
     return undulation_m(lat_deg, lon_deg)
+
+
+# ------------------------------------------------------------------------ one point, floats
+# The flight-loop fast path (envcore.environment, one point per call) cannot afford numpy's
+# per-call overhead; these are the same formulas in plain Python floats.
+def ecef_to_geodetic_point(x: float, y: float, z: float) -> tuple[float, float, float]:
+    """ECEF -> geodetic (lat_rad, lon_rad, h_m) on WGS84 for one point: the same two Bowring
+    passes as :func:`ecef_to_geodetic`, in plain floats (to rounding; the exact interior
+    solution for points deeper than half-way to the centre is not taken here)."""
+    a = WGS84_A_M
+    b = a * (1.0 - WGS84_F)
+    e2 = WGS84_E2
+    ep2 = e2 / (1.0 - e2)
+    p = math.hypot(x, y)
+    lam = math.atan2(y, x)
+    sb, cb = a * z, b * p
+    n = math.hypot(sb, cb) or 1.0
+    sb, cb = sb / n, cb / n
+    num = z + ep2 * b * sb * sb * sb
+    den = p - e2 * a * cb * cb * cb
+    sb, cb = (1.0 - WGS84_F) * num, den
+    n = math.hypot(sb, cb) or 1.0
+    sb, cb = sb / n, cb / n
+    num = z + ep2 * b * sb * sb * sb
+    den = p - e2 * a * cb * cb * cb
+    n = math.hypot(num, den)
+    if n == 0.0:
+        return math.pi / 2, lam, -b
+    sphi, cphi = num / n, den / n
+    h = p * cphi + z * sphi - a * math.sqrt(1.0 - e2 * sphi * sphi)
+    return math.atan2(num, den), lam, h
+
+
+def ned_rows_point(lat_rad: float, lon_rad: float) -> tuple:
+    """The rows of the ECEF -> NED rotation at one point (the matrix of :func:`ned_basis`),
+    as three tuples of floats."""
+    sp, cp = math.sin(lat_rad), math.cos(lat_rad)
+    sl, cl = math.sin(lon_rad), math.cos(lon_rad)
+    return ((-sp * cl, -sp * sl, cp), (-sl, cl, 0.0), (-cp * cl, -cp * sl, -sp))
+
+
+def rotate_point(rows, v) -> np.ndarray:
+    """``rows @ v`` for one 3x3 matrix given by its rows and one 3-vector (a (3,) array)."""
+    return np.array([rows[0][0] * v[0] + rows[0][1] * v[1] + rows[0][2] * v[2],
+                     rows[1][0] * v[0] + rows[1][1] * v[1] + rows[1][2] * v[2],
+                     rows[2][0] * v[0] + rows[2][1] * v[1] + rows[2][2] * v[2]])

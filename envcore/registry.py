@@ -5,10 +5,11 @@ turns into its enums and its ``/v1/models`` catalogue (parameters, units, validi
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any, Callable, Iterable, Mapping
 
-from .errors import UnknownModelError
+from .errors import InputError, UnknownModelError
 
 
 @dataclass(frozen=True)
@@ -54,3 +55,64 @@ def lookup(models: dict, name, domain: str, field: str = "model"):
         raise UnknownModelError(f"unknown {domain} model {name!r}; valid: "
                                 f"{', '.join(models)}", field=field,
                                 valid_range=list(models)) from None
+
+
+def resolve(info: ModelInfo, options: Mapping, *, field: str = "", domain: str = "",
+            also_valid: Iterable[str] = (), check_types: bool = False) -> dict:
+    """The options of model ``info`` checked against its registry ``parameters``, with every
+    parameter's default filled in: the one place a model's options are checked.
+
+    - an unknown option name: InputError naming the field (``"<field>.<name>"``, or the name
+      alone when ``field`` is empty) and listing the valid names (the parameters, plus
+      ``also_valid``: names the caller accepts beside them, e.g. a configuration section's
+      own keys);
+    - a number outside its parameter's ``valid_range`` (bounds None = open): InputError with
+      that range;
+    - with ``check_types``: a value that does not have the type of its parameter's default
+      (flags, numbers, names; parameters whose default is None or a container are not
+      checked), or a non-finite number.
+
+    ``domain`` names the model's domain in the messages (``"unknown option 'f10' for
+    atmosphere model 'nrlmsise00'; valid: ..."``)."""
+    params = {p.name: p for p in info.parameters}
+    label = f"{domain} model" if domain else "model"
+
+    def where(key: str) -> str:
+        return f"{field}.{key}" if field else key
+
+    out = {p.name: p.default for p in info.parameters}
+    for key, value in options.items():
+        param = params.get(key)
+        if param is None:
+            valid = sorted(set(params) | set(also_valid))
+            raise InputError(f"unknown option {key!r} for {label} {info.name!r}; valid: "
+                             f"{', '.join(valid) or 'none'}", field=where(key),
+                             valid_range=valid)
+        if check_types:
+            _check_type(param, value, where(key), f"{label} {info.name!r}")
+        if (param.valid_range and isinstance(value, (int, float))
+                and not isinstance(value, bool)):
+            lo, hi = param.valid_range[0], param.valid_range[1]
+            if (lo is not None and value < lo) or (hi is not None and value > hi):
+                raise InputError(f"{where(key)} must be within [{lo}, {hi}] for {info.name}; "
+                                 f"got {value}", field=where(key), valid_range=[lo, hi])
+        out[key] = value
+    return out
+
+
+def _check_type(param: Parameter, value, name: str, owner: str) -> None:
+    """``value`` has the type of ``param``'s default (numbers, flags, names)."""
+    d = param.default
+    if isinstance(d, bool):
+        ok, kind = isinstance(value, bool), "true or false"
+    elif isinstance(d, (int, float)):
+        ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+        if ok and not math.isfinite(value):
+            raise InputError(f"{name} must be finite; got {value}", field=name)
+        kind = "a number"
+    elif isinstance(d, str):
+        ok, kind = isinstance(value, str), "a string"
+    else:
+        return
+    if not ok:
+        raise InputError(f"{name} must be {kind} for {owner}; got {value!r}", field=name)
