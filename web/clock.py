@@ -9,7 +9,7 @@ from envcore import Epoch
 
 
 def utc_now() -> Epoch:
-    return Epoch(datetime.datetime.now(datetime.timezone.utc))
+    return Epoch(datetime.datetime.now(datetime.UTC))
 
 
 class SceneClock:

@@ -49,7 +49,7 @@ class DemoFlights:
         self._thread: threading.Thread | None = None
         self._lock = threading.Lock()
 
-    def start(self) -> "DemoFlights":
+    def start(self) -> DemoFlights:
         self.out_dir.mkdir(parents=True, exist_ok=True)
         self._thread = threading.Thread(target=self._run, name="demo-flights", daemon=True)
         self._thread.start()

@@ -176,7 +176,7 @@ class VehicleFeed:
             return list(self.tracks.values())
 
     # ------------------------------------------------------------------ connection
-    def start(self) -> "VehicleFeed":
+    def start(self) -> VehicleFeed:
         if self.ws_url and self._thread is None:
             self._thread = threading.Thread(target=self._run, name="scene-feed", daemon=True)
             self._thread.start()

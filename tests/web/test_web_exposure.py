@@ -24,10 +24,10 @@ def keyed_dashboard(tmp_path_factory):
 
 
 def test_viser_on_loopback_only_and_the_proxy_needs_the_key(keyed_dashboard):
+    from test_web_service import _listening
     from websockets.exceptions import ConnectionClosed, InvalidStatus
     from websockets.sync.client import connect
 
-    from test_web_service import _listening
     from web.proxy import COOKIE, cookie_value, viser_subprotocol
     app, port = keyed_dashboard
     addrs = _listening(app.state.dashboard.viser_port)

@@ -12,7 +12,8 @@ from envcore.orbits import tle as tlemod
 
 pytest.importorskip("viser")
 
-from web import meshes, sky as skymod  # noqa: E402
+from web import meshes  # noqa: E402
+from web import sky as skymod
 from web.clock import SceneClock  # noqa: E402
 from web.feed import VehicleFeed  # noqa: E402
 from web.meshes import SCALE_M  # noqa: E402
@@ -38,17 +39,17 @@ def test_sun_moon_and_light_are_at_the_environments_directions(scene):
     s = env.at(Epoch(T0), np.array([7.0e6, 0.0, 0.0]), include=("ephemeris",))
     # viser keeps (and sends) positions as float32: 6e-8 relative per component, so the
     # directions agree to a few 1e-8 rad; 3e-7 rad (0.06 arcsec) bounds that with margin
-    assert _angle(scene.sun.position, s.sun_eci_m) < 3e-7
-    assert _angle(scene.sunlight.position, s.sun_eci_m) < 3e-7
-    assert _angle(scene.moon.position, s.moon_eci_m) < 3e-7
-    assert np.linalg.norm(scene.sun.position) == pytest.approx(skymod.SUN_DRAW_DISTANCE)
-    assert np.linalg.norm(scene.moon.position) == pytest.approx(skymod.MOON_DRAW_DISTANCE)
+    assert _angle(scene.bodies.sun.position, s.sun_eci_m) < 3e-7
+    assert _angle(scene.bodies.sunlight.position, s.sun_eci_m) < 3e-7
+    assert _angle(scene.bodies.moon.position, s.moon_eci_m) < 3e-7
+    assert np.linalg.norm(scene.bodies.sun.position) == pytest.approx(skymod.SUN_DRAW_DISTANCE)
+    assert np.linalg.norm(scene.bodies.moon.position) == pytest.approx(skymod.MOON_DRAW_DISTANCE)
 
 
 def test_the_earth_frame_turns_with_the_environments_rotation_model(scene):
     scene.update()
     m = rotation.gcrs_to_itrs_matrix(Epoch(T0), "iau2006")
-    r_node = skymod.wxyz_to_matrix(scene.ecef.wxyz)
+    r_node = skymod.wxyz_to_matrix(scene.bodies.ecef.wxyz)
     # the node carries ITRS -> GCRS = M^T: 1e-12 is the round-off of the quaternion
     assert np.abs(r_node - m.T).max() < 1e-12
     # a point drawn in /ecef lands where envcore puts it in GCRS
@@ -59,11 +60,11 @@ def test_the_earth_frame_turns_with_the_environments_rotation_model(scene):
 
 def test_sun_moves_with_the_clock(scene):
     scene.update()
-    before = np.array(scene.sun.position)
+    before = np.array(scene.bodies.sun.position)
     scene.clock.set(Epoch(T0) + 86400.0 * 30)
     scene.update()
     # about 30 deg of solar longitude in 30 days (0.9856 deg/day)
-    assert np.degrees(_angle(before, scene.sun.position)) == pytest.approx(29.6, abs=1.0)
+    assert np.degrees(_angle(before, scene.bodies.sun.position)) == pytest.approx(29.6, abs=1.0)
 
 
 @pytest.mark.parametrize("row", list(csv.DictReader(
@@ -169,13 +170,13 @@ def test_vehicles_are_drawn_at_their_published_states(scene):
     scene.feed.handle({"type": "snapshot", "stale_after_s": 10.0, "server_unix_s": now,
                        "states": states})
     scene.update(now)
-    pos = scene.vehicle_markers.batched_positions
+    pos = scene.vehicles.markers.batched_positions
     for st in states:
-        i = scene.vehicle_index[st["id"]]
+        i = scene.vehicles.index[st["id"]]
         # float32 on the wire: 1e-7 relative of 6.5 units is ~0.6 m
         assert np.allclose(pos[i], np.array(st["r_ecef_m"]) / SCALE_M, rtol=0, atol=2e-6)
     # labels: name, altitude (km) and speed (km/s)
-    texts = {s.text.split()[0]: s.text for s in scene.label_slots if s.visible}
+    texts = {s.text.split()[0]: s.text for s in scene.vehicles.label_slots if s.visible}
     assert set(texts) == {"A", "B", "C"}
     from envcore import geodesy
     alt_b = float(geodesy.ecef_to_geodetic(np.array([0, 6.5e6, 2e5]))[2])
@@ -184,7 +185,7 @@ def test_vehicles_are_drawn_at_their_published_states(scene):
     scene.feed.handle({"type": "states", "states": [_state("B", [0, 6.6e6, 2e5], [7500, 0, 0],
                                                            now + 0.1, t=1.1)]})
     scene.update(now + 0.1)
-    assert np.allclose(scene.vehicle_markers.batched_positions[scene.vehicle_index["B"]],
+    assert np.allclose(scene.vehicles.markers.batched_positions[scene.vehicles.index["B"]],
                        [0, 6.6, 0.2], atol=2e-6)
     # the trail holds both states
     tr = scene.feed.tracks["B"]
@@ -197,24 +198,24 @@ def test_silent_vehicle_turns_stale_then_ended_vehicle_goes(scene):
                        "states": [_state("A", [6.4e6, 0, 0], [0, 0, 0], now),
                                   _state("B", [6.5e6, 0, 0], [0, 0, 0], now)]})
     scene.update(now)
-    live = np.array(scene.vehicle_markers.batched_colors)
+    live = np.array(scene.vehicles.markers.batched_colors)
     assert (live == np.array([255, 90, 40])).all()
     # B keeps publishing, A falls silent for longer than the service's stale time
     scene.feed.handle({"type": "states", "states": [_state("B", [6.5e6, 0, 0], [0, 0, 0],
                                                            now + 11)]})
     scene.update(now + 11)
-    scene._last_label_t = 0
+    scene.label_cadence.force()
     scene.update(now + 11)
-    colors = np.array(scene.vehicle_markers.batched_colors)
-    assert tuple(colors[scene.vehicle_index["A"]]) == (150, 150, 150)
-    assert tuple(colors[scene.vehicle_index["B"]]) == (255, 90, 40)
-    assert any("[stale]" in s.text and s.text.startswith("A") for s in scene.label_slots)
+    colors = np.array(scene.vehicles.markers.batched_colors)
+    assert tuple(colors[scene.vehicles.index["A"]]) == (150, 150, 150)
+    assert tuple(colors[scene.vehicles.index["B"]]) == (255, 90, 40)
+    assert any("[stale]" in s.text and s.text.startswith("A") for s in scene.vehicles.label_slots)
     # B's stream closes: drawn as ended, then removed after keep_ended_s
     scene.feed.handle({"type": "gone", "id": "B"})
     scene.update(now + 12)
     assert scene.feed.status(scene.feed.tracks["B"], now + 12) == "ended"
     scene.update(now + 12 + scene.feed.keep_ended_s + 1)
-    assert "B" not in scene.vehicle_index
+    assert "B" not in scene.vehicles.index
 
 
 def test_a_thousand_vehicles_are_one_batched_mesh(scene):
@@ -226,12 +227,12 @@ def test_a_thousand_vehicles_are_one_batched_mesh(scene):
                        "states": [_state(f"v{i:04d}", r[i], [0, 0, 0], now)
                                   for i in range(1000)]})
     scene.update(now)
-    pos = scene.vehicle_markers.batched_positions
+    pos = scene.vehicles.markers.batched_positions
     assert pos.shape == (1000, 3)
-    order = np.array([int(v[1:]) for v in scene.vehicle_ids])
+    order = np.array([int(v[1:]) for v in scene.vehicles.ids])
     assert np.allclose(pos, r[order] / SCALE_M, atol=2e-6)
     # labels are capped (max_labels = 10 in the fixture)
-    assert sum(s.visible for s in scene.label_slots) == 10
+    assert sum(s.visible for s in scene.vehicles.label_slots) == 10
 
 
 def test_follow_keeps_the_camera_on_the_vehicle(scene):
@@ -239,9 +240,9 @@ def test_follow_keeps_the_camera_on_the_vehicle(scene):
     scene.feed.handle({"type": "snapshot", "stale_after_s": 10.0, "server_unix_s": now,
                        "states": [_state("J246", [6.4e6, 0, 0], [0, 0, 0], now)]})
     scene.update(now)
-    assert "J246" in scene.follow_dd.options
+    assert "J246" in scene.controls.follow_dd.options
     scene.set_follow("J246")
-    assert np.allclose(scene._target("J246"),
+    assert np.allclose(scene.target("J246"),
                        scene.sky.ecef_to_world(np.array([6.4e6, 0, 0])))
 
 

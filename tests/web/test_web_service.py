@@ -38,12 +38,12 @@ def test_published_vehicle_reaches_the_scene_handles(live_dashboard):
         assert json.loads(ws.recv(timeout=5))["type"] == "snapshot"
         ws.send(json.dumps({"type": "state", "id": "test-vehicle", "t": 12.5, "r_ecef_m": r,
                             "v_ecef_m_s": v, "extra": {"mach": 2.1}}))
-        ok = _wait(lambda: "test-vehicle" in d.vehicle_index and d.vehicle_markers is not None
-                   and np.allclose(d.vehicle_markers.batched_positions[
-                       d.vehicle_index["test-vehicle"]], np.array(r) / SCALE_M, atol=2e-6))
+        ok = _wait(lambda: "test-vehicle" in d.vehicles.index and d.vehicles.markers is not None
+                   and np.allclose(d.vehicles.markers.batched_positions[
+                       d.vehicles.index["test-vehicle"]], np.array(r) / SCALE_M, atol=2e-6))
         assert ok, "the published state did not reach the scene"
         assert _wait(lambda: any(s.visible and s.text.startswith("test-vehicle")
-                                 for s in d.label_slots))
+                                 for s in d.vehicles.label_slots))
         tr = d.feed.tracks["test-vehicle"]
         assert tr.t == 12.5 and tr.extra == {"mach": 2.1}
         assert d.feed.status(tr) == "live"

@@ -1,0 +1,223 @@
+"""The vehicles layer: the vehicles of the scene stream (:mod:`web.feed`) with their labels and
+trails, drawn in the Earth-fixed frame ``/ecef`` of the bodies layer.
+
+Nodes: ``/ecef/vehicles`` with ``markers`` (one batched mesh for every vehicle, re-created only
+when the set of vehicles changes, its positions sent only when the feed changed),
+``/ecef/vehicles/labels/<k>`` (label slots, at most ``max_labels``: the followed vehicle first,
+then the live ones, newest first), and ``/ecef/trails/all`` (every trail in one line-segments
+node). Colours say the status: live, stale or ended.
+"""
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..feed import Track, VehicleFeed, describe
+from ..meshes import SCALE_M, octahedron
+from ..sky import Sky
+from .layer import Tick
+
+COLOR_LIVE = (255, 90, 40)
+COLOR_STALE = (150, 150, 150)
+COLOR_ENDED = (90, 90, 120)
+STATUS_COLOR = {"live": COLOR_LIVE, "stale": COLOR_STALE, "ended": COLOR_ENDED}
+MARKER_RADIUS = 0.12          # scene units
+MIN_TRAIL_CAPACITY = 256      # segments; grown by powers of two
+
+
+class VehiclesLayer:
+    """Toggles: "Vehicles", "Trails", "Labels" (the vehicles' labels)."""
+
+    def __init__(self, feed: VehicleFeed, visible: dict[str, bool], *, max_labels: int = 50,
+                 max_trails: int = 100):
+        self.feed = feed
+        self.max_labels, self.max_trails = max_labels, max_trails
+        self.trails_on = visible["Trails"]
+        self.server = None
+        self.ids: list[str] = []                  # drawn vehicles, in marker order
+        self.index: dict[str, int] = {}           # id -> marker index
+        self.markers = None
+        self.label_slots: list = []
+        self.labelled: list[str] = []             # ids with a label, in slot order
+        self.trails = None
+        self.updates = 0                          # batched position updates sent
+        self.vehicles_node = self.labels_node = self.trails_node = None
+        self._marker_v, self._marker_f = octahedron(MARKER_RADIUS)
+        self._trail_count = -1
+        self._trail_version = -1
+        self._feed_version = -1
+        self._colors_key = None
+
+    def build(self, server: Any) -> None:
+        self.server = server
+        sc = server.scene
+        self.vehicles_node = sc.add_frame("/ecef/vehicles", show_axes=False)
+        self.labels_node = sc.add_frame("/ecef/vehicles/labels", show_axes=False)
+        self.trails_node = sc.add_frame("/ecef/trails", show_axes=False)
+
+    def world_position(self, vid: str, sky: Sky) -> np.ndarray | None:
+        """Where the vehicle ``vid`` is drawn (world, scene units); None if not drawn."""
+        if vid not in self.index:
+            return None
+        tr = self.feed.tracks.get(vid)
+        return None if tr is None else sky.ecef_to_world(tr.r_ecef_m)
+
+    # ------------------------------------------------------------------ the tick
+    def update(self, tick: Tick) -> bool:
+        """Markers and labels, then the trails when due; True when the set of vehicles
+        changed (the follow list then changes)."""
+        changed = self._update_markers(tick)
+        if tick.trail_due:
+            self._update_trails(tick)
+        return changed
+
+    def _update_markers(self, tick: Tick) -> bool:
+        feed, now_unix = self.feed, tick.now_unix_s
+        changed_set = feed.prune(now_unix)
+        tracks = feed.snapshot()
+        tracks.sort(key=lambda tr: tr.id)
+        ids = [tr.id for tr in tracks]
+        statuses = [feed.status(tr, now_unix) for tr in tracks]
+        changed = ids != self.ids or changed_set
+        if changed:
+            self.ids = ids
+            self.index = {vid: i for i, vid in enumerate(ids)}
+            if self.markers is not None:
+                self.markers.remove()
+                self.markers = None
+            self._feed_version = -1
+            self._colors_key = None
+        if not tracks:
+            self._hide_labels(0)
+            return bool(changed)
+        pos = np.array([tr.r_ecef_m for tr in tracks], np.float32) / SCALE_M
+        colors = np.array([STATUS_COLOR[s] for s in statuses], np.uint8)
+        if self.markers is None:
+            n = len(tracks)
+            self.markers = self.server.scene.add_batched_meshes_simple(
+                "/ecef/vehicles/markers", self._marker_v, self._marker_f,
+                batched_wxyzs=np.tile(np.array([1.0, 0, 0, 0], np.float32), (n, 1)),
+                batched_positions=pos, batched_colors=colors, cast_shadow=False,
+                receive_shadow=False, lod="off")
+            self._feed_version = feed.version
+            self._colors_key = tuple(statuses)
+            self.updates += 1
+        else:
+            if feed.version != self._feed_version:
+                self.markers.batched_positions = pos
+                self._feed_version = feed.version
+                self.updates += 1
+            key = tuple(statuses)
+            if key != self._colors_key:
+                self.markers.batched_colors = colors
+                self._colors_key = key
+        self._update_labels(tracks, statuses, pos, tick)
+        return bool(changed)
+
+    def _choose_labelled(self, tracks: list[Track], statuses: list[str],
+                         follow: str) -> list[int]:
+        order = sorted(range(len(tracks)), key=lambda i: (
+            tracks[i].id != follow, statuses[i] != "live", -tracks[i].received_unix_s))
+        return order[: self.max_labels]
+
+    def _update_labels(self, tracks: list[Track], statuses: list[str], pos: np.ndarray,
+                       tick: Tick) -> None:
+        sc = self.server.scene
+        chosen = self._choose_labelled(tracks, statuses, tick.follow)
+        ids = [tracks[i].id for i in chosen]
+        relabel = ids != self.labelled
+        while len(self.label_slots) < len(chosen):
+            k = len(self.label_slots)
+            self.label_slots.append(sc.add_label(
+                f"/ecef/vehicles/labels/{k}", "", font_screen_scale=0.8, anchor="bottom-left",
+                visible=False))
+        for slot, i in zip(self.label_slots, chosen, strict=False):
+            tr = tracks[i]
+            slot.position = tuple(float(c) for c in pos[i])
+            if relabel or tick.label_due:
+                slot.text = describe(tr, statuses[i])
+                slot.visible = True
+        self._hide_labels(len(chosen))
+        self.labelled = ids
+
+    def _hide_labels(self, start: int) -> None:
+        for slot in self.label_slots[start:]:
+            if slot.visible:
+                slot.visible = False
+        if start == 0:
+            self.labelled = []
+
+    def _update_trails(self, tick: Tick) -> None:
+        """Every trail in one line-segments node, sent only when the feed changed; the
+        segment array is padded (zero-length segments) to a power-of-two capacity so that a
+        growing trail updates the node instead of re-creating it."""
+        if not self.trails_on or self.feed.version == self._trail_version:
+            return
+        self._trail_version = self.feed.version
+        tracks = self.feed.snapshot()
+        tracks.sort(key=lambda tr: (tr.id != tick.follow, -tr.received_unix_s))
+        segs, cols = [], []
+        for tr in tracks[: self.max_trails]:
+            pts = [p for _, p in tr.trail]
+            if not pts or np.linalg.norm(pts[-1] - tr.r_ecef_m) > 0:
+                pts.append(tr.r_ecef_m)
+            if len(pts) < 2:
+                continue
+            a = np.asarray(pts, np.float32) / SCALE_M
+            s = np.stack([a[:-1], a[1:]], 1)
+            segs.append(s)
+            c = np.array(STATUS_COLOR[self.feed.status(tr, tick.now_unix_s)], np.uint8)
+            cols.append(np.broadcast_to(c, s.shape))
+        if not segs:
+            self._remove_trails()
+            return
+        seg = np.concatenate(segs)
+        col = np.concatenate(cols)
+        cap = max(MIN_TRAIL_CAPACITY, 1 << int(np.ceil(np.log2(len(seg)))))
+        pad = cap - len(seg)
+        if pad:
+            seg = np.concatenate([seg, np.broadcast_to(seg[-1:, 1:2], (pad, 2, 3))])
+            col = np.concatenate([col, np.broadcast_to(col[-1:], (pad, 2, 3))])
+        seg = np.ascontiguousarray(seg, np.float32)
+        col = np.ascontiguousarray(col, np.uint8)
+        if self.trails is not None and cap == self._trail_count:
+            self.trails.points = seg
+            self.trails.colors = col
+        else:
+            if self.trails is not None:
+                self.trails.remove()
+            self.trails = self.server.scene.add_line_segments(
+                "/ecef/trails/all", seg, colors=col, thickness=2.0, thickness_units="screen")
+            self._trail_count = cap
+
+    def _remove_trails(self) -> None:
+        if self.trails is not None:
+            self.trails.remove()
+            self.trails = None
+            self._trail_count = -1
+
+    def set_visible(self, name: str, on: bool) -> None:
+        if name == "Vehicles":
+            self.vehicles_node.visible = on
+        elif name == "Trails":
+            self.trails_on = bool(on)
+            self.trails_node.visible = on
+        elif name == "Labels":
+            self.labels_node.visible = on
+
+    def remove(self) -> None:
+        self._remove_trails()
+        if self.markers is not None:
+            self.markers.remove()
+            self.markers = None
+        for slot in self.label_slots:
+            slot.remove()
+        self.label_slots, self.labelled = [], []
+        self.ids, self.index = [], {}
+        for node in (self.trails_node, self.labels_node, self.vehicles_node):
+            if node is not None:
+                node.remove()
+        self.vehicles_node = self.labels_node = self.trails_node = None
+        self._trail_version = self._feed_version = -1
+        self._colors_key = None
