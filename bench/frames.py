@@ -10,7 +10,7 @@
   astropy's GCRS -> ITRS (same IERS file, subset, scaled). Max error: angle of M D^T against
   direct c2t06a (from its antisymmetric part) in mas, and at the Earth's surface in mm.
 
-Targets (issue 2): geodesy >= 3x pymap3d; full-model rotation >= 50x c2t06a with < 0.1 mas.
+Targets: geodesy >= 3x pymap3d; full-model rotation >= 50x c2t06a with < 0.1 mas.
 Figures taken while other work runs on the 2 cores are provisional.
 """
 from __future__ import annotations
@@ -68,7 +68,8 @@ def _geodesy_tables():
 
 def _print_runs(title, runs, n, err_header, note=""):
     rates = [n / best_time(f, repeat=5) for _, f, _ in runs]
-    rows = [[name, rate, rates[0] / rate, err] for (name, _, err), rate in zip(runs, rates)]
+    rows = [[name, rate, rates[0] / rate, err]
+            for (name, _, err), rate in zip(runs, rates, strict=True)]
     print_table(title, ["implementation", "points/s", "envcore speed-up", err_header], rows,
                 note)
 

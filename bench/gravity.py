@@ -176,10 +176,10 @@ def _ephemeris_rows():
             ref = direct()
             for b in jpl.BACKENDS:        # the same vectors (to the kernel's rounding)
                 got = funcs[f"de405 {b}"]()
-                assert max(np.abs(g - r).max() for g, r in zip(got, ref)) < 1.0
+                assert max(np.abs(g - r).max() for g, r in zip(got, ref, strict=True)) < 1.0
         for f in funcs.values():
             f()
-        rates = dict(zip(funcs, _paired_rates(list(funcs.values()), N_EPOCHS)))
+        rates = dict(zip(funcs, _paired_rates(list(funcs.values()), N_EPOCHS), strict=True))
         peer = rates.get("direct")
         for b in an_mod.BACKENDS:
             r = rates[f"analytic {b}"]

@@ -19,7 +19,7 @@ A second table times the synthesis alone (geodetic NED field of one coefficient 
 field and secular variation), C against numpy, and the C kernel in two threads (it releases
 the GIL).
 
-Target (issue 5): envcore >= 10x wmm-calculator. Figures taken while other work runs on the 2
+Target: envcore >= 10x wmm-calculator. Figures taken while other work runs on the 2
 shared cores are provisional.
 """
 from __future__ import annotations
@@ -133,8 +133,9 @@ def main():
             wall.append(run[4] / tw)
             cpu.append(run[4] / tc)
     rows, notes = [], []
-    peer = {r[3]: (w, c) for r, w, c in zip(runs, wall, cpu) if r[0].startswith("wmm-calc")}
-    for r, w, c in zip(runs, wall, cpu):
+    peer = {r[3]: (w, c) for r, w, c in zip(runs, wall, cpu, strict=True)
+            if r[0].startswith("wmm-calc")}
+    for r, w, c in zip(runs, wall, cpu, strict=True):
         ratio = (w / peer[r[3]][0], c / peer[r[3]][1]) if peer else (float("nan"),) * 2
         rows.append([r[0], w, ratio[0], c, ratio[1], r[2]])
     if peer:

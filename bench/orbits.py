@@ -8,12 +8,13 @@
 - Numerical: one ISS revolution (5 560 s) with zonal J2..J6, and with the full force model
   (zonal6 + Sun + Moon + drag (US76) + SRP): wall time and right-hand-side evaluations.
 
-Target (issue 5): SGP4 through envcore >= 0.8x direct. Figures taken while other work runs on the
+Target: SGP4 through envcore >= 0.8x direct. Figures taken while other work runs on the
 2 shared cores are provisional.
 """
 from __future__ import annotations
 
 import time
+
 import numpy as np
 
 from bench._table import best_time, print_table
@@ -38,7 +39,6 @@ def _tles():
 def main():
     from sgp4.api import SatrecArray
 
-    from envcore import Epoch
     from envcore.orbits import propagate as prop
     from envcore.orbits import tle
     sats = _tles()
@@ -57,7 +57,7 @@ def main():
     err = np.nanmax(np.abs(ours.r_m - r * 1000.0))
     rates = [n / best_time(f, repeat=5) for _, f in runs]
     rows = [[name, rate, rate / rates[0], err if i == 1 else ""]
-            for i, ((name, _), rate) in enumerate(zip(runs, rates))]
+            for i, ((name, _), rate) in enumerate(zip(runs, rates, strict=True))]
     print_table(f"SGP4, {N_SAT} satellites x {N_T} epochs over a day",
                 ["implementation", "states/s", "ratio to direct", "max |dr| m (TEME)"], rows,
                 f"envcore TEME / direct = {rates[1] / rates[0]:.2f} (target >= 0.8). "

@@ -35,14 +35,14 @@ def write_gfc(path: Path, name: str, gm: float, radius: float, nmax: int, c, s, 
         *("# " + line for line in source.strip().splitlines()),
         "# Extracted by tools/extract_gravity.py of the envcore repository.",
         "begin_of_head ==================================================================",
-        f"product_type            gravity_field",
+        "product_type            gravity_field",
         f"modelname               {name}",
         f"earth_gravity_constant  {gm:.10e}",
         f"radius                  {radius:.4f}",
         f"max_degree              {nmax}",
-        f"norm                    fully_normalized",
+        "norm                    fully_normalized",
         f"tide_system             {tide}",
-        f"errors                  no",
+        "errors                  no",
         "",
         "key     L    M         C                        S",
         "end_of_head ====================================================================",
@@ -96,9 +96,11 @@ def egm96() -> None:
             s[n][m] = float(sflat[k])
     # Published EGM96 values (NASA/TP-1998-206861; egm96_to360.ascii), 12 digits; the
     # extracted ones carry 11, so they must agree to 1e-10 relative.
-    published = {(2, 0): (-0.484165371736e-03, 0.0), (2, 1): (-0.186987635955e-09, 0.119528012031e-08),
+    published = {(2, 0): (-0.484165371736e-03, 0.0),
+                 (2, 1): (-0.186987635955e-09, 0.119528012031e-08),
                  (2, 2): (0.243914352398e-05, -0.140016683654e-05),
-                 (3, 0): (0.957254173792e-06, 0.0), (3, 1): (0.202998882184e-05, 0.248513158716e-06),
+                 (3, 0): (0.957254173792e-06, 0.0),
+                 (3, 1): (0.202998882184e-05, 0.248513158716e-06),
                  (3, 3): (0.721072657057e-06, 0.141435626958e-05)}
     for (n, m), (cp, sp) in published.items():
         assert abs(c[n][m] - cp) <= 1e-10 * abs(cp), (n, m, c[n][m], cp)
