@@ -18,7 +18,7 @@ over a window after a warm-up:
 - service CPU: user + system time of the service's process (uvicorn, the scene stream, the
   viser server, the scene's tick thread, the proxy) over the window, in % of one core.
 
-Target (issue 8): 100 vehicles at 10 Hz with the service under 25 % of one core.
+Target: 100 vehicles at 10 Hz with the service under 25 % of one core.
 Everything runs on this 2-core machine: the publisher and the client take CPU too, and other
 work on the machine shows in the figures (provisional when others run).
 """
@@ -99,9 +99,10 @@ class _Client:
         self.messages = self.bytes = self.vehicle_updates = 0
 
     def _run(self) -> None:
-        import msgspec
         import zstandard
         from websockets.sync.client import connect
+
+        from web.proxy import viser_messages
         dec = zstandard.ZstdDecompressor()
         with connect(self.url, subprotocols=[self.proto], max_size=None,
                      compression=None) as ws:
@@ -113,14 +114,7 @@ class _Client:
                 if not isinstance(raw, bytes):
                     continue
                 self.bytes += len(raw)
-                n1 = int.from_bytes(raw[0:8], "little")
-                payload = raw[16:16 + n1]
-                try:
-                    payload = dec.decompress(payload, max_output_size=1 << 28)
-                except zstandard.ZstdError:
-                    pass
-                obj = msgspec.msgpack.decode(payload)
-                for m in obj.get("messages", []) if isinstance(obj, dict) else []:
+                for m in viser_messages(raw, dec):
                     self.messages += 1
                     if m.get("name") == "/ecef/vehicles/markers":
                         upd = m.get("updates") or m.get("props") or {}

@@ -2,7 +2,8 @@
 
     envcore dashboard            # the service with the dashboard on one port (make serve)
 
-- :mod:`web.scene`: the viser scene, its controls and its update loop (:class:`Dashboard`);
+- :mod:`web.scene`: the viser scene, one module per layer (bodies, orbits, vehicles, camera,
+  controls) and :class:`~web.scene.Dashboard`, which wires them and runs the update loop;
 - :mod:`web.sky`, :mod:`web.meshes`: the Earth's orientation, Sun and Moon, the meshes;
 - :mod:`web.orbits`: TLE satellites and numerically propagated orbits;
 - :mod:`web.feed`: the vehicles of the service's scene stream;

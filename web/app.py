@@ -11,8 +11,12 @@ import asyncio
 import contextlib
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from fastapi import FastAPI
+
+if TYPE_CHECKING:
+    from server.settings import Settings
 
 
 @dataclass
@@ -33,20 +37,21 @@ class DashboardOptions:
     extra: dict = field(default_factory=dict)
 
 
-def service_url(settings) -> str:
+def service_url(settings: Settings) -> str:
     host = settings.host if settings.is_loopback else "127.0.0.1"
     if ":" in host and not host.startswith("["):
         host = f"[{host}]"
     return f"http://{host}:{settings.port}"
 
 
-def dashboard_ready(app) -> bool:
+def dashboard_ready(app: FastAPI) -> bool:
     """The app's dashboard has started its viser server (the service answers before it)."""
     dash = getattr(app.state, "dashboard", None)
     return dash is not None and bool(dash.viser_port)
 
 
-def create_app(settings=None, options: DashboardOptions | None = None) -> FastAPI:
+def create_app(settings: Settings | None = None,
+               options: DashboardOptions | None = None) -> FastAPI:
     from server.app import create_app as create_service
     from server.settings import Settings
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 import datetime
 import threading
 import time
+from collections.abc import Callable
 
 from envcore import Epoch
 
@@ -18,7 +19,7 @@ class SceneClock:
     epoch never jumps when the rate changes."""
 
     def __init__(self, start: Epoch | str | None = None, warp: float = 1.0,
-                 playing: bool = True, wall=time.monotonic):
+                 playing: bool = True, wall: Callable[[], float] = time.monotonic):
         self._wall = wall
         self._lock = threading.Lock()
         self._t_ref = utc_now() if start is None else (
@@ -43,7 +44,7 @@ class SceneClock:
             return self._t_ref
         return self._t_ref + self.warp * (self._wall() - self._wall_ref)
 
-    def set(self, t) -> None:
+    def set(self, t: Epoch | str) -> None:
         with self._lock:
             self._t_ref = t if isinstance(t, Epoch) else Epoch(t)
             self._wall_ref = self._wall()

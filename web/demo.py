@@ -15,6 +15,7 @@ newest).
 from __future__ import annotations
 
 import json
+import logging
 import os
 import shutil
 import subprocess
@@ -23,9 +24,11 @@ import threading
 import time
 from pathlib import Path
 
+log = logging.getLogger("envcore.web")
+
 
 class DemoFlights:
-    def __init__(self, service_url: str, out_dir, *, environment: str = "default",
+    def __init__(self, service_url: str, out_dir: str | Path, *, environment: str = "default",
                  every_s: float = 300.0, pace: float = 2.0, script: str = "J2461",
                  vehicle_id: str = "J246", first_after_s: float = 3.0, keep: int = 5,
                  api_key: str | None = None):
@@ -106,8 +109,8 @@ class DemoFlights:
         summary = None
         try:
             summary = json.loads((self._out / "summary.json").read_text()).get("summary")
-        except (OSError, ValueError):
-            pass
+        except (OSError, ValueError) as exc:
+            log.warning("demo flight %s: no readable summary.json (%s)", self._out, exc)
         self.last = {"rc": rc, "out": str(self._out), "summary": summary,
                      "duration_s": time.monotonic() - (self.started_at or 0)}
         self.proc = None

@@ -17,15 +17,19 @@ The feed reconnects by itself (1 s, then up to 5 s apart) when the service resta
 from __future__ import annotations
 
 import json
+import logging
 import math
 import threading
 import time
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from envcore import geodesy
+
+log = logging.getLogger("envcore.web")
 
 
 @dataclass
@@ -64,7 +68,8 @@ class Track:
 class VehicleFeed:
     def __init__(self, ws_url: str | None = None, *, stale_after_s: float = 10.0,
                  keep_ended_s: float = 120.0, trail_min_m: float = 5000.0,
-                 trail_min_s: float = 1.0, trail_points: int = 400, clock=time.time):
+                 trail_min_s: float = 1.0, trail_points: int = 400,
+                 clock: Callable[[], float] = time.time):
         self.ws_url = ws_url
         self.stale_after_s = stale_after_s
         self.keep_ended_s = keep_ended_s
@@ -188,8 +193,8 @@ class VehicleFeed:
         if ws is not None:
             try:
                 ws.close()
-            except Exception:  # noqa: BLE001
-                pass
+            except Exception as exc:  # noqa: BLE001 - closing a socket that already failed
+                log.debug("scene stream close: %s", exc)
         if self._thread is not None:
             self._thread.join(5.0)
 
@@ -207,7 +212,8 @@ class VehicleFeed:
                             break
                         try:
                             msg = json.loads(raw)
-                        except (TypeError, ValueError):
+                        except (TypeError, ValueError) as exc:
+                            log.debug("scene stream: a message that is not JSON (%s)", exc)
                             continue
                         if isinstance(msg, dict):
                             self.handle(msg)

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from functools import lru_cache
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -22,7 +23,7 @@ ASSETS = Path(__file__).parent / "assets"
 EARTH_TEXTURE = ASSETS / "earth_bluemarble_2048x1024.jpg"
 
 
-def ellipsoid_grid(n_lat: int = 90, n_lon: int = 180):
+def ellipsoid_grid(n_lat: int = 90, n_lon: int = 180) -> tuple[np.ndarray, ...]:
     """(vertices (n, 3) in metres ECEF, faces (m, 3), uv (n, 2), lat_deg, lon_deg) of a
     latitude-longitude grid on the WGS84 ellipsoid, poles included, seam duplicated."""
     lat = np.linspace(-90.0, 90.0, n_lat + 1)
@@ -43,7 +44,7 @@ def ellipsoid_grid(n_lat: int = 90, n_lon: int = 180):
 
 
 @lru_cache(maxsize=1)
-def texture_image():
+def texture_image() -> Any:
     """The Earth texture as a PIL image (JPEG, kept JPEG inside the GLB by trimesh)."""
     from PIL import Image
     img = Image.open(EARTH_TEXTURE)
@@ -51,7 +52,7 @@ def texture_image():
     return img
 
 
-def earth_mesh(n_lat: int = 90, n_lon: int = 180):
+def earth_mesh(n_lat: int = 90, n_lon: int = 180) -> Any:
     """The textured Earth in scene units, ECEF axes (a trimesh.Trimesh)."""
     import trimesh
     from trimesh.visual.material import PBRMaterial
@@ -74,14 +75,14 @@ def texture_rgb_at(lat_deg: float, lon_deg: float) -> tuple:
     return img.getpixel((x, y))
 
 
-def sphere(radius: float, subdivisions: int = 3):
+def sphere(radius: float, subdivisions: int = 3) -> tuple[np.ndarray, np.ndarray]:
     """(vertices, faces) of an icosphere."""
     import trimesh
     s = trimesh.creation.icosphere(subdivisions=subdivisions, radius=radius)
     return np.asarray(s.vertices, np.float32), np.asarray(s.faces, np.uint32)
 
 
-def sun_mesh(radius: float):
+def sun_mesh(radius: float) -> Any:
     """A self-lit Sun: emissive material (viser's primitives have no emissive option)."""
     import trimesh
     from trimesh.visual.material import PBRMaterial
@@ -92,7 +93,7 @@ def sun_mesh(radius: float):
     return s
 
 
-def octahedron(radius: float):
+def octahedron(radius: float) -> tuple[np.ndarray, np.ndarray]:
     """(vertices, faces) of a small octahedron: a cheap marker for batched vehicles."""
     v = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]],
                  np.float32) * radius

@@ -1,5 +1,5 @@
 """Orbits of the scene: TLE satellites (SGP4 through ``envcore.orbits.tle``) and numerically
-propagated orbits (``envcore.orbits.propagate`` when it is part of this build).
+propagated orbits (``envcore.orbits.propagate``).
 
 Every position here is GCRS (the scene's world frame), metres. An orbit line is one revolution
 sampled around the scene's epoch, recomputed when the epoch leaves its middle half.
@@ -8,30 +8,39 @@ from __future__ import annotations
 
 import math
 import threading
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from envcore import Epoch
+from envcore.constants import WGS84_GM_M3_S2
 from envcore.errors import InputError
+from envcore.orbits import propagate as orbit_propagator
+from envcore.orbits.propagate import Trajectory
+from envcore.orbits.tle import TLE
 
 SAMPLE_TLE = Path(__file__).parent / "data" / "sample.tle"
 LINE_POINTS = 181
-GM_EARTH = 3.986004418e14        # m^3/s^2 (EGM96 / WGS84 value, as envcore.constants)
+GM_EARTH_M3_S2 = WGS84_GM_M3_S2    # the Earth's GM: a bound orbit's period (Kepler's third law)
+
+# a new state (r_m, v_m_s) in GCRS at an epoch: where a numerical orbit restarts after a jump
+Reseed = Callable[[Epoch], tuple[np.ndarray, np.ndarray]]
 
 PALETTE = [(255, 196, 0), (0, 220, 255), (255, 90, 160), (140, 255, 90), (200, 140, 255),
            (255, 140, 60), (90, 160, 255), (255, 255, 120)]
 
 
-def read_tle_text(text: str):
+def read_tle_text(text: str) -> list[TLE]:
     """TLEs from a text (2- or 3-line format); lines starting with '#' are comments."""
     from envcore.orbits import tle
     lines = [ln for ln in str(text).splitlines() if not ln.lstrip().startswith("#")]
     return tle.parse_many("\n".join(lines))
 
 
-def sample_tles():
+def sample_tles() -> list[TLE]:
     return read_tle_text(SAMPLE_TLE.read_text())
 
 
@@ -71,7 +80,7 @@ class SceneOrbit:
 
 
 class TLEOrbit(SceneOrbit):
-    def __init__(self, sat, color):
+    def __init__(self, sat: TLE, color: tuple):
         period = 86400.0 / max(sat.mean_motion_rev_day, 1e-3)
         super().__init__(name=sat.name or f"NORAD {sat.satnum}", kind="tle", color=color,
                          period_s=period)
@@ -99,14 +108,15 @@ class NumericalOrbit(SceneOrbit):
     the orbit restarts from ``reseed(t)`` (its TLE's state at that epoch), as a user would
     re-initialise a propagation; without one, such epochs show no marker."""
 
-    def __init__(self, name, r0_m, v0_m_s, t0: Epoch, color, gravity: str = "j2",
-                 span_s: float | None = None, reseed=None, max_gap_s: float = 86400.0):
+    def __init__(self, name: str, r0_m: ArrayLike, v0_m_s: ArrayLike, t0: Epoch, color: tuple,
+                 gravity: str = "j2", span_s: float | None = None,
+                 reseed: Reseed | None = None, max_gap_s: float = 86400.0):
         r0, v0 = np.asarray(r0_m, float), np.asarray(v0_m_s, float)
-        a = 1.0 / (2.0 / np.linalg.norm(r0) - np.dot(v0, v0) / GM_EARTH)
+        a = 1.0 / (2.0 / np.linalg.norm(r0) - np.dot(v0, v0) / GM_EARTH_M3_S2)
         if not a > 0:
             raise InputError("a numerically propagated orbit must be bound (elliptic)",
                              field="v0_m_s")
-        period = 2 * math.pi * math.sqrt(a ** 3 / GM_EARTH)
+        period = 2 * math.pi * math.sqrt(a ** 3 / GM_EARTH_M3_S2)
         super().__init__(name=name, kind="numerical", color=color, period_s=period,
                          note=f"numerical, {gravity} gravity")
         self.line_window = (0.0, 1.0)       # one revolution ahead (integrated forwards)
@@ -175,42 +185,9 @@ class NumericalOrbit(SceneOrbit):
 
 
 # --------------------------------------------------------------------- numerical propagation
-def propagate(r0_m, v0_m_s, t0: Epoch, span_s: float, gravity: str = "j2"):
-    """A trajectory with ``state(seconds since t0) -> (r, v)`` in GCRS: envcore's propagator
-    (``envcore.orbits.propagate``) when this build has it, else a J2 integration in GCRS with
-    the Earth's axis along z (display accuracy: it ignores precession-nutation, ~0.35 deg)."""
-    try:
-        from envcore.orbits import propagate as prop
-    except ImportError:
-        prop = None
-    if prop is not None and hasattr(prop, "propagate"):
-        return prop.propagate(np.asarray(r0_m), np.asarray(v0_m_s), t0, float(span_s),
-                              gravity=gravity)
-    return _J2Trajectory(np.asarray(r0_m, float), np.asarray(v0_m_s, float), float(span_s))
-
-
-class _J2Trajectory:
-    """Fallback: point mass + J2 (Vallado, Fundamentals, eq. 8-31) with scipy's DOP853."""
-    J2 = 1.08262668e-3                 # EGM96 C20 * -sqrt(5) (as envcore.gravity)
-    RE = 6378137.0
-
-    def __init__(self, r0, v0, span_s):
-        from scipy.integrate import solve_ivp
-        self.sol = solve_ivp(self._rhs, (0.0, span_s), np.concatenate([r0, v0]),
-                             method="DOP853", rtol=1e-10, atol=1e-3, dense_output=True)
-
-    def _rhs(self, _t, y):
-        x, yy, z = y[:3]
-        r2 = x * x + yy * yy + z * z
-        r = math.sqrt(r2)
-        k = 1.5 * self.J2 * (self.RE / r) ** 2
-        f = 5.0 * z * z / r2
-        mu_r3 = GM_EARTH / (r2 * r)
-        ax = -mu_r3 * x * (1.0 + k * (1.0 - f))
-        ay = -mu_r3 * yy * (1.0 + k * (1.0 - f))
-        az = -mu_r3 * z * (1.0 + k * (3.0 - f))
-        return np.array([y[3], y[4], y[5], ax, ay, az])
-
-    def state(self, t_s):
-        y = self.sol.sol(np.asarray(t_s, float))
-        return np.moveaxis(y[:3], 0, -1), np.moveaxis(y[3:], 0, -1)
+def propagate(r0_m: np.ndarray, v0_m_s: np.ndarray, t0: Epoch, span_s: float,
+              gravity: str = "j2") -> Trajectory:
+    """A trajectory with ``state(seconds since t0) -> (r, v)`` in GCRS, from envcore's
+    propagator with the ``gravity`` model."""
+    return orbit_propagator.propagate(np.asarray(r0_m), np.asarray(v0_m_s), t0, float(span_s),
+                                      gravity=gravity)

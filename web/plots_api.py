@@ -11,11 +11,14 @@
 from __future__ import annotations
 
 import json
+import logging
 from pathlib import Path
 
 import numpy as np
 from fastapi import FastAPI, HTTPException, Query
 from fastapi.responses import JSONResponse
+
+log = logging.getLogger("envcore.web")
 
 FLIGHT_COLUMNS = ("t_s", "alt_m", "lat_deg", "lon_deg", "mach", "qbar_Pa", "mass_kg",
                   "env_density_kg_m3", "jsb_density_kg_m3", "env_temperature_K",
@@ -66,12 +69,12 @@ def flight_data(path: Path, max_rows: int = 2000) -> dict:
     if summary.exists():
         try:
             out["summary"] = json.loads(summary.read_text()).get("summary")
-        except ValueError:
-            pass
+        except ValueError as exc:
+            log.warning("flight summary %s is not JSON: %s", summary, exc)
     return out
 
 
-def install(app: FastAPI, flights_dir=None) -> None:
+def install(app: FastAPI, flights_dir: str | Path | None = None) -> None:
     @app.get("/plots/api/iss-track", include_in_schema=False)
     async def plots_iss_track(revolutions: float = Query(2.0, gt=0, le=16),
                               step_s: float = Query(30.0, ge=1.0, le=600.0)):

@@ -7,7 +7,7 @@
 - ``GET /plots/``: the plots page; ``/web-static/``: its script and the bundled plotly.js;
   ``/plots/api/*``: the data the page needs beside the /v1 API (:mod:`web.plots_api`).
 
-Access (viser's websocket has no authentication of its own, shared/notes/viser.md):
+Access (viser's websocket has no authentication of its own):
 - a browser page may open the dashboard's websocket only from the dashboard's own origin (the
   ``Origin`` header, when present, must name the ``Host`` the request came to): another site
   cannot drive the dashboard from a visitor's browser;
@@ -23,12 +23,22 @@ import asyncio
 import hashlib
 import hmac
 import ipaddress
+import logging
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 from urllib.parse import urlsplit
 
 from fastapi import FastAPI, Request, WebSocket
 from fastapi.responses import HTMLResponse, PlainTextResponse, RedirectResponse, Response
 from fastapi.staticfiles import StaticFiles
+from starlette.requests import HTTPConnection
+
+if TYPE_CHECKING:
+    from server.settings import Settings
+
+    from .scene import Dashboard
+
+log = logging.getLogger("envcore.web")
 
 STATIC = Path(__file__).parent / "static"
 COOKIE = "envcore_dashboard"
@@ -42,6 +52,23 @@ def viser_index_html() -> bytes:
 def viser_subprotocol() -> str:
     import viser
     return f"viser-v{viser.__version__}"
+
+
+def viser_messages(raw: bytes, decompressor: Any = None) -> list:
+    """The messages of one binary viser frame, as a client decodes it: two 8-byte lengths,
+    then the payload, zstd-compressed msgpack (a payload that is not zstd data is read as plain
+    msgpack), then binary buffers. Pass a ``zstandard.ZstdDecompressor`` to reuse it."""
+    import msgspec
+    import zstandard
+    n1 = int.from_bytes(raw[0:8], "little")
+    payload = raw[16:16 + n1]
+    dec = decompressor or zstandard.ZstdDecompressor()
+    try:
+        payload = dec.decompress(payload, max_output_size=1 << 28)
+    except zstandard.ZstdError:
+        pass    # not compressed: the payload is the msgpack itself
+    obj = msgspec.msgpack.decode(payload)
+    return obj.get("messages", []) if isinstance(obj, dict) else []
 
 
 def _is_loopback(host: str | None) -> bool:
@@ -59,7 +86,7 @@ def cookie_value(api_key: str) -> str:
     return hmac.new(api_key.encode(), b"envcore-dashboard-v1", hashlib.sha256).hexdigest()
 
 
-def access(conn, settings) -> tuple[bool, int, str]:
+def access(conn: HTTPConnection, settings: Settings) -> tuple[bool, int, str]:
     """(allowed, status, reason) for an HTTP request or a websocket handshake."""
     origin = conn.headers.get("origin")
     host = conn.headers.get("host")
@@ -83,7 +110,8 @@ def access(conn, settings) -> tuple[bool, int, str]:
                         "(a cookie keeps it) or send X-API-Key")
 
 
-def install(app: FastAPI, dashboard, *, flights_dir=None) -> None:
+def install(app: FastAPI, dashboard: Dashboard, *,
+            flights_dir: str | Path | None = None) -> None:
     """Mount the dashboard (viser proxy), the plots page and its API on ``app``."""
     settings = app.state.settings
     app.state.dashboard = dashboard
@@ -153,8 +181,8 @@ def install(app: FastAPI, dashboard, *, flights_dir=None) -> None:
             await upstream.close()
             try:
                 await ws.close()
-            except Exception:  # noqa: BLE001 - the browser already left
-                pass
+            except Exception as exc:  # noqa: BLE001 - the browser already left
+                log.debug("dashboard websocket already closed: %s", exc)
 
     @app.get("/dashboard/api/stats", include_in_schema=False)
     async def dashboard_stats(request: Request):

@@ -16,6 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from envcore import Epoch, ephemeris, rotation
 
@@ -54,7 +55,7 @@ def matrix_to_wxyz(m: np.ndarray) -> np.ndarray:
     return q if q[0] >= 0 else -q
 
 
-def wxyz_to_matrix(q) -> np.ndarray:
+def wxyz_to_matrix(q: ArrayLike) -> np.ndarray:
     w, x, y, z = (float(c) for c in q)
     return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
                      [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
@@ -101,7 +102,7 @@ class Sky:
         Algorithms, eq. 48.1)."""
         return 0.5 * (1.0 + np.cos(np.radians(self.moon_phase_angle_deg)))
 
-    def ecef_to_world(self, r_ecef_m) -> np.ndarray:
+    def ecef_to_world(self, r_ecef_m: ArrayLike) -> np.ndarray:
         """ECEF metres -> world (GCRS) scene units."""
         return np.asarray(r_ecef_m, float) @ self.gcrs_to_itrs / SCALE_M
 
@@ -111,7 +112,8 @@ class Sky:
         return float(np.degrees(np.arcsin(s[2]))), float(np.degrees(np.arctan2(s[1], s[0])))
 
 
-def sky_at(t, rotation_model: str = "iau2006", ephemeris_source: str = "analytic") -> Sky:
+def sky_at(t: Epoch | str, rotation_model: str = "iau2006",
+           ephemeris_source: str = "analytic") -> Sky:
     t = t if isinstance(t, Epoch) else Epoch(t)
     m = np.asarray(rotation.gcrs_to_itrs_matrix(t, rotation_model), float)
     sun = np.asarray(ephemeris.position("sun", t, source=ephemeris_source, frame="eci"), float)

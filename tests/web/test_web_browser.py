@@ -1,5 +1,6 @@
 """The dashboard and the plots page in a real browser: Debian's headless Chromium driven by
-playwright (never a downloaded browser), with the flags of shared/DESIGN.md section 7.
+playwright (never a downloaded browser), headless with software WebGL (SwiftShader) and no
+background network traffic (the flags in ``ARGS``).
 
 Skipped only where /usr/bin/chromium is absent (``apt-get install -y chromium``; .ci/run
 installs it). Screenshots go to the test's temporary folder, or to $ENVCORE_SCREENSHOT_DIR.

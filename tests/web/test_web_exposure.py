@@ -1,4 +1,4 @@
-"""The viser websocket is never reachable unauthenticated beyond loopback (issue 9): a service
+"""The viser websocket is never reachable unauthenticated beyond loopback: a service
 configured for a non-loopback bind (ENVCORE_HOST=0.0.0.0) with ENVCORE_API_KEY still runs viser
 on 127.0.0.1 only, and its /dashboard proxy refuses every client without the key - loopback
 included - and lets the key (query, header or the HMAC cookie) through. (Served here on
@@ -24,13 +24,13 @@ def keyed_dashboard(tmp_path_factory):
 
 
 def test_viser_on_loopback_only_and_the_proxy_needs_the_key(keyed_dashboard):
-    from test_web_service import _listening
+    from loopback_ports import listening_addresses
     from websockets.exceptions import ConnectionClosed, InvalidStatus
     from websockets.sync.client import connect
 
     from web.proxy import COOKIE, cookie_value, viser_subprotocol
     app, port = keyed_dashboard
-    addrs = _listening(app.state.dashboard.viser_port)
+    addrs = listening_addresses(app.state.dashboard.viser_port)
     assert addrs and all(a.startswith("127.") or a == "::1" for a in addrs), addrs
     proto = [viser_subprotocol()]
     base = f"ws://127.0.0.1:{port}/dashboard"

@@ -10,11 +10,18 @@ from types import SimpleNamespace
 import httpx
 import numpy as np
 import pytest
+from loopback_ports import listening_addresses
 
 pytest.importorskip("viser")
 
 from web.meshes import SCALE_M  # noqa: E402
-from web.proxy import COOKIE, access, cookie_value, viser_subprotocol  # noqa: E402
+from web.proxy import (  # noqa: E402
+    COOKIE,
+    access,
+    cookie_value,
+    viser_messages,
+    viser_subprotocol,
+)
 
 STATIC = Path(__file__).parents[2] / "web" / "static"
 
@@ -59,50 +66,11 @@ def test_the_scene_uses_the_services_environment(live_dashboard):
     assert d.ephemeris_source == d.config["ephemeris"]["source"]
 
 
-def _viser_messages(raw: bytes) -> list:
-    """Decode one viser frame: two 8-byte lengths, zstd-compressed msgpack, binary buffers
-    (shared/notes/viser.md)."""
-    import msgspec
-    import zstandard
-    n1 = int.from_bytes(raw[0:8], "little")
-    payload = raw[16:16 + n1]
-    try:
-        data = zstandard.ZstdDecompressor().decompress(payload, max_output_size=1 << 28)
-    except zstandard.ZstdError:
-        data = payload
-    obj = msgspec.msgpack.decode(data)
-    return obj.get("messages", []) if isinstance(obj, dict) else []
-
-
-def _listening(port: int) -> list[str]:
-    """Local addresses listening on ``port`` (Linux /proc/net/tcp{,6})."""
-    import ipaddress
-    out = []
-    for name, v6 in (("/proc/net/tcp", False), ("/proc/net/tcp6", True)):
-        try:
-            lines = Path(name).read_text().splitlines()[1:]
-        except OSError:
-            pytest.skip("no /proc/net/tcp here")
-        for ln in lines:
-            parts = ln.split()
-            local, state = parts[1], parts[3]
-            hexaddr, hexport = local.split(":")
-            if state != "0A" or int(hexport, 16) != port:        # 0A = LISTEN
-                continue
-            raw = bytes.fromhex(hexaddr)
-            if v6:
-                raw = b"".join(raw[i:i + 4][::-1] for i in range(0, 16, 4))
-                out.append(str(ipaddress.IPv6Address(raw)))
-            else:
-                out.append(str(ipaddress.IPv4Address(raw[::-1])))
-    return out
-
-
 def test_viser_is_reached_through_the_service_proxy(live_dashboard):
     from websockets.sync.client import connect
     d = live_dashboard.dashboard
     # viser listens on loopback only
-    addrs = _listening(d.viser_port)
+    addrs = listening_addresses(d.viser_port)
     assert addrs and all(a.startswith("127.") or a == "::1" for a in addrs), addrs
     page = httpx.get(live_dashboard.url + "/dashboard/")
     assert page.status_code == 200 and b"<html" in page.content[:200].lower()
@@ -114,7 +82,7 @@ def test_viser_is_reached_through_the_service_proxy(live_dashboard):
         while time.monotonic() < deadline and not {"/ecef/earth", "/sun", "/moon"} <= names:
             raw = ws.recv(timeout=5)
             if isinstance(raw, bytes):
-                for m in _viser_messages(raw):
+                for m in viser_messages(raw):
                     if isinstance(m, dict) and isinstance(m.get("name"), str):
                         names.add(m["name"])
         assert {"/ecef/earth", "/sun", "/moon", "/sunlight"} <= names

@@ -40,11 +40,8 @@ class CameraLayer:
         cam.position = INITIAL_POSITION
         cam.look_at = (0.0, 0.0, 0.0)
         cam.up = (0.0, 0.0, 1.0)
-        try:
-            cam.far = 5000.0
-            cam.near = 0.01
-        except AttributeError:   # viser versions without clipping planes: their defaults
-            pass
+        cam.far = 5000.0          # scene units: the Sun is drawn at 250
+        cam.near = 0.01
 
     def set_follow(self, name: str) -> None:
         self.follow = name
