@@ -104,6 +104,7 @@ class DemoFlights:
         self.next_at = self.started_at + self.every_s
 
     def _finish(self) -> None:
+        assert self.proc is not None        # called when the running flight exited
         rc = self.proc.returncode
         self._log.close()
         summary = None
@@ -136,7 +137,7 @@ class DemoFlights:
 
     def status_text(self) -> str:
         now = time.monotonic()
-        if self.flying:
+        if self.flying and self.started_at is not None:
             return (f"flying {self.vehicle_id} ({self.script}, {self.pace:g}x real time), "
                     f"{now - self.started_at:.0f} s since launch")
         txt = f"next {self.vehicle_id} flight in {max(0.0, self.next_at - now):.0f} s"

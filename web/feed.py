@@ -24,6 +24,7 @@ import time
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -87,7 +88,7 @@ class VehicleFeed:
         self._offset_s = 0.0           # local clock - service clock (from the snapshot)
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
-        self._ws = None
+        self._ws: Any = None
 
     # ------------------------------------------------------------------ messages
     def handle(self, msg: dict) -> None:
@@ -115,9 +116,10 @@ class VehicleFeed:
             elif kind == "stale":
                 self._mark_stale(msg.get("ids"))
             elif kind == "gone":
-                tr = self.tracks.get(msg.get("id"))
-                if tr is not None and tr.ended_unix_s is None:
-                    tr.ended_unix_s = self.clock()
+                gone_id = msg.get("id")
+                closed = self.tracks.get(gone_id) if isinstance(gone_id, str) else None
+                if closed is not None and closed.ended_unix_s is None:
+                    closed.ended_unix_s = self.clock()
             self.version += 1
 
     def _mark_stale(self, ids) -> None:
@@ -200,6 +202,7 @@ class VehicleFeed:
 
     def _run(self) -> None:
         from websockets.sync.client import connect
+        assert self.ws_url is not None      # start() runs this thread only with a URL
         delay = 1.0
         while not self._stop.is_set():
             try:

@@ -61,7 +61,7 @@ class SceneOrbit:
     line: OrbitLine | None = None
     note: str = ""
     extra: dict = field(default_factory=dict)
-    line_window: tuple = (-0.5, 0.5)      # the orbit line, in periods around the epoch
+    line_window: tuple[float, float] = (-0.5, 0.5)   # the orbit line, in periods around t
 
     def positions(self, t: Epoch) -> np.ndarray:      # pragma: no cover - abstract
         raise NotImplementedError

@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import logging
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from fastapi import FastAPI, HTTPException, Query
@@ -54,16 +55,16 @@ def newest_flight(folder: Path | None) -> Path | None:
 
 def flight_data(path: Path, max_rows: int = 2000) -> dict:
     from envclient.jsbsim.log import FlightLog
-    log = FlightLog.read_csv(path)
-    n = len(log)
+    flight = FlightLog.read_csv(path)
+    n = len(flight)
     step = max(1, int(np.ceil(n / max_rows)))
-    out = {"path": str(path), "rows": n, "meta": dict(log.meta), "columns": {}}
+    out: dict[str, Any] = {"path": str(path), "rows": n, "meta": dict(flight.meta), "columns": {}}
     for c in FLIGHT_COLUMNS:
-        if c in log.columns:
-            col = log[c][::step]
+        if c in flight.columns:
+            col = flight[c][::step]
             out["columns"][c] = [None if not np.isfinite(x) else float(x) for x in col]
-    if all(f"v_ecef_{a}_m_s" in log.columns for a in "xyz"):
-        v = np.linalg.norm(log.vector("v_ecef_"), axis=-1)[::step]
+    if all(f"v_ecef_{a}_m_s" in flight.columns for a in "xyz"):
+        v = np.linalg.norm(flight.vector("v_ecef_"), axis=-1)[::step]
         out["columns"]["speed_m_s"] = [float(x) for x in v]
     summary = path.parent / "summary.json"
     if summary.exists():

@@ -145,8 +145,9 @@ def install(app: FastAPI, dashboard: Dashboard, *,
             await ws.close(code=1013, reason="the dashboard is starting")
             return
         from websockets.asyncio.client import connect
+        from websockets.typing import Subprotocol
         try:
-            upstream = await connect(f"ws://127.0.0.1:{port}", subprotocols=[proto],
+            upstream = await connect(f"ws://127.0.0.1:{port}", subprotocols=[Subprotocol(proto)],
                                      max_size=None, compression=None, open_timeout=5.0,
                                      ping_interval=None)
         except Exception:  # noqa: BLE001

@@ -55,7 +55,7 @@ def matrix_to_wxyz(m: np.ndarray) -> np.ndarray:
     return q if q[0] >= 0 else -q
 
 
-def wxyz_to_matrix(q: ArrayLike) -> np.ndarray:
+def wxyz_to_matrix(q: np.ndarray | tuple[float, float, float, float]) -> np.ndarray:
     w, x, y, z = (float(c) for c in q)
     return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
                      [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],

@@ -25,8 +25,15 @@ class BodiesLayer:
 
     def __init__(self, visible: dict[str, bool]):
         self.axes_on = visible["Axes"]
-        self.gcrs_axes = self.ecef = self.earth = self.ecef_axes = None
-        self.sunlight = self.ambient = self.sun = self.moon = None
+        # viser handles (None until build())
+        self.gcrs_axes: Any = None
+        self.ecef: Any = None
+        self.earth: Any = None
+        self.ecef_axes: Any = None
+        self.sunlight: Any = None
+        self.ambient: Any = None
+        self.sun: Any = None
+        self.moon: Any = None
         self._last_sun: np.ndarray | None = None
         self._last_moon: np.ndarray | None = None
 

@@ -28,7 +28,7 @@ class CameraLayer:
 
     def __init__(self, locate: Callable[[str], np.ndarray | None]):
         self.locate = locate
-        self.server = None
+        self.server: Any = None
         self.follow = NOBODY
         self._offset: dict[int, np.ndarray] = {}
         self._offset_target: dict[int, np.ndarray] = {}

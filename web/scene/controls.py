@@ -42,9 +42,17 @@ class ControlsLayer:
     def __init__(self, dashboard: Dashboard):
         self.d = dashboard
         self.handles: list = []           # the panel's top-level elements (for remove())
-        self.time_md = self.play_btn = self.warp_dd = self.epoch_text = None
-        self.follow_dd = self.tle_text = self.num_dd = None
-        self.vehicles_md = self.flights_md = self.sky_md = None
+        # viser GUI handles (None until build())
+        self.time_md: Any = None
+        self.play_btn: Any = None
+        self.warp_dd: Any = None
+        self.epoch_text: Any = None
+        self.follow_dd: Any = None
+        self.tle_text: Any = None
+        self.num_dd: Any = None
+        self.vehicles_md: Any = None
+        self.flights_md: Any = None
+        self.sky_md: Any = None
         self.layer_boxes: dict[str, Any] = {}
         self._time_text = ""
         self._vehicles_text: str | None = None

@@ -13,6 +13,7 @@ import logging
 import threading
 import time
 import urllib.request
+from typing import Any
 
 import numpy as np
 
@@ -64,7 +65,7 @@ class Dashboard:
         self.feed = feed
         self._initial_tles = sample_tles() if tles is None else list(tles)
         self._numerical_demo = numerical_demo
-        self.server = None
+        self.server: Any = None                 # the viser server (None until start())
         self.sky: skymod.Sky | None = None
         self.layers = initial_visibility()
         # the layers, in build and update order
@@ -234,7 +235,7 @@ class Dashboard:
         """Where the object ``name`` is drawn (world, scene units); None if it is not."""
         if name == "Earth":
             return np.zeros(3)
-        p = self.vehicles.world_position(name, self.sky)
+        p = self.vehicles.world_position(name, self.sky) if self.sky is not None else None
         if p is not None:
             return p
         return self.orbit_layer.position(name)

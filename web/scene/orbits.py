@@ -31,8 +31,10 @@ class OrbitsLayer:
     def __init__(self, visible: dict[str, bool]):
         self.labels_on = visible["Labels"]
         self.orbits: list[SceneOrbit] = []
-        self.server = None
-        self.orbits_node = self.tle_node = self.num_node = None
+        self.server: Any = None
+        self.orbits_node: Any = None           # viser handles (None until build())
+        self.tle_node: Any = None
+        self.num_node: Any = None
 
     def build(self, server: Any) -> None:
         self.server = server
@@ -147,11 +149,11 @@ def orbit_label(orbit: SceneOrbit, t: Epoch, r_gcrs_m: np.ndarray | None,
     if r_gcrs_m is not None:
         alt = float(geodesy.ecef_to_geodetic(gcrs_to_itrs @ r_gcrs_m)[2])
         txt += f"  {alt / 1000:,.0f} km"
-    if orbit.kind == "tle":
+    if isinstance(orbit, TLEOrbit):
         age = orbit.age_days(t)
         if abs(age) > OLD_TLE_DAYS:
             txt += f"  (TLE {orbit.tle.epoch.iso(0)[:10]}, {age:+,.0f} d)"
-    else:
+    elif isinstance(orbit, NumericalOrbit):
         txt += f"  ({orbit.gravity})"
     if r_gcrs_m is None:
         txt += "  [no state]"

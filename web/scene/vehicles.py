@@ -34,20 +34,22 @@ class VehiclesLayer:
         self.feed = feed
         self.max_labels, self.max_trails = max_labels, max_trails
         self.trails_on = visible["Trails"]
-        self.server = None
+        self.server: Any = None
         self.ids: list[str] = []                  # drawn vehicles, in marker order
         self.index: dict[str, int] = {}           # id -> marker index
-        self.markers = None
+        self.markers: Any = None                  # viser handles (None until drawn)
         self.label_slots: list = []
         self.labelled: list[str] = []             # ids with a label, in slot order
-        self.trails = None
+        self.trails: Any = None
         self.updates = 0                          # batched position updates sent
-        self.vehicles_node = self.labels_node = self.trails_node = None
+        self.vehicles_node: Any = None
+        self.labels_node: Any = None
+        self.trails_node: Any = None
         self._marker_v, self._marker_f = octahedron(MARKER_RADIUS)
         self._trail_count = -1
         self._trail_version = -1
         self._feed_version = -1
-        self._colors_key = None
+        self._colors_key: tuple[str, ...] | None = None
 
     def build(self, server: Any) -> None:
         self.server = server
