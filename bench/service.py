@@ -8,7 +8,7 @@ uvicorn, in the same run.
   message, full sample), sequential (JSON and msgpack) and pipelined (32 in flight), beside a
   WebSocket echo of the same size on the same server (the transport floor) and the lightest
   sample.
-Targets (issue 6): GET p50 within 2x of hello; binary >= 5x faster than JSON at 1e5 points;
+Targets: GET p50 within 2x of hello; binary >= 5x faster than JSON at 1e5 points;
 WebSocket >= 2000 samples/s. The machine has 2 cores shared with others: figures provisional.
 """
 from __future__ import annotations
@@ -181,7 +181,7 @@ def main() -> None:
         rows = []
         hello = _latencies(http, "/hello", None, N_GET)
         rows.append(["hello (FastAPI floor)", hello[0] * 1e6, hello[1] * 1e6, hello[2], 1.0])
-        cases = []
+        cases = [("GET /healthz", "/healthz", None)]
         if domain("atmosphere") is not None:
             cases.append(("GET /v1/atmosphere us76", "/v1/atmosphere",
                           {"model": "us76", "alt_m": 11000}))
@@ -238,7 +238,7 @@ def main() -> None:
             "mode", "samples/s", "vs target 2000"], rows,
             f"full sample (every field the build has) per state but the first two rows; "
             f"{N_WS} messages per row (best of 2 runs for the sequential rows); the target "
-            "(issue 6) is the third row. A round trip is the floor (row 1) plus the service's "
+            "is the third row. A round trip is the floor (row 1) plus the service's "
             "work; the machine's 2 cores are shared by client and server.")
     _profile_at()
 

@@ -8,10 +8,14 @@ from fastapi import FastAPI
 import envcore
 
 from . import docs, errors
+from .deps import ROUTE_DEPS
 from .limits import BodyLimitMiddleware
+from .offload import Offloader, default_threads
+from .routers import (atmosphere, effects, environments, ephemeris, frames, geodesy, gravity,
+                      health, magnetic, models, orbits, scene, stream, time, wind)
+from .scene_hub import SceneHub
 from .settings import Settings
 from .store import EnvironmentStore
-from .streams import SceneHub
 
 log = logging.getLogger("envcore.server")
 
@@ -26,65 +30,13 @@ subscribers); see the README.
 """
 
 
-_FOLD = ("enum", "pattern", "minimum", "maximum", "minLength", "maxLength", "examples")
-
-
-def _tidy(doc: dict, max_points: int) -> dict:
-    """The document as the clients should read it: batch sizes (``maxItems`` marked with
-    ``schemas.LIMIT_KEY``) are this service's ENVCORE_MAX_POINTS; an optional query parameter's
-    documented constraints sit on its string/number schema, not beside ``anyOf [.., null]``."""
-    from .schemas import LIMIT_KEY
-
-    def walk(node):
-        if isinstance(node, dict):
-            if LIMIT_KEY in node and "maxItems" in node:
-                node["maxItems"] = max_points
-            for v in node.values():
-                walk(v)
-        elif isinstance(node, list):
-            for v in node:
-                walk(v)
-    walk(doc)
-    for ops in doc.get("paths", {}).values():
-        for op in ops.values():
-            for par in op.get("parameters", ()):
-                sch = par.get("schema", {})
-                alts = sch.get("anyOf")
-                moved = {k: sch[k] for k in _FOLD if k in sch}
-                if not moved or not alts or len(alts) != 2 or {"type": "null"} not in alts:
-                    continue
-                value = next(a for a in alts if a != {"type": "null"})
-                for k in moved:
-                    sch.pop(k)
-                value.update(moved)
-    return doc
-
-
-def _request_schemas_in_openapi(app: FastAPI) -> None:
-    """The batch endpoints read their bodies themselves (JSON or msgpack), so FastAPI does not
-    see their pydantic models: add those schemas to the document's components."""
-    from fastapi.openapi.utils import get_openapi
-
-    from .common import REQUEST_MODELS
-
-    def openapi():
-        if app.openapi_schema:
-            return app.openapi_schema
-        doc = get_openapi(title=app.title, version=app.version, description=app.description,
-                          routes=app.routes)
-        schemas = doc.setdefault("components", {}).setdefault("schemas", {})
-        for name, model in sorted(REQUEST_MODELS.items()):
-            js = model.model_json_schema(ref_template="#/components/schemas/{model}")
-            for dname, dschema in js.pop("$defs", {}).items():
-                schemas.setdefault(dname, dschema)
-            schemas.setdefault(name, js)
-        app.openapi_schema = _tidy(doc, app.state.settings.max_points)
-        return app.openapi_schema
-
-    app.openapi = openapi
+HTTP_ROUTERS = (health, time, frames, geodesy, models, atmosphere, gravity, magnetic, ephemeris,
+                wind, effects, orbits, environments)
 
 
 def create_app(settings: Settings | None = None) -> FastAPI:
+    """The service's app: its state (settings, store, scene hub, offloader), error handlers,
+    routers, docs and OpenAPI document, body limit and CORS."""
     settings = settings or Settings.from_env()
     app = FastAPI(title="envcore environment service", version=envcore.__version__,
                   description=DESCRIPTION, docs_url=None, redoc_url=None)
@@ -92,19 +44,15 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.store = EnvironmentStore(settings.data_dir, settings.max_environments)
     app.state.scene = SceneHub()
     app.state.ws_open = 0
-    from .offload import Offloader, default_threads
     app.state.offload = Offloader(settings.compute_threads or default_threads())
     errors.install(app)
-    from .routers import basics, catalogue, domains, effects, environments
-    from . import streams
-    from fastapi import Depends
-    from .common import check_query
-    for r in (basics.router, catalogue.router, domains.router, effects.router,
-              environments.router):
-        app.include_router(r, dependencies=[Depends(check_query)])
-    app.include_router(streams.router)
+    # one router per URL prefix, in the order of the document's paths
+    for mod in HTTP_ROUTERS:
+        app.include_router(mod.router, dependencies=ROUTE_DEPS)
+    app.include_router(stream.router)
+    app.include_router(scene.router)
     docs.install(app)
-    _request_schemas_in_openapi(app)
+    docs.install_openapi(app)
     app.add_middleware(BodyLimitMiddleware, max_body_bytes=settings.max_body_bytes)
     if settings.cors_origins:
         from fastapi.middleware.cors import CORSMiddleware

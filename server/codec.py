@@ -6,6 +6,10 @@ where any array may be given as a map ``{"dtype": "<f8", "shape": [n, 3], "data"
 (little-endian C-order bytes; dtypes ``<f8``, ``<f4``, ``<i8``, ``<i4``) or as plain msgpack
 lists. Answers encode every numeric array that way, so a client gets numpy arrays without
 parsing text. No pickle, no eval: only these plain types are accepted.
+
+Here too: the answer in the encoding the client's ``Accept`` asks for (``Codec``, negotiated
+once per request by ``server.deps``), and a POST body read into a dict of its fields
+(``parse_body``: JSON validated by the endpoint's pydantic model, or msgpack).
 """
 from __future__ import annotations
 
@@ -13,14 +17,18 @@ import dataclasses
 import json
 import math
 
+from typing import Any
+
 import msgpack
 import msgspec
 import numpy as np
+from fastapi.responses import Response
 
 from envcore.errors import InputError
 from envcore.results import to_jsonable
 
-from .errors import PayloadTooLarge
+from .errors import ServiceError, from_validation
+from .limits import check_points, check_table_sizes
 
 MSGPACK = "application/msgpack"
 JSON = "application/json"
@@ -168,7 +176,110 @@ _encoder = msgspec.json.Encoder(enc_hook=_enc_hook)
 _plain_encoder = msgspec.json.Encoder()
 
 
-def check_points(n: int, limit: int, field: str) -> None:
-    if n > limit:
-        raise PayloadTooLarge(f"{field}: {n} points exceed the limit of {limit} per request "
-                              "(ENVCORE_MAX_POINTS); split the batch", field=field, limit=limit)
+class Codec:
+    """The encoding of one request's answer, from its ``Accept`` header (parsed once)."""
+    __slots__ = ("binary",)
+
+    def __init__(self, binary: bool):
+        self.binary = binary
+
+    def fields(self, result) -> dict:
+        """A result dataclass as the answer's fields: every field as it is for msgpack (arrays
+        stay arrays, encoded as binary), ``flat_dict`` for JSON (fields that are None left
+        out)."""
+        if self.binary:
+            return {f.name: getattr(result, f.name) for f in dataclasses.fields(result)}
+        return flat_dict(result)
+
+    def answer(self, value: Any, status_code: int = 200) -> Response:
+        """JSON, or msgpack when the client asked for it with Accept."""
+        if self.binary:
+            return Response(pack(value), status_code=status_code, media_type=MSGPACK)
+        return Response(dumps_json(value), status_code=status_code, media_type=JSON)
+
+
+JSON_CODEC = Codec(False)
+MSGPACK_CODEC = Codec(True)
+
+
+def negotiate(accept: str | None) -> Codec:
+    return MSGPACK_CODEC if wants_msgpack(accept) else JSON_CODEC
+
+
+# ----------------------------------------------------------------------------- request bodies
+def parse_body(content_type: str | None, raw: bytes, model, array_fields: tuple, settings
+               ) -> dict:
+    """A POST body as a dict of its fields: JSON validated by ``model`` (pydantic), or msgpack
+    (arrays as numpy) with the same fields; the names checked (``check_names``), the point
+    limit on ``array_fields`` and the table limit on ``options``. Synchronous: runs in a
+    compute thread for a large body."""
+    from pydantic import ValidationError
+
+    from .checks import check_names
+    if is_msgpack(content_type):
+        data = unpack(raw, settings.max_body_bytes)
+        if not isinstance(data, dict):
+            raise InputError("the msgpack body must be a map of the request's fields",
+                             field="body")
+        arrays = {k: v for k, v in data.items() if isinstance(v, np.ndarray)}
+        unknown = [k for k in arrays if k not in model.model_fields]
+        if unknown:
+            raise InputError(f"unknown field {unknown[0]!r}; valid: "
+                             f"{', '.join(model.model_fields)}", field=unknown[0])
+        bad = [k for k in arrays if k not in array_fields]
+        if bad:
+            raise InputError(f"{bad[0]} cannot be a binary array", field=bad[0])
+        try:
+            obj = _binary_model(model, array_fields).model_validate(data)
+        except ValidationError as exc:
+            b = from_validation(list(exc.errors()))
+            raise InputError(b["detail"], field=b["field"], index=b["index"]) from None
+        out = obj.model_dump(exclude_unset=True)
+        out.update(arrays)
+    else:
+        if content_type and "json" not in content_type.lower():
+            raise ServiceError(415, "UnsupportedMediaType", f"content type {content_type!r} "
+                               "is not accepted; send application/json or application/msgpack",
+                               field="content-type",
+                               valid_range=["application/json", "application/msgpack"])
+        try:
+            obj = model.model_validate_json(raw or b"{}")
+        except ValidationError as exc:
+            errs = list(exc.errors())
+            if errs and errs[0].get("type") == "json_invalid":
+                raise InputError(f"body is not valid JSON: {errs[0].get('msg')}",
+                                 field="body") from None
+            b = from_validation(errs)
+            raise InputError(b["detail"], field=b["field"], index=b["index"]) from None
+        out = obj.model_dump(exclude_unset=True)
+    check_names(out)
+    if isinstance(out.get("options"), dict):
+        check_table_sizes(out["options"], settings.max_table_rows, "options")
+    for k in array_fields:
+        v = out.get(k)
+        if v is not None:
+            check_points(_points(v, k), settings.max_points, k)
+    return out
+
+
+def _points(v, name) -> int:
+    if isinstance(v, np.ndarray):
+        return int(v.size // 3) if name.startswith(("r_", "v_")) and v.ndim >= 1 else int(v.size)
+    if isinstance(v, list):
+        return len(v)
+    return 1
+
+
+_BINARY_MODELS: dict = {}
+
+
+def _binary_model(model, array_fields):
+    """``model`` with its array fields typed Any (they arrive as numpy arrays)."""
+    key = (model, array_fields)
+    if key not in _BINARY_MODELS:
+        from pydantic import create_model
+        fields = {k: (Any, model.model_fields[k].default if not
+                      model.model_fields[k].is_required() else ...)
+                  for k in array_fields if k in model.model_fields}
+        _BINARY_MODELS[key] = create_model(model.__name__ + "Binary", __base__=model, **fields)
+    return _BINARY_MODELS[key]

@@ -116,6 +116,25 @@ def _is_type_name(n: str) -> bool:
             or "[" in n)
 
 
+def internal_error(exc: Exception, where: str = "a stream message") -> ServiceError:
+    """An unexpected exception while answering (one stream message): logged with an id,
+    answered as an InternalError naming only the id (as the HTTP handler below does)."""
+    err_id = uuid.uuid4().hex[:12]
+    log.error("unexpected error %s on %s", err_id, where, exc_info=exc)
+    return ServiceError(500, "InternalError", f"internal error {err_id}; the details are in "
+                        "the server log")
+
+
+def error_body(exc: Exception) -> dict:
+    """The error body of any exception (a stream's error message carries it)."""
+    if isinstance(exc, EnvcoreError):
+        return envcore_body(exc)
+    if isinstance(exc, ServiceError):
+        return exc.body
+    return {"type": "InternalError", "detail": "internal error; see the server log",
+            "field": None, "index": None, "valid_range": None}
+
+
 def _allowed_methods(request: Request) -> list[str]:
     """Every method of every route on this path (FastAPI makes one route per method, and
     Starlette's own Allow header names only the first route's)."""
@@ -154,8 +173,8 @@ def install(app: FastAPI) -> None:
             b = body("NotFound", f"no such path {request.url.path}; the API is under /v1 "
                      "(see /docs or /openapi.json)", field="path")
         elif exc.status_code == 413:
-            from .limits import _body_413
-            return JSONResponse(json.loads(_body_413(request.app.state.settings.max_body_bytes)),
+            from .limits import body_413
+            return JSONResponse(json.loads(body_413(request.app.state.settings.max_body_bytes)),
                                 status_code=413)
         elif exc.status_code == 405:
             allowed = _allowed_methods(request)

@@ -1,16 +1,81 @@
-"""Request-size limit as plain ASGI middleware (cheap: no per-request objects on GETs).
+"""The service's limits: bounds on values, counts of points and table rows, body sizes.
 
-A declared ``Content-Length`` above the limit is refused before the body is read; a chunked
-body is counted as it arrives and refused the moment it passes the limit. Either way the answer
-is 413 with the service's error body.
+- **bounds** beyond which the models overflow into NaN: positions within 1e13 m of the Earth
+  (67 AU), speeds below the speed of light, time offsets from an environment's epoch within
+  1e11 s (3169 years: ERFA's calendar ends not far beyond). Vectors are checked by their
+  length (``envcore._validate.as_vectors(..., max_norm=...)`` / ``vector3``), time offsets here;
+- **counts**: points per request (ENVCORE_MAX_POINTS), rows of any list inside a configuration
+  or model options (ENVCORE_MAX_TABLE_ROWS), TLEs per request: 413 beyond;
+- **body size** as plain ASGI middleware (cheap: no per-request objects on GETs). A declared
+  ``Content-Length`` above the limit is refused before the body is read; a chunked body is
+  counted as it arrives and refused the moment it passes the limit. Either way the answer is
+  413 with the service's error body.
 """
 from __future__ import annotations
 
 import json
 
+import numpy as np
 from starlette.exceptions import HTTPException
 
+from envcore.errors import InputError
 
+from .errors import PayloadTooLarge
+
+POSITION_LIMIT_M = 1e13
+SPEED_LIMIT_M_S = 299792458.0       # the speed of light (SI definition of the metre)
+TIME_OFFSET_LIMIT_S = 1e11
+MAX_TLES = 1000                     # TLEs per request
+
+
+def max_norm(name: str) -> float | None:
+    """The bound on the length of vector ``name``: positions ``r_*``, velocities ``v_*``;
+    None for the others (a plate normal, an inertia tensor's rows)."""
+    return (POSITION_LIMIT_M if name.startswith("r_") else
+            SPEED_LIMIT_M_S if name.startswith("v_") else None)
+
+
+def check_time_offset(name: str, arr):
+    """InputError when a time offset (s from an environment's epoch) is beyond the bounds."""
+    lim = TIME_OFFSET_LIMIT_S
+    if np.size(arr) == 0:
+        return arr
+    a = np.abs(np.asarray(arr, dtype=float))
+    if a.max() > lim:
+        from envcore._validate import first_index
+        idx = first_index(a > lim)
+        raise InputError(f"{name} components must be within [-{lim:g}, {lim:g}]; got "
+                         f"{float(np.asarray(arr)[idx] if idx is not None else arr):g}"
+                         + (f" at index {idx}" if idx is not None else ""), field=name,
+                         index=list(idx) if isinstance(idx, tuple) else idx,
+                         valid_range=[-lim, lim])
+    return arr
+
+
+def check_points(n: int, limit: int, field: str) -> None:
+    """413 when a request holds more than ``limit`` points (ENVCORE_MAX_POINTS)."""
+    if n > limit:
+        raise PayloadTooLarge(f"{field}: {n} points exceed the limit of {limit} per request "
+                              "(ENVCORE_MAX_POINTS); split the batch", field=field, limit=limit)
+
+
+def check_table_sizes(value, limit: int, field: str = "body") -> None:
+    """413 when any list inside ``value`` (a configuration, model options) has more than
+    ``limit`` entries (ENVCORE_MAX_TABLE_ROWS)."""
+    stack = [(value, field)]
+    while stack:
+        v, where = stack.pop()
+        if isinstance(v, dict):
+            stack.extend((x, f"{where}.{k}" if where != "body" else str(k))
+                         for k, x in v.items())
+        elif isinstance(v, (list, tuple)):
+            if len(v) > limit:
+                raise PayloadTooLarge(f"{where} has {len(v)} entries; at most {limit} "
+                                      "(ENVCORE_MAX_TABLE_ROWS)", field=where, limit=limit)
+            stack.extend((x, where) for x in v if isinstance(x, (list, tuple, dict)))
+
+
+# ----------------------------------------------------------------------------- body size
 class BodyTooLarge(HTTPException):
     """Raised from ``receive`` once a body passes the limit (FastAPI re-raises HTTPExceptions,
     so body parsing cannot turn it into a 400)."""
@@ -19,7 +84,8 @@ class BodyTooLarge(HTTPException):
         super().__init__(413, "request body too large")
 
 
-def _body_413(limit: int) -> bytes:
+def body_413(limit: int) -> bytes:
+    """The 413 error body of a request body above ``limit`` bytes."""
     return json.dumps({"type": "PayloadTooLarge",
                        "detail": f"request body exceeds {limit} bytes (ENVCORE_MAX_BODY_BYTES); "
                                  "split the batch or use the binary (msgpack) form",
@@ -67,7 +133,7 @@ class BodyLimitMiddleware:
                 await self._refuse(send)
 
     async def _refuse(self, send):
-        payload = _body_413(self.limit)
+        payload = body_413(self.limit)
         await send({"type": "http.response.start", "status": 413,
                     "headers": [(b"content-type", b"application/json"),
                                 (b"content-length", str(len(payload)).encode()),

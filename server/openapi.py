@@ -1,7 +1,7 @@
 """Write the OpenAPI document to clients/openapi.json: ``python -m server.openapi``.
 
-The document depends only on the code of the service (not on which envcore domains are
-installed), so the committed copy stays equal to ``create_app().openapi()`` (tests check it).
+The document depends only on the code of the service, so the committed copy stays equal to
+``create_app().openapi()`` (tests check it). Its request bodies and tidying: server/docs.py.
 """
 from __future__ import annotations
 

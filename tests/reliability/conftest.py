@@ -1,4 +1,4 @@
-"""Reliability tests (issue 9): fuzzing, load, faults, security, deployment. Seeded and bounded
+"""Reliability tests: fuzzing, load, faults, security, deployment. Seeded and bounded
 (their share of ``make test`` is a few minutes); the long versions are ``make fuzz`` and
 ``python -m bench load``."""
 import warnings

@@ -1,4 +1,4 @@
-"""The scene stream's publish-only mode and batched states (issue 9: 1000 vehicles at 10 Hz):
+"""The scene stream's publish-only mode and batched states (1000 vehicles at 10 Hz):
 a publisher socket with ``?mode=publish`` gets nothing back but errors; ``{type: "states"}``
 publishes many states in one message, a bad entry getting an error with its index; the JSBSim
 ScenePublisher uses both."""

@@ -1,34 +1,19 @@
-"""Model endpoints equal envcore's direct results (each runs once its domain is in the build;
-until then the endpoint answers the documented 503)."""
+"""Model endpoints equal envcore's direct results."""
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
+import envcore.atmosphere
+import envcore.ephemeris
+import envcore.gravity
+import envcore.magnetic
 from envcore import Environment, Epoch
-from envcore.environment import domain
 
 EPOCH = "2026-12-12T12:00:00Z"
 
 
-def _need(name):
-    mod = domain(name)
-    if mod is None:
-        pytest.skip(f"envcore.{name} is not in this build yet")
-    return mod
-
-
-@pytest.mark.parametrize("name", ["atmosphere", "gravity", "magnetic", "ephemeris"])
-def test_missing_domain_is_a_clear_503(client, expect_error, name, monkeypatch):
-    import server.catalogue as cat
-    monkeypatch.setattr(cat, "domain", lambda d: None)
-    params = {"atmosphere": {"alt_m": 0}, "gravity": {"r_ecef_m": "7e6,0,0"},
-              "magnetic": {"lat_deg": 0, "lon_deg": 0}, "ephemeris": {"body": "sun"}}[name]
-    expect_error(client.get(f"/v1/{name}", params=params), 503, "DataUnavailableError")
-
-
 def test_gravity_get_and_post(client, expect_error):
-    grav = _need("gravity")
+    grav = envcore.gravity
     from envcore import geodesy
     r = [7000e3, 100e3, 1200e3]
     for model in grav.MODELS:
@@ -67,7 +52,7 @@ def test_gravity_get_and_post(client, expect_error):
 
 
 def test_gravity_defaults_from_environment(client):
-    grav = _need("gravity")
+    grav = envcore.gravity
     assert client.post("/v1/environments", json={"name": "zonal", "gravity": "zonal6"}
                        ).status_code == 201
     body = client.get("/v1/gravity", params={"environment": "zonal", "r_ecef_m": "7e6,0,0"}).json()
@@ -76,7 +61,7 @@ def test_gravity_defaults_from_environment(client):
 
 
 def test_ephemeris(client, expect_error):
-    eph = _need("ephemeris")
+    eph = envcore.ephemeris
     for body_ in ("sun", "moon"):
         for frame in ("eci", "ecef"):
             b = client.get("/v1/ephemeris", params={"body": body_, "epoch": EPOCH,
@@ -92,7 +77,7 @@ def test_ephemeris(client, expect_error):
 
 
 def test_atmosphere(client, expect_error):
-    atm = _need("atmosphere")
+    atm = envcore.atmosphere
     b = client.get("/v1/atmosphere", params={"model": "us76", "alt_m": 11000}).json()
     s = atm.evaluate("us76", 11000.0)
     for k in ("temperature_K", "pressure_Pa", "density_kg_m3", "speed_of_sound_m_s"):
@@ -109,7 +94,7 @@ def test_atmosphere(client, expect_error):
 
 
 def test_magnetic(client):
-    mag = _need("magnetic")
+    mag = envcore.magnetic
     model = "wmm2025"
     b = client.get("/v1/magnetic", params={"model": model, "lat_deg": 48, "lon_deg": 11,
                                            "alt_m": 500, "epoch": "2026-06-01T00:00:00Z"})
@@ -122,8 +107,6 @@ def test_sample_has_the_domains(client):
     body = client.get("/v1/environments/default/sample", params={
         "t": 0, "r_ecef_m": "6388137,0,0"}).json()
     env = Environment()
-    if domain("gravity") is not None:
-        np.testing.assert_array_equal(body["gravity_ecef_m_s2"],
-                                      env.at(0.0, [6388137.0, 0, 0]).gravity_ecef_m_s2)
-    if domain("ephemeris") is not None:
-        np.testing.assert_array_equal(body["sun_ecef_m"], env.at(0.0, [6388137.0, 0, 0]).sun_ecef_m)
+    np.testing.assert_array_equal(body["gravity_ecef_m_s2"],
+                                  env.at(0.0, [6388137.0, 0, 0]).gravity_ecef_m_s2)
+    np.testing.assert_array_equal(body["sun_ecef_m"], env.at(0.0, [6388137.0, 0, 0]).sun_ecef_m)

@@ -4,6 +4,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import envcore.atmosphere
+import envcore.effects.drag
+import envcore.effects.gravity_gradient
+import envcore.effects.shadow
+import envcore.effects.srp
+import envcore.orbits.tle
+import envcore.wind
 from envcore import Epoch
 
 EPOCH = "2026-12-12T12:00:00Z"
@@ -11,16 +18,8 @@ ISS = ("1 25544U 98067A   08264.51782528 -.00002182  00000-0 -11606-4 0  2927",
        "2 25544  51.6416 247.4627 0006703 130.5360 325.0288 15.72125391563537")
 
 
-def _need(name):
-    import importlib
-    try:
-        return importlib.import_module(f"envcore.{name}")
-    except ModuleNotFoundError:
-        pytest.skip(f"envcore.{name} is not in this build yet")
-
-
 def test_wind(client, expect_error):
-    wind = _need("wind")
+    wind = envcore.wind
     b = client.get("/v1/wind", params={"model": "log-profile", "alt_m": 100,
                                        "speed_ref_m_s": 8}).json()
     w = wind.evaluate("log-profile", 100.0, speed_ref_m_s=8.0)
@@ -37,8 +36,8 @@ def test_wind(client, expect_error):
 
 
 def test_shadow_and_srp(client):
-    shadow = _need("effects.shadow")
-    srp = _need("effects.srp")
+    shadow = envcore.effects.shadow
+    srp = envcore.effects.srp
     r = [7e6, 1e6, 0.0]
     b = client.get("/v1/effects/shadow", params={"r_eci_m": "7000000,1000000,0",
                                                  "epoch": EPOCH}).json()
@@ -56,8 +55,7 @@ def test_shadow_and_srp(client):
 
 
 def test_drag(client, expect_error):
-    drag = _need("effects.drag")
-    _need("atmosphere")
+    drag = envcore.effects.drag
     r, v = [6778137.0, 0.0, 0.0], [0.0, 7600.0, 0.0]
     b = client.get("/v1/effects/drag", params={"r_m": "6778137,0,0", "v_m_s": "0,7600,0",
                                                "epoch": EPOCH, "atmosphere": "us76",
@@ -71,7 +69,7 @@ def test_drag(client, expect_error):
 
 
 def test_gravity_gradient(client, expect_error):
-    gg = _need("effects.gravity_gradient")
+    gg = envcore.effects.gravity_gradient
     inertia = np.diag([100.0, 200.0, 300.0])
     r = [7e6, 1e6, 0.0]
     b = client.get("/v1/effects/gravity-gradient", params={
@@ -82,7 +80,7 @@ def test_gravity_gradient(client, expect_error):
 
 
 def test_tle(client, expect_error):
-    tle = _need("orbits.tle")
+    tle = envcore.orbits.tle
     sat = tle.parse(*ISS)
     b = client.get("/v1/orbits/tle", params={"line1": ISS[0], "line2": ISS[1],
                                              "epoch": "2008-09-20T13:00:00Z"}).json()
@@ -106,7 +104,6 @@ def test_tle(client, expect_error):
     ("/v1/effects/gravity-gradient", {"inertia_kg_m2": "1,0,0,0,1,0,0,0,1", "r_m": "0,0,0"}),
 ])
 def test_effects_inside_the_earth_are_out_of_domain(client, expect_error, path, params):
-    _need("effects.srp")
     expect_error(client.get(path, params=params), 422, "OutOfDomainError")
 
 
@@ -129,7 +126,6 @@ def test_drag_follows_the_environments_vacuum_policy(client):
     # above us76's 1000 km ceiling the default environment's air is vacuum (above_top), so
     # its drag is exactly zero; naming the model explicitly asks for the model itself, whose
     # domain ends at 1000 km
-    _need("effects.drag")
     body = {"r_m": [9.0e6, 0.0, 0.0], "v_m_s": [0.0, 6650.0, 0.0], "epoch": EPOCH}
     b = client.post("/v1/effects/drag", json=body).json()
     assert b["density_kg_m3"] == 0.0 and b["force_N"] == [0.0, 0.0, 0.0]

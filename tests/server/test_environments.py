@@ -133,11 +133,6 @@ def test_sample_errors(client, expect_error):
 
 
 def test_sample_steps_a_vehicles_turbulence(client):
-    import pytest
-
-    from envcore.environment import domain
-    if domain("wind") is None:
-        pytest.skip("needs envcore.wind")
     cfg = {"name": "gusty", "wind": {"mean": "log-profile", "turbulence": "dryden", "seed": 3}}
     assert client.post("/v1/environments", json=cfg).status_code == 201
     env = Environment(cfg)

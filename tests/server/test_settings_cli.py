@@ -37,9 +37,6 @@ def test_cors_closed_by_default_and_configurable(tmp_path):
 
 
 def test_option_types_are_checked(client, expect_error):
-    from envcore.environment import domain
-    if domain("gravity") is None:
-        pytest.skip("needs envcore.gravity")
     expect_error(client.post("/v1/gravity", json={
         "model": "spherical_harmonics", "r_ecef_m": [7e6, 0, 0], "options": {"degree": "x"}}),
         422, "InputError", "degree")

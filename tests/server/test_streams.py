@@ -198,12 +198,11 @@ def test_scene_publish_needs_key_when_set(tmp_path):
 def test_pipelined_batch_with_a_bad_point_keeps_order(live):
     """Queued messages are evaluated together; one bad point (inside the Earth for gravity,
     or malformed) gets its own error and the others their samples, in order."""
-    from envcore.environment import domain
     with _ws(live, "/v1/stream/default") as ws:
         for seq in range(12):
             r = R
             if seq == 5:
-                r = [1000.0, 0.0, 0.0] if domain("gravity") is not None else [1.0, 2.0]
+                r = [1000.0, 0.0, 0.0]
             if seq == 8:
                 ws.send("{broken")
                 continue
@@ -218,7 +217,7 @@ def test_pipelined_batch_with_a_bad_point_keeps_order(live):
 
 
 class _FakeSocket:
-    """What streams._prepare/_run use of a WebSocket (in process, no transport)."""
+    """What stream._prepare/_run use of a WebSocket (in process, no transport)."""
 
     def __init__(self):
         from server import Settings
@@ -240,7 +239,8 @@ def test_short_runs_take_the_one_point_path(monkeypatch, binary):
     are the samples either way."""
     import asyncio
 
-    from server import streams
+    from server.routers import stream as streams
+    from server.scene_hub import SceneHub
     calls = []
     real = streams._evaluate
     monkeypatch.setattr(streams, "_evaluate",
@@ -253,7 +253,7 @@ def test_short_runs_take_the_one_point_path(monkeypatch, binary):
         jobs = [streams._prepare(ws, env, pack({"seq": i, "t": i * 0.5, "r_ecef_m": R,
                                                 "v_ecef_m_s": V}), binary, True)
                 for i in range(n)]
-        asyncio.run(streams._run(ws, env, jobs, streams.SceneHub(), set(), Offloader(1)))
+        asyncio.run(streams._run(ws, env, jobs, SceneHub(), set(), Offloader(1)))
     assert calls == [streams.MIN_BATCH, 40]
     assert len(ws.sent) == sum(sizes)
     for m in ws.sent[:1 + streams.MIN_BATCH - 1] + ws.sent[-3:]:
@@ -262,12 +262,13 @@ def test_short_runs_take_the_one_point_path(monkeypatch, binary):
 
 
 def test_reply_encoding_plain_and_general():
-    from server import streams
+    from server import codec, sockets
+    from server.routers import stream as streams
     sample = Environment().at(1.0, R, V).to_dict()
     msg = {"type": "sample", "seq": 3, "id": None, "sample": sample}
-    assert json.loads(streams._encode_reply(msg, False)) == json.loads(streams._dumps(msg))
+    assert json.loads(streams._encode_reply(msg, False)) == json.loads(sockets.dumps(msg))
     assert msgpack.unpackb(streams._encode_reply(msg, True)) == msgpack.unpackb(
-        streams.codec.pack(msg))
+        codec.pack(msg))
     # numpy values (a batch body) take the general encoders
     odd = {"type": "sample", "seq": 1, "sample": {"x": np.float64(1.5), "v": np.arange(3.0),
                                                   "nan": float("nan")}}

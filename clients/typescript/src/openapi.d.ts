@@ -723,10 +723,10 @@ export interface components {
         };
         /**
          * EnvironmentConfig
-         * @description An environment configuration (shared/DESIGN.md section 4); every key but `name` has a
-         *     default. See GET /v1/environments/default for the complete default document. A section
-         *     is an object of its model and that model's options (see /v1/models), or just the model's
-         *     name. Checked by envcore.environment.validate_config (422 naming the key).
+         * @description An environment configuration; every key but `name` has a default. See
+         *     GET /v1/environments/default for the complete default document. A section is an object
+         *     of its model and that model's options (see /v1/models), or just the model's name.
+         *     Checked by envcore.environment.validate_config (422 naming the key).
          */
         EnvironmentConfig: {
             /** Atmosphere */

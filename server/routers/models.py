@@ -1,4 +1,4 @@
-"""GET /v1/models: every model with its parameters, units, validity and reference."""
+"""/v1/models: every model with its parameters, units, validity and reference."""
 from __future__ import annotations
 
 from typing import Any
@@ -9,22 +9,22 @@ from .. import catalogue as cat
 from .. import schemas as S
 from ..errors import NotFound
 
-router = APIRouter(tags=["models"])
+router = APIRouter(prefix="/v1/models", tags=["models"])
 
 
-@router.get("/v1/models", response_model=S.Catalogue)
+@router.get("", response_model=S.Catalogue)
 async def models():
     """The catalogue of every model of every domain this build has (from envcore's registries),
     and the domains it lacks."""
     return cat.catalogue()
 
 
-@router.get("/v1/models/{domain}", response_model=dict[str, Any], responses=S.ERRORS)
+@router.get("/{domain}", response_model=dict[str, Any], responses=S.ERRORS)
 async def models_of(domain: str = Path(examples=["atmosphere"])):
     return cat.domain_catalogue(domain)
 
 
-@router.get("/v1/models/{domain}/{name}", response_model=dict[str, Any], responses=S.ERRORS)
+@router.get("/{domain}/{name}", response_model=dict[str, Any], responses=S.ERRORS)
 async def model_info(domain: str = Path(examples=["atmosphere"]),
                      name: str = Path(examples=["us76"])):
     models = cat.domain_catalogue(domain)

@@ -1,0 +1,122 @@
+"""What a handler draws on, as typed FastAPI dependencies: ``Ctx`` (one per request: the
+app's settings, store and offloader, the answer's encoding negotiated from ``Accept`` once,
+the query checked once), the API key of writes, and the documented query parameters.
+
+Every HTTP route depends on ``context`` (``app.include_router(..., dependencies=ROUTE_DEPS)``),
+so every query is checked even where a handler does not take a ``Ctx``; a handler that does
+gets the same object (FastAPI caches a dependency per request). Dependencies are ``async``:
+FastAPI runs a plain function dependency in a worker thread, ~50 us per request.
+"""
+from __future__ import annotations
+
+import hmac
+from typing import Annotated, Any, Callable
+
+from fastapi import Depends, Query, Request
+from fastapi.responses import Response
+
+from envcore.environment import Environment
+from envcore.errors import InputError
+from envcore.timescales import SCALES
+
+from . import schemas as S
+from .checks import check_names
+from .codec import Codec, negotiate, parse_body
+from .errors import ServiceError
+from .offload import OFFLOAD_BYTES, Offloader
+from .settings import Settings
+from .store import EnvironmentStore
+
+
+class Ctx:
+    """One request's view of the service."""
+    __slots__ = ("request", "settings", "store", "offload", "codec")
+
+    def __init__(self, request: Request):
+        state = request.app.state
+        self.request = request
+        self.settings: Settings = state.settings
+        self.store: EnvironmentStore = state.store
+        self.offload: Offloader = state.offload
+        self.codec: Codec = negotiate(request.headers.get("accept"))
+
+    def environment(self, name: str | None) -> Environment:
+        """The named environment (``default`` for None); 404 listing the names otherwise."""
+        return self.store.get(name)
+
+    def answer(self, value: Any, status_code: int = 200) -> Response:
+        return self.codec.answer(value, status_code)
+
+    async def batch(self, model, array_fields: tuple, compute: Callable[[dict], Any],
+                    status_code: int = 200) -> Response:
+        """A POST endpoint's whole answer: read the body (on the loop), then decode and
+        validate it (``codec.parse_body``), ``compute(body_dict)`` and encode the answer - in a
+        compute thread when the body is large (server/offload.py), right here when small."""
+        raw = await self.request.body()
+        content_type = self.request.headers.get("content-type")
+
+        def work() -> Response:
+            body = parse_body(content_type, raw, model, array_fields, self.settings)
+            return self.answer(compute(body), status_code)
+        return await self.offload.run(work, heavy=len(raw) >= OFFLOAD_BYTES)
+
+
+async def context(request: Request) -> Ctx:
+    """The request's Ctx, its query checked: no empty parameter (``?source=`` is no value;
+    leave it out for the default), and ``check_names`` (environment, scale)."""
+    for key, value in request.query_params.multi_items():
+        if not value.strip():
+            raise InputError(f"query parameter {key} is empty: give a value, or leave it out "
+                             "for its default", field=key)
+    check_names(request.query_params)
+    return Ctx(request)
+
+
+Context = Annotated[Ctx, Depends(context)]
+ROUTE_DEPS = [Depends(context)]
+
+
+async def require_key(request: Request) -> None:
+    """Writes need ``X-API-Key`` when ENVCORE_API_KEY is set (constant-time comparison)."""
+    key = request.app.state.settings.api_key
+    if key is None:
+        return
+    given = request.headers.get("x-api-key", "")
+    if not hmac.compare_digest(given.encode(), key.encode()):
+        raise ServiceError(401, "Unauthorized", "this write needs the service's API key in the "
+                           "X-API-Key header", field="X-API-Key",
+                           headers={"WWW-Authenticate": "ApiKey"})
+
+
+# ------------------------------------------------------------------------ query parameters
+# Documented (not enforced: the service's own message names the field) format of vector query
+# parameters, so that generated requests (schemathesis) reach the models.
+_NUM = r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?"
+VECTOR_PATTERN = rf"^\s*{_NUM}\s*,\s*{_NUM}\s*,\s*{_NUM}\s*$"
+VECTOR_DOC = {"pattern": VECTOR_PATTERN, "examples": ["7000000,0,0"]}
+MATRIX_PATTERN = rf"^\s*{_NUM}(\s*,\s*{_NUM}){{8}}\s*$"
+MATRIX_DOC = {"pattern": MATRIX_PATTERN, "examples": ["100,0,0,0,200,0,0,0,300"]}
+
+
+def q(default=None, *, description: str | None = None, alias: str | None = None, **schema):
+    """A query parameter whose schema documents ``schema`` (enum, minimum, maximum, pattern,
+    examples: see server/schemas on what is enforced where)."""
+    return Query(default, description=description, alias=alias,
+                 json_schema_extra=schema or None)
+
+
+def scale_q():
+    return q("utc", description="time scale of numeric epochs", enum=list(SCALES))
+
+
+def env_q(description: str | None = None):
+    return q(None, alias="environment", description=description, pattern=S.ENV_NAME_PATTERN,
+             examples=["default"])
+
+
+def epoch_q(description: str | None = None):
+    return q(None, description=description or S.EPOCH_DOC, examples=[S.EPOCH_EXAMPLE])
+
+
+def lat_q(default=...):
+    return q(default, description="geodetic latitude, deg", minimum=-90.0, maximum=90.0)

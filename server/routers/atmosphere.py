@@ -1,0 +1,59 @@
+"""/v1/atmosphere: GET for one point (model options such as ``f107`` as further query
+parameters), POST for batches (JSON or msgpack). ``environment=NAME`` takes the model, its
+options and the epoch from that environment; explicit values win. Results are envcore's own,
+field for field.
+
+One request: one model look-up and option check (``checks.model_options``), the inputs
+checked once by ``envcore.atmosphere.evaluate`` itself (finite, latitude, the model's altitude
+range), equal batch lengths here.
+"""
+from __future__ import annotations
+
+from typing import Optional
+
+from fastapi import APIRouter
+
+import envcore.atmosphere as atmosphere
+
+from .. import schemas as S
+from ..checks import match_length, model_options, parse_epoch, query_options
+from ..deps import Context, Ctx, env_q, epoch_q, lat_q, q, scale_q
+from ..docs import body_doc
+
+router = APIRouter(prefix="/v1/atmosphere", tags=["atmosphere"])
+_DECLARED = frozenset({"model", "alt_m", "lat_deg", "lon_deg", "epoch", "scale", "environment"})
+
+
+def _atmosphere(ctx: Ctx, model, alt, lat, lon, epoch, scale, env_name, options) -> dict:
+    env = ctx.environment(env_name)
+    info, opts = model_options(atmosphere.MODELS, "atmosphere", model, options,
+                               env.config["atmosphere"])
+    ep = parse_epoch(epoch, scale, env)
+    match_length(alt_m=alt, lat_deg=lat, lon_deg=lon, epoch=ep)
+    state = atmosphere.evaluate(info.name, alt, lat, lon, ep, **opts)
+    return {**ctx.codec.fields(state), "model": info.name}
+
+
+@router.get("", response_model=S.AtmosphereResponse, responses=S.ERRORS)
+async def atmosphere_get(ctx: Context, alt_m: float,
+                         model: Optional[str] = q(None, description="us76, isa2, isa3, "
+                                                  "nrlmsise00, ... (see /v1/models)",
+                                                  enum=S.ATMOSPHERE_MODELS),
+                         lat_deg: float = lat_q(0.0), lon_deg: float = 0.0,
+                         epoch: Optional[str] = epoch_q(), scale: str = scale_q(),
+                         environment_: Optional[str] = env_q()):
+    """Atmosphere at one point; model options (f107, f107a, ap, ...) as further parameters."""
+    return ctx.answer(_atmosphere(ctx, model, alt_m, lat_deg, lon_deg, epoch, scale,
+                                  environment_, query_options(ctx.request.query_params,
+                                                              _DECLARED)))
+
+
+@router.post("", response_model=S.AtmosphereResponse, responses=S.ERRORS,
+             openapi_extra=body_doc(S.AtmosphereRequest))
+async def atmosphere_post(ctx: Context):
+    """Atmosphere at many points (arrays broadcast; JSON or msgpack)."""
+    return await ctx.batch(S.AtmosphereRequest, ("alt_m", "lat_deg", "lon_deg", "epoch"),
+                           lambda b: _atmosphere(ctx, b.get("model"), b["alt_m"],
+                                                 b.get("lat_deg", 0.0), b.get("lon_deg", 0.0),
+                                                 b.get("epoch"), b.get("scale", "utc"),
+                                                 b.get("environment"), b.get("options", {})))

@@ -1,0 +1,55 @@
+"""/v1/ephemeris: geocentric position of the Sun or the Moon (m), in ECI (GCRS) or ECEF (ITRS,
+with the environment's rotation model), at one epoch (GET) or many (POST)."""
+from __future__ import annotations
+
+from typing import Optional
+
+import numpy as np
+from fastapi import APIRouter
+
+import envcore.ephemeris as ephemeris
+from envcore.registry import lookup
+
+from .. import schemas as S
+from ..checks import one_of, parse_epoch
+from ..deps import Context, Ctx, env_q, epoch_q, q, scale_q
+from ..docs import body_doc
+
+router = APIRouter(prefix="/v1/ephemeris", tags=["ephemeris"])
+
+
+def _ephemeris(ctx: Ctx, body, epoch, scale, source, frame, env_name) -> dict:
+    env = ctx.environment(env_name)
+    one_of("body", body, ("sun", "moon"))
+    one_of("frame", frame, ("eci", "ecef"))
+    source = env.config["ephemeris"]["source"] if source is None else source
+    lookup(ephemeris.MODELS, source, "ephemeris", field="source")
+    ep = parse_epoch(epoch, scale, env)
+    pos = np.asarray(ephemeris.position(body, ep, source=source, frame=frame,
+                                        rotation=env.rotation_model))
+    return {"body": body, "source": source, "frame": frame, "epoch": ep.iso(6),
+            "position_m": pos}
+
+
+@router.get("", response_model=S.EphemerisResponse, responses=S.ERRORS)
+async def ephemeris_get(ctx: Context,
+                        body: str = q(..., description="sun or moon", enum=S.BODIES),
+                        epoch: Optional[str] = epoch_q(), scale: str = scale_q(),
+                        source: Optional[str] = q(None, description="analytic, de405, de421 "
+                                                  "(default: the environment's)",
+                                                  enum=S.EPHEMERIS_SOURCES),
+                        frame: str = q("eci", description="eci (GCRS) or ecef (ITRS)",
+                                       enum=["eci", "ecef"]),
+                        environment_: Optional[str] = env_q()):
+    """Geocentric position of the Sun or the Moon (m), in ECI (GCRS) or ECEF (ITRS, with the
+    environment's rotation model)."""
+    return ctx.answer(_ephemeris(ctx, body, epoch, scale, source, frame, environment_))
+
+
+@router.post("", response_model=S.EphemerisResponse, responses=S.ERRORS,
+             openapi_extra=body_doc(S.EphemerisRequest))
+async def ephemeris_post(ctx: Context):
+    return await ctx.batch(S.EphemerisRequest, ("epoch",),
+                           lambda b: _ephemeris(ctx, b["body"], b.get("epoch"),
+                                                b.get("scale", "utc"), b.get("source"),
+                                                b.get("frame", "eci"), b.get("environment")))

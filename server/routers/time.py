@@ -1,0 +1,45 @@
+"""/v1/time: one epoch (GET) or many (POST) in every time scale, with ERA and GMST."""
+from __future__ import annotations
+
+from typing import Optional
+
+from fastapi import APIRouter
+
+from envcore import rotation
+from envcore.timescales import SCALES, Epoch
+
+from .. import schemas as S
+from ..checks import parse_epoch
+from ..deps import Context, env_q, epoch_q, scale_q
+from ..docs import body_doc
+
+router = APIRouter(prefix="/v1/time", tags=["time"])
+
+
+def _time(t: Epoch) -> dict:
+    jd2 = {s: [a, b] for s, (a, b) in ((s, t.jd2(s)) for s in SCALES)}
+    return {"epoch": t.iso(6), "jd": {s: t.jd(s) for s in SCALES}, "jd2": jd2,
+            "mjd_utc": t.mjd("utc"), "tai_minus_utc_s": t.tai_minus_utc_s(),
+            "ut1_minus_utc_s": t.ut1_minus_utc_s(), "era_rad": rotation.era_rad(t),
+            "gmst_rad": rotation.gmst_rad(t), "decimal_year": t.decimal_year()}
+
+
+@router.get("", response_model=S.TimeResponse, responses=S.ERRORS)
+async def time_get(ctx: Context,
+                   epoch: Optional[str] = epoch_q(S.EPOCH_DOC + " (or now, when no "
+                                                  "environment is named)"),
+                   scale: str = scale_q(), environment_: Optional[str] = env_q()):
+    """One epoch in every time scale (UTC, TAI, TT, UT1, TDB), with ERA and GMST."""
+    env = ctx.environment(environment_) if environment_ is not None else None
+    return ctx.answer(_time(parse_epoch(epoch, scale, env)))
+
+
+@router.post("", response_model=S.TimeResponse, responses=S.ERRORS,
+             openapi_extra=body_doc(S.TimeRequest))
+async def time_post(ctx: Context):
+    """Many epochs at once (arrays of ISO strings or Julian dates)."""
+    def compute(b):
+        name = b.get("environment")
+        env = ctx.environment(name) if name is not None else None
+        return _time(parse_epoch(b.get("epoch"), b.get("scale", "utc"), env))
+    return await ctx.batch(S.TimeRequest, ("epoch",), compute)

@@ -1,0 +1,51 @@
+"""/v1/wind: the mean wind (NED, m/s; speed; direction it blows from) at one point (GET) or
+many (POST). Turbulence is stateful per vehicle: it comes with the vehicle stream and the
+environment samples."""
+from __future__ import annotations
+
+from typing import Optional
+
+from fastapi import APIRouter
+
+import envcore.wind as wind
+
+from .. import schemas as S
+from ..checks import finite_result, match_length, model_options, parse_epoch, query_options
+from ..deps import Context, Ctx, env_q, epoch_q, lat_q, q, scale_q
+from ..docs import body_doc
+
+
+router = APIRouter(prefix="/v1/wind", tags=["wind"])
+_DECLARED = frozenset({"model", "alt_m", "lat_deg", "lon_deg", "epoch", "scale", "environment"})
+
+
+def _wind(ctx: Ctx, model, alt, lat, lon, epoch, scale, env_name, options) -> dict:
+    env = ctx.environment(env_name)
+    info, opts = model_options(wind.MODELS, "wind", model, options, env.config["wind"],
+                               model_key="mean")
+    ep = parse_epoch(epoch, scale, env)
+    match_length(alt_m=alt, lat_deg=lat, lon_deg=lon)
+    return finite_result(ctx.codec, None, wind.evaluate(info.name, alt, lat, lon, ep, **opts))
+
+
+@router.get("", response_model=S.WindResponse, responses=S.ERRORS)
+async def wind_get(ctx: Context, alt_m: float,
+                   model: Optional[str] = q(None, description="none, constant, log-profile, "
+                                            "table", enum=S.WIND_MODELS),
+                   lat_deg: float = lat_q(0.0), lon_deg: float = 0.0,
+                   epoch: Optional[str] = epoch_q(), scale: str = scale_q(),
+                   environment_: Optional[str] = env_q()):
+    """Mean wind (NED, m/s; speed; direction it blows from). Turbulence is stateful per
+    vehicle: it comes with the vehicle stream and the environment samples."""
+    return ctx.answer(_wind(ctx, model, alt_m, lat_deg, lon_deg, epoch, scale, environment_,
+                            query_options(ctx.request.query_params, _DECLARED)))
+
+
+@router.post("", response_model=S.WindResponse, responses=S.ERRORS,
+             openapi_extra=body_doc(S.WindRequest))
+async def wind_post(ctx: Context):
+    return await ctx.batch(S.WindRequest, ("alt_m", "lat_deg", "lon_deg"),
+                           lambda b: _wind(ctx, b.get("model"), b["alt_m"],
+                                           b.get("lat_deg", 0.0), b.get("lon_deg", 0.0),
+                                           b.get("epoch"), b.get("scale", "utc"),
+                                           b.get("environment"), b.get("options", {})))

@@ -1,0 +1,168 @@
+"""The building blocks of the request and response schemas: one value or a batch, vectors,
+matrices, epochs, names from envcore's registries, the error body, the service's own answers."""
+from __future__ import annotations
+
+from typing import Annotated, Any, Optional, Union
+
+from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag
+
+import envcore.atmosphere
+import envcore.effects.shadow
+import envcore.effects.srp
+import envcore.ephemeris
+import envcore.gravity
+import envcore.magnetic
+import envcore.orbits.tle
+import envcore.wind
+from envcore import environment as _environment
+from envcore import geodesy, rotation
+from envcore.timescales import SCALES
+
+from ..limits import POSITION_LIMIT_M, SPEED_LIMIT_M_S, TIME_OFFSET_LIMIT_S
+from ..settings import Settings
+
+
+# Response fields (anything the models answer).
+FloatOrList = Union[float, list[float]]
+Vectors = Union[list[float], list[list[float]]]
+
+EPOCH_DOC = ("ISO-8601 UTC string(s) ('2026-12-12T12:00:00Z') or Julian date(s) in `scale`; "
+             "default: the environment's epoch")
+EPOCH_EXAMPLE = "2026-12-12T12:00:00Z"
+
+# ----------------------------------------------------------------------- request constraints
+MAX_POINTS = Settings.max_points   # the default (the committed document's)
+LIMIT_KEY = "x-envcore-limit"   # marks a maxItems that is ENVCORE_MAX_POINTS in the served doc
+
+# model and option names, from envcore's registries
+ATMOSPHERE_MODELS = list(envcore.atmosphere.MODELS)
+GRAVITY_MODELS = list(envcore.gravity.MODELS)
+MAGNETIC_MODELS = list(envcore.magnetic.MODELS)
+WIND_MODELS = list(envcore.wind.MODELS)
+TURBULENCE_MODELS = ["none", *envcore.wind.TURBULENCE]
+EPHEMERIS_SOURCES = list(envcore.ephemeris.MODELS)
+BODIES = list(envcore.ephemeris.BODIES)
+ROTATION_MODELS = list(rotation.MODELS)
+SHADOW_MODELS = list(envcore.effects.shadow.MODELS)
+OCCULTERS = list(envcore.effects.shadow.OCCULTERS)
+SRP_MODELS = list(envcore.effects.srp.MODELS)
+TLE_FRAMES = list(envcore.orbits.tle.FRAMES)
+ELLIPSOIDS = list(geodesy.ELLIPSOIDS)
+FRAMES = ["gcrs", "eci", "itrs", "ecef"]          # server/routers/frames.py _FRAMES
+SAMPLE_FIELDS = list(_environment.FIELDS)
+
+
+def _options(*registries) -> list:
+    return sorted({p.name for reg in registries for info in reg.values()
+                   for p in getattr(info, "parameters", ())})
+
+
+def doc(**schema):
+    """A Field documenting ``schema`` (enforced by the handlers, not by pydantic)."""
+    return Field(json_schema_extra=schema)
+
+
+def names(values, **more):
+    """A string that is one of ``values`` (documented; the handlers answer others)."""
+    return Annotated[str, doc(enum=list(values), **more)]
+
+
+def _points_max() -> dict:
+    return {"maxItems": MAX_POINTS, LIMIT_KEY: "ENVCORE_MAX_POINTS"}
+
+
+def _one_or_many(value) -> str:
+    return "many" if isinstance(value, list) else "one"
+
+
+def _vector_or_vectors(value) -> str:
+    return "many" if isinstance(value, list) and value and isinstance(value[0], list) else "one"
+
+
+def numbers(lo: float | None = None, hi: float | None = None):
+    """One number or a batch of them (1-d, up to the point limit); [lo, hi] documented."""
+    bounds = {k: v for k, v in (("minimum", lo), ("maximum", hi)) if v is not None}
+    item = Annotated[float, doc(**bounds)] if bounds else float
+    batch = Annotated[list[item], Field(json_schema_extra=_points_max())]
+    return Annotated[Union[Annotated[item, Tag("one")], Annotated[batch, Tag("many")]],
+                     Discriminator(_one_or_many)]
+
+
+def _vec3(limit: float | None):
+    item = Annotated[float, doc(minimum=-limit, maximum=limit)] if limit else float
+    return Annotated[list[item], Field(min_length=3, max_length=3)]
+
+
+def vectors(limit: float | None = None):
+    """One 3-vector [x, y, z] or a batch [[x, y, z], ...] (1 to the point limit); components
+    within [-limit, limit] documented."""
+    one = _vec3(limit)
+    batch = Annotated[list[one], Field(min_length=1, json_schema_extra=_points_max())]
+    return Annotated[Union[Annotated[one, Tag("one")], Annotated[batch, Tag("many")]],
+                     Discriminator(_vector_or_vectors)]
+
+
+def matrices():
+    """One 3x3 matrix (3 rows of 3 numbers) or a batch of them."""
+    one = Annotated[list[_vec3(None)], Field(min_length=3, max_length=3)]
+    batch = Annotated[list[one], Field(min_length=1, json_schema_extra=_points_max())]
+    return Annotated[Union[Annotated[one, Tag("one")], Annotated[batch, Tag("many")]],
+                     Discriminator(lambda v: "many" if isinstance(v, list) and v and
+                                   isinstance(v[0], list) and v[0] and
+                                   isinstance(v[0][0], list) else "one")]
+
+
+Position = vectors(POSITION_LIMIT_M)
+Velocity = vectors(SPEED_LIMIT_M_S)
+Latitude = numbers(-90.0, 90.0)
+Numbers = numbers()
+EpochIn = Optional[Union[
+    Annotated[str, doc(examples=[EPOCH_EXAMPLE])], float,
+    Annotated[list[str], Field(json_schema_extra=_points_max())],
+    Annotated[list[float], Field(json_schema_extra=_points_max())]]]
+Scale = names(SCALES)
+ENV_NAME_PATTERN = _environment.NAME_RE.pattern
+ENV_NAME = doc(pattern=ENV_NAME_PATTERN, examples=["default"])
+EnvName = Optional[Annotated[str, ENV_NAME]]
+
+
+def options_field(description: str, *registries):
+    """Model options: names from the registries (documented; each model takes its own)."""
+    return Field(default_factory=dict, description=description,
+                 json_schema_extra={"propertyNames": {"enum": _options(*registries)}})
+
+
+class Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True)   # no bools or strings as numbers
+
+
+class Open(BaseModel):
+    model_config = ConfigDict(extra="allow")
+
+
+class ErrorBody(BaseModel):
+    type: str = Field(description="error class, e.g. InputError, OutOfDomainError, NotFound")
+    detail: str = Field(description="what is wrong and how to fix it")
+    field: Optional[str] = None
+    index: Optional[Union[int, list[int]]] = None
+    valid_range: Optional[list[Any]] = None
+
+
+ERRORS = {s: {"model": ErrorBody} for s in (401, 404, 413, 415, 422, 503)}
+
+
+# ----------------------------------------------------------------------------- meta
+class Health(BaseModel):
+    status: str
+
+
+class Ready(Open):
+    status: str
+    environments: int
+    domains: dict[str, bool]
+
+
+class Catalogue(Open):
+    domains: dict[str, Any]
+    unavailable: dict[str, str]
+

@@ -1,0 +1,113 @@
+"""Schemas of the model endpoints: /v1/atmosphere, /v1/gravity, /v1/magnetic, /v1/ephemeris, /v1/wind."""
+from __future__ import annotations
+
+from typing import Any, Optional, Union
+
+from pydantic import Field
+
+import envcore.atmosphere
+import envcore.gravity
+import envcore.magnetic
+import envcore.wind
+
+from ._base import *  # noqa: F403 - the building blocks
+from ._base import EPOCH_DOC, Open, Strict, options_field
+
+
+# ----------------------------------------------------------------------------- domains
+class AtmosphereRequest(Strict):
+    model: Optional[names(ATMOSPHERE_MODELS)] = Field(
+        None, description="us76, isa2, isa3, nrlmsise00, ... (default: the environment's)")
+    alt_m: Numbers
+    lat_deg: Latitude = 0.0
+    lon_deg: Numbers = 0.0
+    epoch: EpochIn = Field(None, description=EPOCH_DOC)
+    scale: Scale = "utc"
+    environment: EnvName = None
+    options: dict[str, Union[float, int, str, bool]] = options_field(
+        "model parameters, e.g. f107, f107a, ap", envcore.atmosphere.MODELS)
+
+
+class AtmosphereResponse(Open):
+    model: str
+    temperature_K: FloatOrList
+    pressure_Pa: FloatOrList
+    density_kg_m3: FloatOrList
+    speed_of_sound_m_s: FloatOrList
+
+
+class GravityRequest(Strict):
+    model: Optional[names(GRAVITY_MODELS)] = Field(
+        None, description="point, j2, zonal6, spherical_harmonics, ...")
+    r_ecef_m: Position
+    epoch: EpochIn = Field(None, description=EPOCH_DOC)
+    scale: Scale = "utc"
+    environment: EnvName = None
+    options: dict[str, Union[float, int, str, bool]] = options_field(
+        "model parameters, e.g. degree", envcore.gravity.MODELS)
+
+
+class GravityResponse(Open):
+    model: str
+    acceleration_m_s2: Vectors
+    acceleration_ned_m_s2: Vectors
+
+
+class MagneticRequest(Strict):
+    model: Optional[names(MAGNETIC_MODELS)] = Field(
+        None, description="wmm2010, wmm2015, wmm2020, wmm2025")
+    lat_deg: Latitude
+    lon_deg: Numbers
+    alt_m: Numbers = 0.0
+    epoch: EpochIn = Field(None, description=EPOCH_DOC)
+    scale: Scale = "utc"
+    environment: EnvName = None
+    options: dict[str, Union[float, int, str, bool]] = options_field(
+        "model parameters, e.g. allow_extrapolation", envcore.magnetic.MODELS)
+
+
+class MagneticResponse(Open):
+    model: str
+    north_nT: FloatOrList
+    east_nT: FloatOrList
+    down_nT: FloatOrList
+
+
+class EphemerisRequest(Strict):
+    body: names(BODIES) = Field(description="sun or moon")
+    epoch: EpochIn = Field(None, description=EPOCH_DOC)
+    scale: Scale = "utc"
+    source: Optional[names(EPHEMERIS_SOURCES)] = Field(
+        None, description="analytic or de405 (default: the environment's)")
+    frame: names(("eci", "ecef")) = Field("eci", description="eci (GCRS) or ecef (ITRS)")
+    environment: EnvName = None
+
+
+class EphemerisResponse(Open):
+    body: str
+    source: str
+    frame: str
+    position_m: Vectors
+
+
+
+class WindRequest(Strict):
+    model: Optional[names(WIND_MODELS)] = Field(
+        None, description="mean wind: none, constant, log-profile, table (default: the "
+        "environment's)")
+    alt_m: Numbers
+    lat_deg: Latitude = 0.0
+    lon_deg: Numbers = 0.0
+    epoch: EpochIn = Field(None, description=EPOCH_DOC)
+    scale: Scale = "utc"
+    environment: EnvName = None
+    options: dict[str, Any] = options_field("model parameters, e.g. speed_ref_m_s",
+                                            envcore.wind.MODELS)
+
+
+class WindResponse(Open):
+    model: str
+    wind_ned_m_s: Vectors
+    speed_m_s: FloatOrList
+    direction_from_deg: FloatOrList
+
