@@ -273,3 +273,20 @@ def test_feed_ignores_malformed_states():
                                            {"id": "x", "r_ecef_m": "nope"},
                                            {"id": "ok", "r_ecef_m": [7e6, 0, 0]}]})
     assert list(f.tracks) == ["ok"]
+
+
+def test_every_layer_removes_its_nodes(scene):
+    now = time.time()
+    scene.feed.handle({"type": "snapshot", "stale_after_s": 10.0, "server_unix_s": now,
+                       "states": [_state("A", [6.4e6, 0, 1e5], [0, 100, 1000], now)]})
+    scene.update(now)
+    assert scene.vehicles.markers is not None and scene.vehicles.label_slots
+    # the vehicles draw inside the bodies' /ecef: they go first, then the rest
+    for layer in (scene.controls, scene.orbit_layer, scene.vehicles, scene.bodies,
+                  scene.camera):
+        layer.remove()
+    assert scene.vehicles.markers is None and scene.vehicles.label_slots == []
+    assert scene.vehicles.trails is None and scene.vehicles.ids == []
+    assert scene.bodies.earth is None and scene.bodies.sun is None and scene.bodies.ecef is None
+    assert all(o.extra["marker"] is None and o.extra["line"] is None for o in scene.orbits)
+    assert scene.controls.handles == [] and scene.follow == "(none)"
