@@ -5,8 +5,8 @@ environment's values (US76, J2); the remote rows go through a live service (uvic
 vehicle stream) started here. ``batch`` = steps per environment request, ``lead`` = requests in
 flight ahead of JSBSim (see envclient.jsbsim.runner); "default" marks each source's default
 schedule, the other remote rows show what one step per message costs. Rates are of the stepping
-loop (set-up excluded); vanilla is JSBSim's own ``while fdm.run()`` loop. Targets (issue 7):
-local at least 1/4 of vanilla, remote at least 1/30.
+loop (set-up excluded); vanilla is JSBSim's own ``while fdm.run()`` loop. Targets: local at
+least 1/4 of vanilla, remote at least 1/30.
 """
 from __future__ import annotations
 
@@ -21,10 +21,10 @@ END_S = None     # the whole ascent (420 s, 50,400 steps); set a number to short
 def _vanilla_rate(repeat: int = 3) -> float:
     import jsbsim
 
-    from envclient.jsbsim.runner import _quiet_stdout
+    from envclient.jsbsim._console import quiet_stdout
     best = 0.0
     for _ in range(repeat):
-        with _quiet_stdout(True):
+        with quiet_stdout(True):
             fdm = jsbsim.FGFDMExec(jsbsim.get_default_root_dir())
             fdm.set_debug_level(0)
             fdm.load_script("scripts/J2461.xml")

@@ -128,8 +128,9 @@ def test_effects_wind_and_tle_methods(c):
     st = tle.propagate(tle.parse(*iss), Epoch("2008-09-20T13:00:00Z"))
     np.testing.assert_array_equal(out["r_m"], np.asarray(st.r_m)[0, 0])
     w = c.wind(100.0, model="log-profile", speed_ref_m_s=8.0)
-    np.testing.assert_array_equal(w["wind_ned_m_s"],
-                                  wind.evaluate("log-profile", 100.0, speed_ref_m_s=8.0).wind_ned_m_s)
+    np.testing.assert_array_equal(
+        w["wind_ned_m_s"], wind.evaluate("log-profile", 100.0, speed_ref_m_s=8.0).wind_ned_m_s)
     t = c.gravity_gradient(np.diag([1.0, 2.0, 3.0]), [7e6, 1e6, 0])
-    np.testing.assert_array_equal(t["torque_N_m"], gg.torque(np.diag([1.0, 2.0, 3.0]), [7e6, 1e6, 0]))
+    np.testing.assert_array_equal(t["torque_N_m"],
+                                  gg.torque(np.diag([1.0, 2.0, 3.0]), [7e6, 1e6, 0]))
     assert 0.0 <= c.shadow([7e6, 0, 0], epoch=EPOCH)["shadow_factor"] <= 1.0

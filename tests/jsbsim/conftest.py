@@ -16,6 +16,6 @@ def live(tmp_path_factory):
 
 
 def pytest_configure(config):
-    # jsbsim's get_Tec2b() answers a numpy.matrix (shared/notes/jsbsim.md)
+    # jsbsim's get_Tec2b() answers a numpy.matrix (deprecated by numpy: a warning per call)
     config.addinivalue_line("filterwarnings",
                             "ignore:the matrix subclass:PendingDeprecationWarning")

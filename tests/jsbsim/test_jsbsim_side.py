@@ -6,14 +6,11 @@ import math
 import xml.etree.ElementTree as ET
 
 import numpy as np
-import pytest
+from jsbsim_probes import FT, ecef_to_eci, felt_gravity_eci
 
-from envclient.jsbsim import Batch, CallableSource, FlightLog, fly
-from envclient.jsbsim import earth
+from envclient.jsbsim import Batch, CallableSource, FlightLog, earth, fly
 from envclient.jsbsim.aircraft import FORCE_NAME, prepare_aircraft
 from envclient.jsbsim.summary import summarize
-
-from jsbsim_probes import FT, ecef_to_eci, felt_gravity_eci
 
 
 def test_aircraft_copy_has_the_force_and_no_output(tmp_path):
@@ -92,13 +89,13 @@ def _jsbsim_like(point_mass=False):
 def test_overrides_reach_jsbsim_and_gravity_is_corrected():
     """Pressure, density and speed of sound JSBSim reports are the values written (the speed of
     sound through T = a^2 / (1.4 R_jsbsim)); the felt gravity is the callable's point mass."""
-    errs, atm = [], []
+    errs = []
     fn = _jsbsim_like(point_mass=True)
 
     def check(fl):
         if fl._k % 120 or fl.fdm.get_sim_time() < 13.0:
             return
-        r, v = (np.array([fl.fdm[f"position/ecef-{c}-ft"] for c in "xyz"]) * FT, None)
+        r = np.array([fl.fdm[f"position/ecef-{c}-ft"] for c in "xyz"]) * FT
         g = -3.986004418e14 * r / np.linalg.norm(r) ** 3
         g_eci = ecef_to_eci(g, fl.fdm["position/epa-rad"])
         errs.append(np.linalg.norm(felt_gravity_eci(fl) - g_eci) / np.linalg.norm(g))

@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from jsbsim_probes import ecef_to_eci, felt_gravity_eci, state_ecef_m
 
 from envclient.jsbsim import LocalSource, fly
 from envclient.jsbsim.reference import identity_config
-from jsbsim_probes import FT, ecef_to_eci, felt_gravity_eci, state_ecef_m
 
 envcore = pytest.importorskip("envcore")
 from envcore import Environment  # noqa: E402
@@ -63,7 +63,7 @@ def test_felt_gravity_and_atmosphere_in_the_powered_ascent(real_env):
     the environment's gravity at the vehicle's actual position to 1e-9 relative, and JSBSim's
     reported pressure, density and speed of sound equal the environment's at the actual state
     to 1e-6 relative, every step of the powered ascent to 60 s (Mach 1.2), with the local
-    source's default schedule (8 steps per call: measured 2.5e-7, at the hold-down release)."""
+    source's default schedule (one step per call)."""
     errs = []
 
     def check(fl):
@@ -135,10 +135,25 @@ def test_long_horizons_are_refreshed_at_acceleration_jumps(real_env):
     assert np.nanmax(unrefreshed.log["prediction_error_m"]) > 0.01
 
 
-def test_one_step_loop_equals_the_general_loop(real_env):
-    """The inlined one-step loop of the local source (taken without callbacks) flies exactly
-    as the general loop (taken here because of the on_step callback)."""
+class _BatchesOnly(LocalSource):
+    """The local source without its point function: the runner takes the batch feed."""
+
+    def point_function(self):
+        return None
+
+
+def test_point_feed_equals_the_batch_feed(real_env):
+    """The local source's one call per step (its point function) flies exactly as the batch
+    feed with one step per request (submit/receive), and an on_step callback changes nothing."""
     fast = fly(LocalSource(real_env), end_time_s=20.0)
-    general = fly(LocalSource(real_env), end_time_s=20.0, on_step=lambda fl: None)
+    general = fly(_BatchesOnly(real_env), end_time_s=20.0, on_step=lambda fl: None)
     assert fast.steps == general.steps == 2400
     np.testing.assert_array_equal(fast.log.array, general.log.array)
+
+
+def test_point_values_are_envcores_flight_values():
+    """The local source hands envcore's FlightValues to the runner as they are: the fields
+    must be the runner's PointValues, in order."""
+    from envclient.jsbsim.sources import PointValues
+    from envcore.environment import FlightValues
+    assert FlightValues._fields == PointValues._fields

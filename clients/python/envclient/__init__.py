@@ -13,8 +13,15 @@ coroutines. Errors raise :class:`ServiceError` with the service's ``type``, ``de
 ``field``, ``index`` and ``valid_range``.
 """
 from ._api import ServiceError
-from .client import (AsyncClient, AsyncSceneStream, AsyncVehicleStream, Client, SceneStream,
-                     StreamError, VehicleStream)
+from .client import (
+    AsyncClient,
+    AsyncSceneStream,
+    AsyncVehicleStream,
+    Client,
+    SceneStream,
+    StreamError,
+    VehicleStream,
+)
 
 __all__ = ["Client", "AsyncClient", "ServiceError", "StreamError", "VehicleStream",
            "AsyncVehicleStream", "SceneStream", "AsyncSceneStream"]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from typing import Any
 
 import msgpack
 import numpy as np
@@ -36,7 +37,7 @@ def pack(value) -> bytes:
     return msgpack.packb(_enc(value), use_bin_type=True)
 
 
-def unpack(raw: bytes):
+def unpack(raw: bytes | bytearray) -> Any:
     return msgpack.unpackb(raw, object_hook=_hook, raw=False)
 
 

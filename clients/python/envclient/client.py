@@ -2,10 +2,10 @@
 from __future__ import annotations
 
 import json
-from typing import Any, Iterable, Iterator
+from collections.abc import Iterable, Iterator
+from typing import Any
 
 import httpx
-import numpy as np
 
 from . import _codec
 from ._api import Api, Call, ServiceError
@@ -80,12 +80,12 @@ class Client(Api):
         self.close()
 
     def stream(self, environment: str = "default", *, binary: bool = False,
-               vehicle_id: str | None = None) -> "VehicleStream":
+               vehicle_id: str | None = None) -> VehicleStream:
         """The vehicle stream: ``with client.stream("ascent") as s: s.step(t, r, v)``."""
         return VehicleStream(_ws_url(self.base_url, f"/v1/stream/{environment}", self.api_key),
                              binary=binary, vehicle_id=vehicle_id)
 
-    def scene(self, environment: str = "default") -> "SceneStream":
+    def scene(self, environment: str = "default") -> SceneStream:
         return SceneStream(_ws_url(self.base_url, f"/v1/scene/{environment}", self.api_key))
 
 
@@ -114,11 +114,11 @@ class AsyncClient(Api):
         await self.aclose()
 
     def stream(self, environment: str = "default", *, binary: bool = False,
-               vehicle_id: str | None = None) -> "AsyncVehicleStream":
+               vehicle_id: str | None = None) -> AsyncVehicleStream:
         return AsyncVehicleStream(_ws_url(self.base_url, f"/v1/stream/{environment}",
                                           self.api_key), binary=binary, vehicle_id=vehicle_id)
 
-    def scene(self, environment: str = "default") -> "AsyncSceneStream":
+    def scene(self, environment: str = "default") -> AsyncSceneStream:
         return AsyncSceneStream(_ws_url(self.base_url, f"/v1/scene/{environment}",
                                         self.api_key))
 
@@ -220,7 +220,7 @@ class AsyncVehicleStream:
     def __init__(self, url: str, *, binary: bool = False, vehicle_id: str | None = None):
         self.url, self.binary, self.vehicle_id = url, binary, vehicle_id
         self._seq = 0
-        self._ws = None
+        self._ws: Any = None         # the connection, from __aenter__
 
     async def __aenter__(self):
         from websockets.asyncio.client import connect
@@ -301,7 +301,7 @@ class SceneStream:
 class AsyncSceneStream:
     def __init__(self, url: str):
         self.url = url
-        self._ws = None
+        self._ws: Any = None         # the connection, from __aenter__
 
     async def __aenter__(self):
         from websockets.asyncio.client import connect

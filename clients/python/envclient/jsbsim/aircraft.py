@@ -37,9 +37,10 @@ def script_aircraft(script_path: Path) -> tuple[str, str | None]:
     """(aircraft name, initialisation file name) that a JSBSim script ``<use>``s."""
     tree = ET.parse(script_path)
     use = tree.getroot().find("use")
-    if use is None or not use.get("aircraft"):
+    name = use.get("aircraft") if use is not None else None
+    if use is None or not name:
         raise ValueError(f"{script_path} has no <use aircraft=...> element")
-    return use.get("aircraft"), use.get("initialize")
+    return name, use.get("initialize")
 
 
 def _force_element() -> ET.Element:
@@ -75,9 +76,9 @@ def prepare_aircraft(name: str, dest_root: Path, aircraft_root: Path | None = No
     reactions = root.find("external_reactions")
     if reactions is None:
         reactions = ET.SubElement(root, "external_reactions")
-    elif reactions.get("file"):
+    elif file := reactions.get("file"):
         # JSBSim would read the referenced file instead of the inline content: inline it.
-        ref = (src / reactions.get("file"))
+        ref = src / file
         if not ref.suffix:
             ref = ref.with_suffix(".xml")
         loaded = ET.parse(ref).getroot()

@@ -12,16 +12,22 @@ Exit status: 0 done, 2 bad arguments or set-up, 3 the service was lost mid-fligh
 """
 from __future__ import annotations
 
+import argparse
 import dataclasses
 import json
 import os
 import sys
 from pathlib import Path
+from typing import Any
+
+from .progress import progress_bar
+from .sources import Source
 
 DEFAULT_URL = os.environ.get("ENVCORE_URL", "http://127.0.0.1:8000")
 
 
-def register(subparsers) -> None:
+def register(subparsers: Any) -> None:
+    """Add ``fly`` and ``fly-compare`` to the ``envcore`` command's ``subparsers``."""
     p = subparsers.add_parser("fly", help="fly a JSBSim script in an environment (J246 ascent)",
                               description=__doc__.split("\n\n")[0])
     _common(p)
@@ -43,7 +49,7 @@ def register(subparsers) -> None:
     p.set_defaults(func=cmd_fly)
 
     c = subparsers.add_parser("fly-compare", help="the same ascent under several atmosphere "
-                              "models (the seed's Figure 8)")
+                              "models (Figure 8 of Briese, Klöckner, Reiner 2017)")
     _common(c)
     c.add_argument("--models", default="isa2,isa3,us76,nrlmsise00",
                    help="atmosphere models, comma-separated (first = reference if it is us76; "
@@ -55,7 +61,7 @@ def register(subparsers) -> None:
     c.set_defaults(func=cmd_compare)
 
 
-def _common(p) -> None:
+def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--script", default="J2461", help="JSBSim script (name in the package's "
                    "scripts/ or a path; default J2461, the J246 ascent)")
     mode = p.add_mutually_exclusive_group()
@@ -88,30 +94,9 @@ def _common(p) -> None:
                    help="let JSBSim print its console messages")
 
 
-def _progress_bar(enabled: bool, desc: str):
-    if not enabled:
-        return None, (lambda: None)
-    try:
-        from tqdm import tqdm
-    except ImportError:
-        return None, (lambda: None)
-    bar = tqdm(total=1000, desc=desc, unit="‰", leave=True, file=sys.stderr,
-               bar_format="{desc} {bar} {percentage:3.0f}% [{elapsed}<{remaining}{postfix}]")
-    state = {"n": 0}
-
-    def progress(t, t_end):
-        n = int(1000 * min(1.0, t / t_end)) if t_end and t_end != float("inf") else 0
-        bar.update(n - state["n"])
-        state["n"] = n
-        bar.set_postfix_str(f"t = {t:.1f} s", refresh=False)
-
-    def done():
-        bar.update(1000 - state["n"])
-        bar.close()
-    return progress, done
-
-
-def make_source(args, environment: str, config=None, vehicle_id: str = "J246"):
+def make_source(args: argparse.Namespace, environment: str, config: dict | None = None,
+                vehicle_id: str = "J246") -> Source | None:
+    """The source the arguments ask for (None: vanilla JSBSim)."""
     if getattr(args, "vanilla", False):
         return None
     if args.local:
@@ -123,7 +108,8 @@ def make_source(args, environment: str, config=None, vehicle_id: str = "J246"):
                         retry_s=args.retry)
 
 
-def cmd_fly(args) -> int:
+def cmd_fly(args: argparse.Namespace) -> int:
+    """``envcore fly``: returns the exit status."""
     from .runner import FlightError, fly
     from .sources import ServiceLostError, SourceError
     from .summary import summarize
@@ -148,7 +134,7 @@ def cmd_fly(args) -> int:
                                    rate_hz=args.scene_rate)
     mode = ("local" if args.local else "vanilla JSBSim" if args.vanilla
             else f"service {args.server or DEFAULT_URL}")
-    progress, done = _progress_bar(not args.no_progress,
+    progress, done = progress_bar(not args.no_progress,
                                    f"{script_name} in {args.environment!r} ({mode})")
     try:
         result = fly(source, script=args.script, end_time_s=args.end, batch=batch, lead=lead,
@@ -191,7 +177,8 @@ def cmd_fly(args) -> int:
     return 0
 
 
-def _write_outputs(result, out: Path, args, plots: bool, summary=None) -> Path:
+def _write_outputs(result: Any, out: Path, args: argparse.Namespace, plots: bool,
+                   summary: Any = None) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     log = result.log
     info = result.info
@@ -214,7 +201,8 @@ def _write_outputs(result, out: Path, args, plots: bool, summary=None) -> Path:
     return path
 
 
-def cmd_compare(args) -> int:
+def cmd_compare(args: argparse.Namespace) -> int:
+    """``envcore fly-compare``: returns the exit status."""
     from .compare import compare_atmospheres
     from .sources import SourceError
     models = [m.strip() for m in args.models.split(",") if m.strip()]

@@ -1,4 +1,4 @@
-"""The same ascent under several atmosphere models (the seed's Figure 8).
+"""The same ascent under several atmosphere models (Figure 8 of Briese, Klöckner, Reiner 2017).
 
 Each model gets an environment that differs from the default only in ``atmosphere.model``
 (``fly-compare-<model>``); the J246 ascent is flown in each, and ``figure8.png`` shows
@@ -13,12 +13,18 @@ reference's.
 from __future__ import annotations
 
 import csv
+from collections.abc import Callable, Iterable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from .runner import fly
+from .progress import progress_bar
+from .runner import FlightResult, fly
+from .sources import Source
 from .summary import summarize
+
+SourceFactory = Callable[[str, dict], Source | None]
 
 
 def model_config(model: str, epoch: str | None = None) -> dict:
@@ -29,7 +35,7 @@ def model_config(model: str, epoch: str | None = None) -> dict:
     return cfg
 
 
-def _ascent(log):
+def _ascent(log: Any) -> np.ndarray:
     """Rows of the climb (up to the apogee), where altitude is increasing."""
     alt = log["alt_m"]
     j = int(np.nanargmax(alt))
@@ -37,7 +43,9 @@ def _ascent(log):
     return np.nonzero(keep)[0]
 
 
-def fly_models(models, *, source_factory, epoch=None, progress=False, **flight_kwargs) -> dict:
+def fly_models(models: Iterable[str], *, source_factory: SourceFactory,
+               epoch: str | None = None, progress: bool = False,
+               **flight_kwargs: Any) -> dict[str, FlightResult]:
     """{model: FlightResult} for the same script under each atmosphere model."""
     results = {}
     for m in models:
@@ -46,16 +54,17 @@ def fly_models(models, *, source_factory, epoch=None, progress=False, **flight_k
         bar = None
         prog = None
         if progress:
-            from .cli import _progress_bar
-            prog, bar = _progress_bar(True, f"{m:>10}")
+            prog, bar = progress_bar(True, f"{m:>10}")
         results[m] = fly(src, progress=prog, **flight_kwargs)
         if bar:
             bar()
     return results
 
 
-def compare_atmospheres(models, *, reference="us76", out_dir="out/fly-compare",
-                        source_factory=None, epoch=None, progress=False, **flight_kwargs):
+def compare_atmospheres(models: Iterable[str], *, reference: str = "us76",
+                        out_dir: str | Path = "out/fly-compare",
+                        source_factory: SourceFactory | None = None, epoch: str | None = None,
+                        progress: bool = False, **flight_kwargs: Any) -> list[Path]:
     """Fly every model, write ``figure8.png`` and ``compare.csv``; returns their paths."""
     if source_factory is None:
         from .local import LocalSource
@@ -74,7 +83,8 @@ def compare_atmospheres(models, *, reference="us76", out_dir="out/fly-compare",
     return paths
 
 
-def write_table(results, reference, path) -> Path:
+def write_table(results: dict[str, FlightResult], reference: str, path: str | Path) -> Path:
+    """``compare.csv``: each flight's summary and its differences from the reference's."""
     sums = {m: summarize(r.log) for m, r in results.items()}
     ref = sums[reference]
     fields = ["max_q_Pa", "max_q_t_s", "meco_t_s", "meco_alt_m", "meco_v_inertial_m_s",
@@ -86,12 +96,14 @@ def write_table(results, reference, path) -> Path:
             vals = [getattr(s, k) for k in fields]
             refs = [getattr(ref, k) for k in fields]
             diffs = [(v - r) if v is not None and r is not None else None
-                     for v, r in zip(vals, refs)]
+                     for v, r in zip(vals, refs, strict=True)]
             w.writerow([m, *vals, *diffs])
     return Path(path)
 
 
-def plot_comparison(results, reference, path) -> Path:
+def plot_comparison(results: dict[str, FlightResult], reference: str,
+                    path: str | Path) -> Path:
+    """``figure8.png`` (see the module's docstring)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -81,7 +81,7 @@ class FlightLog:
         return path
 
     @classmethod
-    def read_csv(cls, path: str | Path) -> "FlightLog":
+    def read_csv(cls, path: str | Path) -> FlightLog:
         path = Path(path)
         log = None
         meta = {}

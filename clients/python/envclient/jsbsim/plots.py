@@ -37,7 +37,7 @@ def plot_flight(log, out_dir: str | Path, title: str = "", summary=None) -> list
     t = log["t_s"]
     paths = []
     fig, axes = plt.subplots(2, 2, figsize=(11, 7.5), sharex=True)
-    for ax, (name, label, fn) in zip(axes.ravel(), PANELS):
+    for ax, (_name, label, fn) in zip(axes.ravel(), PANELS, strict=True):
         if fn is None:
             _velocity(ax, log)
         else:

@@ -16,8 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._units import (FT_M, JSB_A_M, JSB_GM_M3_S2, JSB_J2, PSF_PA, RANKINE_PER_KELVIN,
-                     SLUG_FT3_KG_M3)
+from ._units import FT_M, JSB_A_M, JSB_GM_M3_S2, JSB_J2, PSF_PA, RANKINE_PER_KELVIN, SLUG_FT3_KG_M3
 
 JSBSIM_MOLAR_MASS_KG_KMOL = 28.9645      # FGAtmosphere::Mair
 
@@ -44,10 +43,10 @@ def jsbsim_atmosphere_table(alt_m=None) -> dict:
     """JSBSim's standard atmosphere at ``alt_m`` (its ``h-sl``), as an envcore ``table``."""
     import jsbsim
 
-    from .runner import _quiet_stdout
+    from ._console import quiet_stdout
     alt = default_altitudes_m() if alt_m is None else np.asarray(alt_m, float)
     t, p, rho = [], [], []
-    with _quiet_stdout(True):
+    with quiet_stdout(True):
         fdm = jsbsim.FGFDMExec(jsbsim.get_default_root_dir())
         fdm.set_debug_level(0)
         fdm.load_model("ball")

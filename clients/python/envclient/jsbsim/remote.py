@@ -23,9 +23,11 @@ from __future__ import annotations
 
 import time
 from collections import deque
+from typing import Any
 
-from .local import INCLUDE, batch_from_sample
 from .sources import Batch, ServiceLostError, Source, SourceError, SourceInfo
+
+INCLUDE = ("atmosphere", "wind", "gravity")    # the fields asked of the service
 
 
 def _ws_url(base: str, path: str, api_key: str | None) -> str:
@@ -54,7 +56,7 @@ class RemoteSource(Source):
         self.timeout_s = float(timeout_s)
         self.retry_s = float(retry_s)
         self.retry_interval_s = float(retry_interval_s)
-        self._ws = None
+        self._ws: Any = None          # the stream's connection (_connect)
         self._seq = 0
         self._sent: deque = deque()       # (seq, payload, t of the first point) unanswered
         self._last_ok = (None, None)      # (seq, t) of the last answered request
@@ -79,7 +81,7 @@ class RemoteSource(Source):
                     raise SourceError(f"environment {self.environment!r} on {self.url}: "
                                       f"{exc}") from None
                 cfg = cfg.get("config", cfg) if isinstance(cfg, dict) else {}
-                epoch = cfg.get("epoch")
+                epoch: Any = cfg.get("epoch")
                 era = c.time(epoch, environment=self.environment).get("era_rad")
         except SourceError:
             raise
@@ -190,6 +192,25 @@ class RemoteSource(Source):
 def _json(raw):
     import json
     return json.loads(raw)
+
+
+def batch_from_sample(s: Any, n: int) -> Batch:
+    """A :class:`Batch` from a vectorised ``EnvironmentSample`` (or its dict form)."""
+    import numpy as np
+    get = (lambda k: s.get(k)) if isinstance(s, dict) else (lambda k: getattr(s, k))
+    atm = get("atmosphere")
+    aget = (lambda k: atm[k]) if isinstance(atm, dict) else (lambda k: getattr(atm, k))
+    wind = np.zeros((n, 3))
+    for key in ("wind_ned_m_s", "turbulence_ned_m_s"):
+        w = get(key)
+        if w is not None:
+            wind = wind + np.asarray(w, float).reshape(n, 3)
+    g = np.asarray(get("gravity_ecef_m_s2"), float).reshape(n, 3)
+
+    def col(k: str) -> list:
+        return np.broadcast_to(np.asarray(aget(k), float), (n,)).tolist()
+    return Batch(col("temperature_K"), col("pressure_Pa"), col("density_kg_m3"),
+                 col("speed_of_sound_m_s"), wind.tolist(), g.tolist())
 
 
 def _batch_one(s: dict) -> Batch:

@@ -5,7 +5,8 @@ ECEF position in m, ECEF velocity in m/s), the environment values the runner wri
 atmosphere (temperature, pressure, density, speed of sound), wind in NED (mean plus turbulence)
 and gravity in ECEF. Requests are answered in order (first in, first out), so a source may keep
 several in flight (the remote source pipelines them over the WebSocket); :meth:`Source.receive`
-returns the oldest outstanding one.
+returns the oldest outstanding one. A source that can answer one point at once, in-process,
+also offers :meth:`Source.point_function` (the runner's one-step schedule calls it directly).
 
 Two implementations: :class:`envclient.jsbsim.local.LocalSource` (an in-process
 ``envcore.Environment``) and :class:`envclient.jsbsim.remote.RemoteSource` (the service's vehicle
@@ -14,17 +15,35 @@ stream ``/v1/stream/{environment}``).
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import Any, NamedTuple
 
 
 class SourceError(RuntimeError):
     """The source cannot give the values of a step; the flight stops (never flies on stale
-    values)."""
+    values). ``result``: the stopped flight's partial ``FlightResult`` (set by the runner)."""
+
+    result: Any = None
 
 
 class ServiceLostError(SourceError):
     """The environment service stopped answering and did not come back within the retry
     budget."""
+
+
+class PointValues(NamedTuple):
+    """Environment values at one point, as plain Python floats (SI units). The fields, in
+    order, of ``envcore.environment.FlightValues``, which the local source hands over as is."""
+    temperature_K: float
+    pressure_Pa: float
+    density_kg_m3: float
+    speed_of_sound_m_s: float
+    wind_ned_m_s: Sequence[float]       # (north, east, down), mean wind plus turbulence
+    gravity_ecef_m_s2: Sequence[float]  # (x, y, z)
+
+
+PointFunction = Callable[[float, Sequence[float], Sequence[float]], PointValues]
 
 
 @dataclass
@@ -39,6 +58,19 @@ class Batch:
 
     def __len__(self) -> int:
         return len(self.temperature_K)
+
+    def points(self) -> list[PointValues]:
+        """The n points' values, one :class:`PointValues` each."""
+        return list(map(PointValues._make, zip(
+            self.temperature_K, self.pressure_Pa, self.density_kg_m3, self.speed_of_sound_m_s,
+            self.wind_ned_m_s, self.gravity_ecef_m_s2, strict=True)))
+
+    @classmethod
+    def from_points(cls, points: Sequence[PointValues]) -> Batch:
+        """The batch of ``points`` (each with the fields of :class:`PointValues`)."""
+        return cls([p.temperature_K for p in points], [p.pressure_Pa for p in points],
+                   [p.density_kg_m3 for p in points], [p.speed_of_sound_m_s for p in points],
+                   [p.wind_ned_m_s for p in points], [p.gravity_ecef_m_s2 for p in points])
 
 
 @dataclass
@@ -70,6 +102,12 @@ class Source:
     def receive(self) -> Batch:
         raise NotImplementedError
 
+    def point_function(self) -> PointFunction | None:
+        """``values(t_s, r_ecef_m, v_ecef_m_s) -> PointValues`` for one point at a time, in time
+        order, answered at once (an in-process source, after :meth:`open`); None: this source
+        answers batches only (``submit``/``receive``). The runner decides once, at set-up."""
+        return None
+
     def evaluate(self, t_s: list, r_ecef_m: list, v_ecef_m_s: list) -> Batch:
         """Submit one batch and wait for it (only when nothing else is in flight)."""
         self.submit(t_s, r_ecef_m, v_ecef_m_s)
@@ -78,10 +116,10 @@ class Source:
     def close(self) -> None:
         pass
 
-    def __enter__(self):
+    def __enter__(self) -> Source:
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
 
@@ -91,11 +129,11 @@ class CallableSource(Source):
 
     kind = "callable"
 
-    def __init__(self, fn, info: SourceInfo | None = None):
+    def __init__(self, fn: Callable[..., Batch], info: SourceInfo | None = None):
         self.fn = fn
         self.info = info or SourceInfo(environment="callable", epoch="", rotation="none",
                                        earth_rotation_angle_rad=None)
-        self._out = deque()
+        self._out: deque[Batch] = deque()
 
     def open(self) -> SourceInfo:
         self._out.clear()

@@ -1,0 +1,101 @@
+"""The flight loop: one loop for every source (and for vanilla JSBSim).
+
+Each step: the feed's values for the step (:mod:`envclient.jsbsim.feeds`) are written into
+JSBSim, JSBSim runs one step, the feed may drop its remaining predictions (the refresh), then the
+step is logged, published, reported and paced as asked. Everything the loop calls is bound to a
+local variable once, before the loop: its Python cost is what limits an in-process flight.
+"""
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any, Protocol, cast
+
+from .feeds import Feed
+from .initial import script_end_s
+from .properties import Getter
+from .record import Record
+from .values import StepValues
+
+
+class Flown(Protocol):
+    """What the loop needs of the flight (:class:`envclient.jsbsim.runner.Flight`)."""
+    fdm: Any                        # the loaded jsbsim.FGFDMExec
+    dt: float                       # JSBSim's step (s)
+    script_path: Path
+    end_time_s: float | None
+    log_every: int
+    publisher: Any
+    progress: Callable[[float, float], None] | None
+    on_step: Callable[[Any], None] | None
+    pace: float | None
+    _k: int                         # steps flown (the loop updates it)
+
+    def _publish(self, t: float) -> None: ...
+
+
+def _ignore(*args: Any) -> None:
+    """In place of an absent writer or progress callback (never called)."""
+
+
+def fly_steps(flight: Flown, feed: Feed | None, write: Callable[[StepValues], None] | None,
+              first: StepValues | None, log_readers: list[Getter],
+              records: list[Record]) -> bool:
+    """Fly ``flight`` (loaded, initialised) to the script's end or ``flight.end_time_s``;
+    True when it got there. ``feed`` and ``write`` are None in a vanilla flight; ``first`` is
+    step 0's values (logged with step 0). ``flight._k`` is the number of steps flown."""
+    fdm = flight.fdm
+    run, sim_time = fdm.run, fdm.get_sim_time
+    next_values = feed.next_values if feed is not None else None
+    after_step = feed.after_step if feed is not None else None
+    write_values = write if write is not None else _ignore
+    log_every = flight.log_every
+    on_step = flight.on_step
+    end = flight.end_time_s
+    dt = flight.dt
+    stop = (end - 0.5 * dt) if end is not None else float("inf")
+    t_end = end if end is not None else script_end_s(flight.script_path)
+    progress = flight.progress if flight.progress is not None else _ignore
+    prog_every = (max(1, int(round(min(t_end, 1e6) / dt / 200)))
+                  if flight.progress is not None else 0)
+    pub = flight.publisher
+    pub_dt = 1.0 / pub.rate_hz if pub is not None and pub.rate_hz else 0.0
+    publish = flight._publish
+    next_pub = float("inf")
+    if pub is not None:
+        publish(sim_time())
+        next_pub = sim_time() + pub_dt - 1e-9
+    pace = flight.pace
+    wall0 = time.perf_counter()
+    t = sim_time()
+    values = cast(StepValues, first)     # None only in a vanilla flight (no feed)
+    k = 0
+    flight._k = 0
+    if log_every:
+        records.append(Record(sim_time(), 0, [get() for get in log_readers], values))
+    while True:
+        if next_values is not None:
+            values = next_values()
+            write_values(values)
+        going = run()      # False at the script's end, after flying that last step
+        k += 1
+        t += dt            # for control only; the log has JSBSim's own clock
+        flight._k = k
+        if after_step is not None:
+            after_step(values)
+        if log_every and k % log_every == 0:
+            records.append(Record(sim_time(), k, [get() for get in log_readers], values))
+        if t >= next_pub:
+            next_pub = t + pub_dt - 1e-9
+            publish(t)
+        if on_step is not None:
+            on_step(flight)
+        if prog_every and k % prog_every == 0:
+            progress(t, t_end)
+        if pace and k % 12 == 0:
+            ahead = t / pace - (time.perf_counter() - wall0)
+            if ahead > 0:
+                time.sleep(ahead)
+        if t >= stop or not going:
+            return True

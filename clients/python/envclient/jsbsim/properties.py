@@ -1,0 +1,124 @@
+"""The JSBSim properties a flight reads and writes, looked up once per flight.
+
+The flight loop calls tens of property accessors per step, so each is bound here once to its
+``get_double_value`` / ``set_double_value`` method. What is written every step:
+
+- ``atmosphere/override/{temperature,pressure,density}`` (created here), the wind
+  ``atmosphere/wind-{north,east,down}-fps``; JSBSim's own turbulence is switched off
+  (``atmosphere/turb-type = 0``);
+- the gravity correction force's direction ``external_reactions/<force>/{x,y,z}`` and its
+  location ``.../location-{x,y,z}-in``, which follows ``inertia/cg-{x,y,z}-in`` so that it makes
+  no moment (:mod:`envclient.jsbsim.aircraft`).
+"""
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from .aircraft import FORCE_NAME
+from .errors import FlightError
+from .values import StepValues
+
+Getter = Callable[[], float]
+Setter = Callable[[float], None]
+Triple = tuple[Any, Any, Any]
+
+
+def node(fdm: Any, name: str, aircraft: str, create: bool = False) -> Any:
+    """The property node ``name`` of ``fdm`` (created if ``create``); FlightError if absent."""
+    nd = fdm.get_property_manager().get_node(name, create)
+    if nd is None:
+        raise FlightError(f"JSBSim property {name!r} does not exist for {aircraft}")
+    return nd
+
+
+def _get3(fdm: Any, aircraft: str, pattern: str, suffixes: str | tuple = "xyz") -> Triple:
+    """The getters of ``pattern.format(s)`` for the three suffixes ``s``."""
+    a, b, c = (node(fdm, pattern.format(s), aircraft).get_double_value for s in suffixes)
+    return a, b, c
+
+
+@dataclass(frozen=True, slots=True)
+class StateReaders:
+    """Getters of the vehicle's state: JSBSim's ECI position (ft), velocity (ft/s) and inertial
+    acceleration (ft/s^2, ECI components despite the names ``{u,v,w}idot``), the Earth position
+    angle (rad), the ECEF position (ft) and velocity (ft/s) and the simulation time (s)."""
+    r_eci_ft: Triple
+    v_eci_ft_s: Triple
+    a_eci_ft_s2: Triple
+    epa_rad: Getter
+    r_ecef_ft: Triple
+    v_ecef_ft_s: Triple
+    sim_time_s: Getter
+
+
+def state_readers(fdm: Any, aircraft: str) -> StateReaders:
+    """The :class:`StateReaders` of a loaded ``fdm``."""
+    return StateReaders(
+        r_eci_ft=_get3(fdm, aircraft, "position/eci-{}-ft"),
+        v_eci_ft_s=_get3(fdm, aircraft, "velocities/eci-{}-fps"),
+        a_eci_ft_s2=_get3(fdm, aircraft, "accelerations/{}idot-ft_sec2", "uvw"),
+        epa_rad=node(fdm, "position/epa-rad", aircraft).get_double_value,
+        r_ecef_ft=_get3(fdm, aircraft, "position/ecef-{}-ft"),
+        v_ecef_ft_s=_get3(fdm, aircraft, "velocities/ecef-{}-fps"),
+        sim_time_s=fdm.get_sim_time)
+
+
+@dataclass(frozen=True, slots=True)
+class OverrideWriters:
+    """Setters of the overridden atmosphere and wind and of the correction force, and the
+    getters of the centre of gravity the force's location follows."""
+    temperature_R: Setter
+    pressure_psf: Setter
+    density_slug_ft3: Setter
+    wind_ned_fps: Triple
+    correction_eci_ft_s2: Triple
+    location_in: Triple
+    cg_in: Triple
+
+    def writer(self) -> Callable[[StepValues], None]:
+        """``write(values)``: one step's :class:`~envclient.jsbsim.predict.StepValues` into
+        JSBSim, with the force at the current centre of gravity."""
+        st, sp, sr = self.temperature_R, self.pressure_psf, self.density_slug_ft3
+        swn, swe, swd = self.wind_ned_fps
+        sdx, sdy, sdz = self.correction_eci_ft_s2
+        lx, ly, lz = self.location_in
+        cx, cy, cz = self.cg_in
+
+        def write(v: StepValues) -> None:
+            st(v.temperature_R)
+            sp(v.pressure_psf)
+            sr(v.density_slug_ft3)
+            swn(v.wind_north_fps)
+            swe(v.wind_east_fps)
+            swd(v.wind_down_fps)
+            sdx(v.correction_x_ft_s2)
+            sdy(v.correction_y_ft_s2)
+            sdz(v.correction_z_ft_s2)
+            lx(cx())
+            ly(cy())
+            lz(cz())
+        return write
+
+
+def override_writers(fdm: Any, aircraft: str) -> OverrideWriters:
+    """The :class:`OverrideWriters` of a loaded ``fdm`` (whose aircraft has the correction
+    force); switches JSBSim's own turbulence off."""
+    def setter(name: str, create: bool = False) -> Setter:
+        return node(fdm, name, aircraft, create).set_double_value
+
+    def set3(pattern: str, suffixes: tuple | str = "xyz") -> Triple:
+        a, b, c = (setter(pattern.format(s)) for s in suffixes)
+        return a, b, c
+    base = f"external_reactions/{FORCE_NAME}"
+    writers = OverrideWriters(
+        temperature_R=setter("atmosphere/override/temperature", True),
+        pressure_psf=setter("atmosphere/override/pressure", True),
+        density_slug_ft3=setter("atmosphere/override/density", True),
+        wind_ned_fps=set3("atmosphere/wind-{}-fps", ("north", "east", "down")),
+        correction_eci_ft_s2=set3(base + "/{}"),
+        location_in=set3(base + "/location-{}-in"),
+        cg_in=_get3(fdm, aircraft, "inertia/cg-{}-in"))
+    fdm["atmosphere/turb-type"] = 0
+    return writers
