@@ -1,4 +1,4 @@
-"""The seed's Figure 8: the J246 ascent under four atmosphere models.
+"""Figure 8 of Briese, Klöckner, Reiner 2017: the J246 ascent under four atmosphere models.
 
 Flies JSBSim's J2461 script four times in-process, each in an environment that differs from the
 default only in its atmosphere (isa2, isa3, us76, nrlmsise00), and plots the temperature and
