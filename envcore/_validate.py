@@ -67,6 +67,25 @@ def as_vectors(name: str, value, *, allow_nan: bool = False,
     return arr
 
 
+_NUMBER = (int, float, np.floating, np.integer)
+
+
+def is_vector3(x) -> bool:
+    """Whether ``x`` is one 3-vector (a list or tuple of three numbers, or a 1-d array), the
+    one-point form, as opposed to a batch: cheap for a tuple of floats."""
+    if isinstance(x, np.ndarray):
+        return x.ndim == 1
+    if isinstance(x, (list, tuple)):
+        if len(x) == 3:
+            a, b, c = x
+            if type(a) is float and type(b) is float and type(c) is float:
+                return True
+            if all(isinstance(q, _NUMBER) and not isinstance(q, bool) for q in x):
+                return True
+        return np.ndim(x) == 1
+    return False
+
+
 def vector3(name: str, value, *, max_norm: float | None = None) -> tuple[float, float, float]:
     """One finite 3-vector as three plain floats: the one-point form of :func:`as_vectors`
     (a flight loop's hot path: no array is built for a valid tuple, list or (3,) array).

@@ -6,8 +6,9 @@ turns into its enums and its ``/v1/models`` catalogue (parameters, units, validi
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
-from typing import Any, Callable, Iterable, Mapping
+from typing import Any
 
 from .errors import InputError, UnknownModelError
 
@@ -58,7 +59,8 @@ def lookup(models: dict, name, domain: str, field: str = "model"):
 
 
 def resolve(info: ModelInfo, options: Mapping, *, field: str = "", domain: str = "",
-            also_valid: Iterable[str] = (), check_types: bool = False) -> dict:
+            also_valid: Iterable[str] = (), check_ranges: bool = True,
+            check_types: bool = False) -> dict:
     """The options of model ``info`` checked against its registry ``parameters``, with every
     parameter's default filled in: the one place a model's options are checked.
 
@@ -67,7 +69,8 @@ def resolve(info: ModelInfo, options: Mapping, *, field: str = "", domain: str =
       ``also_valid``: names the caller accepts beside them, e.g. a configuration section's
       own keys);
     - a number outside its parameter's ``valid_range`` (bounds None = open): InputError with
-      that range;
+      that range (unless ``check_ranges`` is False: a model's own evaluation that checks its
+      values itself, with messages of its own);
     - with ``check_types``: a value that does not have the type of its parameter's default
       (flags, numbers, names; parameters whose default is None or a container are not
       checked), or a non-finite number.
@@ -90,12 +93,14 @@ def resolve(info: ModelInfo, options: Mapping, *, field: str = "", domain: str =
                              valid_range=valid)
         if check_types:
             _check_type(param, value, where(key), f"{label} {info.name!r}")
-        if (param.valid_range and isinstance(value, (int, float))
+        if (check_ranges and param.valid_range and isinstance(value, (int, float))
                 and not isinstance(value, bool)):
             lo, hi = param.valid_range[0], param.valid_range[1]
             if (lo is not None and value < lo) or (hi is not None and value > hi):
-                raise InputError(f"{where(key)} must be within [{lo}, {hi}] for {info.name}; "
-                                 f"got {value}", field=where(key), valid_range=[lo, hi])
+                lo_s = "-inf" if lo is None else f"{lo:g}"
+                hi_s = "inf" if hi is None else f"{hi:g}"
+                raise InputError(f"{where(key)} must be within [{lo_s}, {hi_s}]; got {value}",
+                                 field=where(key), valid_range=[lo, hi])
         out[key] = value
     return out
 

@@ -18,6 +18,7 @@ read as UTC; ``23:59:60`` leap seconds accepted), ``datetime`` (naive = UTC), ``
 from __future__ import annotations
 
 import datetime as _dt
+import math
 import re
 import warnings
 
@@ -26,7 +27,7 @@ import numpy as np
 from . import eop
 from ._validate import as_float_array, first_index, scalar_out
 from .constants import MJD_OFFSET, SECONDS_PER_DAY, TT_MINUS_TAI_S
-from .errors import InputError
+from .errors import EnvcoreError, InputError
 
 SCALES = ("utc", "tai", "tt", "ut1", "tdb")
 _UNIX_EPOCH_JD = 2440587.5
@@ -111,6 +112,31 @@ class Epoch:
         obj.tai_utc_override = like.tai_utc_override if like is not None else None
         obj.dut1_override = like.dut1_override if like is not None else None
         obj.pm_override = like.pm_override if like is not None else None
+        return obj
+
+    @classmethod
+    def from_tt(cls, tt1, tt2, *, like: "Epoch | None" = None) -> "Epoch":
+        """Epoch from a two-part TT Julian date (whole days moved into the first part), with
+        the time-scale overrides of ``like`` (none by default)."""
+        return cls._from_tt(tt1, tt2, like)
+
+    def plus_seconds(self, seconds: float) -> "Epoch":
+        """``self + seconds`` for one epoch and one number, in plain floats (the same
+        normalisation as ``+``: whole days into the first part, halves to even), without the
+        array machinery of ``+`` (a flight loop makes one epoch per step). Arrays: ``+``."""
+        if self._tt1.ndim or not isinstance(seconds, (int, float)):
+            return self + seconds
+        seconds = float(seconds)
+        if not math.isfinite(seconds):
+            raise InputError(f"seconds must be finite; got {seconds}", field="seconds")
+        tt2 = float(self._tt2) + seconds / SECONDS_PER_DAY
+        day = round(tt2)
+        obj = Epoch.__new__(Epoch)
+        obj._tt1, obj._tt2 = np.array(float(self._tt1) + day), np.array(tt2 - day)
+        obj._cache = {}
+        obj.tai_utc_override = self.tai_utc_override
+        obj.dut1_override = self.dut1_override
+        obj.pm_override = self.pm_override
         return obj
 
     @classmethod
@@ -445,6 +471,70 @@ class Epoch:
         flat = np.asarray(text).ravel()
         head = ", ".join(flat[:3]) + (", ..." if flat.size > 3 else "")
         return f"Epoch(shape={self.shape}, [{head}])"
+
+
+# ------------------------------------------------------------------------ ISO strings, fast
+def iso_utc(t: Epoch):
+    """ISO-8601 UTC with microseconds ('YYYY-MM-DDThh:mm:ss.ffffffZ'). One epoch: as
+    :func:`iso_utc_datetime64` (inside a leap second it reads as the next second's start),
+    from the UTC day of the previous call when it is the same day (:class:`IsoDayCache`);
+    arrays: ``Epoch.iso(6)``."""
+    if t.shape == ():
+        return _ISO_DAY(t)
+    return t.iso(6)
+
+
+def iso_utc_datetime64(t: Epoch) -> str:
+    """The ISO-8601 UTC string of one epoch through ``Epoch.datetime64`` (microseconds)."""
+    return str(np.datetime_as_string(np.datetime64(t.datetime64(), "us"))) + "Z"
+
+
+class IsoDayCache:
+    """The ISO string of one epoch without ERFA on every call (a stream answers each state
+    with its epoch: the leap-second table and the calendar cost ~30 us per epoch).
+
+    Keeps the UTC day of the previous call: its start as a two-part TT Julian date and its
+    date. Inside a day without a leap second UTC runs with TT, so the UTC time of day is the
+    TT time elapsed since the day's start; it is rounded as ``Epoch.datetime64`` rounds (to
+    the nanosecond, then down to the microsecond), which gives the same string as
+    :func:`iso_utc_datetime64` (tested; the two differ only when an instant lies within
+    ~1e-11 s of a half nanosecond just below a whole microsecond, where the last digit may
+    differ by one). Other days, the first call of a day and non-default time-scale overrides
+    take :func:`iso_utc_datetime64`."""
+
+    def __init__(self):
+        self._day = None      # (tt1, tt2 of the day's start, "YYYY-MM-DD"): replaced whole
+
+    def __call__(self, t: Epoch) -> str:
+        day = self._day
+        plain = t.tai_utc_override is None
+        if day is not None and plain:
+            s = ((float(t._tt1) - day[0]) + (float(t._tt2) - day[1])) * 86400.0
+            if 0.0 <= s < 86400.0:
+                us = round(s * 1e9) // 1000
+                if us < 86_400_000_000:
+                    sec, frac = divmod(us, 1_000_000)
+                    h, rest = divmod(sec, 3600)
+                    m, sec = divmod(rest, 60)
+                    return f"{day[2]}T{h:02d}:{m:02d}:{sec:02d}.{frac:06d}Z"
+        iso = iso_utc_datetime64(t)
+        if plain:
+            self._remember(iso[:10])
+        return iso
+
+    def _remember(self, date: str) -> None:
+        try:
+            start = Epoch(date + "T00:00:00Z")
+            y, mo, d = (int(x) for x in date.split("-"))
+            nxt = _dt.date(y, mo, d) + _dt.timedelta(days=1)
+            end = Epoch(nxt.isoformat() + "T00:00:00Z")
+        except (EnvcoreError, ValueError, OverflowError):
+            return
+        if abs((end - start) - 86400.0) < 1e-6:          # no leap second in this day
+            self._day = (float(start._tt1), float(start._tt2), date)
+
+
+_ISO_DAY = IsoDayCache()
 
 
 def _at(idx) -> str:

@@ -18,15 +18,19 @@ Inputs broadcast together; scalar in, scalar out.
 """
 from __future__ import annotations
 
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
 import numpy as np
 
 from .._validate import as_float_array, broadcast_shape, check_latitude, check_range, scalar_out
-from ..errors import InputError
-from ..registry import ModelInfo, Parameter, lookup
+from ..constants import M0_KG_KMOL
+from ..registry import ModelInfo, Parameter, lookup, resolve
 from . import msis, simple, table, us76
 from .state import AtmosphereState
 
-__all__ = ["evaluate", "MODELS", "AtmosphereState"]
+__all__ = ["evaluate", "MODELS", "AtmosphereState", "PointKernel", "point_kernel"]
 
 _US76_REF = ("U.S. Standard Atmosphere, 1976, NOAA-S/T 76-1562 / NASA-TM-X-74335 "
              "(lower layers in closed form; 86-1000 km diffusion equations integrated once "
@@ -38,7 +42,7 @@ _MSIS21_REF = ("Emmert et al., NRLMSIS 2.0, Earth and Space Science 8, 2021, and
 
 _GEOID = Parameter("geoid", "", False, "alt_m is above the WGS84 ellipsoid; evaluate at the "
                    "height above mean sea level alt_m - N (EGM96). Ignored by the NRLMSIS models")
-_MM = Parameter("mean_molar_mass_kg_kmol", "kg/kmol", 28.9644,
+_MM = Parameter("mean_molar_mass_kg_kmol", "kg/kmol", M0_KG_KMOL,
                 "molar mass for R = R*/M (ideal gas law, speed of sound)", (1.0, 100.0))
 _MSIS_PARAMS = (
     Parameter("f107", "sfu", msis.DEFAULT_F107, "F10.7 solar flux of the previous day "
@@ -126,12 +130,8 @@ def evaluate(model: str, alt_m, lat_deg=0.0, lon_deg=0.0, epoch=None, **options
     Raises UnknownModelError (unknown model), InputError (NaN, latitude outside [-90, 90],
     unknown option, bad table), OutOfDomainError (altitude outside the model's validity)."""
     info = lookup(MODELS, model, "atmosphere")
-    allowed = {p.name for p in info.parameters}
-    for key in options:
-        if key not in allowed:
-            raise InputError(f"unknown option {key!r} for atmosphere model {model!r}; valid: "
-                             f"{', '.join(sorted(allowed)) or 'none'}", field=key,
-                             valid_range=sorted(allowed))
+    # names here; values by the model itself (its own messages)
+    resolve(info, options, domain="atmosphere", check_ranges=False)
     geoid = bool(options.pop("geoid", False))
     alt = as_float_array("alt_m", alt_m)
     lat = as_float_array("lat_deg", lat_deg)
@@ -148,13 +148,7 @@ def evaluate(model: str, alt_m, lat_deg=0.0, lon_deg=0.0, epoch=None, **options
     flat = np.ascontiguousarray(h).reshape(-1)
 
     if model == "table":
-        if options.get("table") is None:
-            raise InputError("the table model needs table={alt_m: [...], temperature_K: [...], "
-                             "...}", field="table")
-        nodes = table.parse_table(options["table"],
-                                  mean_molar_mass_kg_kmol=options.get(
-                                      "mean_molar_mass_kg_kmol", 28.9644),
-                                  base_pressure_Pa=options.get("base_pressure_Pa"))
+        nodes = table.nodes_from_options(options)
         check_range("alt_m", flat.reshape(shape), float(nodes[0][0]), float(nodes[0][-1]),
                     context="this table")
         res = table.compute_table(flat, nodes)
@@ -178,3 +172,54 @@ def evaluate(model: str, alt_m, lat_deg=0.0, lon_deg=0.0, epoch=None, **options
         res["alt_msl_m"] = flat
     out = {k: scalar_out(np.reshape(v, shape)) for k, v in res.items()}
     return AtmosphereState(model=model, **out)
+
+
+# ------------------------------------------------------------------------------ one point
+@dataclass(frozen=True)
+class PointKernel:
+    """A model's one-altitude form (plain floats; the flight-loop fast path):
+    ``fields(alt_m)`` is the dict of outputs :func:`evaluate` gives (without its checks),
+    valid on ``[lo_m, hi_m]``; calling the kernel gives the AtmosphereState, or None outside
+    that range (where :func:`evaluate` raises, or a caller applies its policy)."""
+    model: str
+    fields: Callable[[float], dict]
+    lo_m: float
+    hi_m: float
+
+    def __call__(self, alt_m: float) -> AtmosphereState | None:
+        h = float(alt_m)
+        if not self.lo_m <= h <= self.hi_m:
+            return None
+        return AtmosphereState(model=self.model, **self.fields(h))
+
+
+def point_kernel(model: str, options: dict) -> PointKernel | None:
+    """The one-altitude kernel of ``model`` with ``options`` (its registry parameters), built
+    once; None where no kernel covers the configuration (the NRLMSIS models, ``geoid=True``, a
+    table model without its table): then :func:`evaluate` is the way. The options are
+    checked here as :func:`evaluate` checks them (registry.resolve, the model's own checks)."""
+    info = lookup(MODELS, model, "atmosphere")
+    # names here; values by the model itself (its own messages)
+    resolve(info, options, domain="atmosphere", check_ranges=False)
+    opts = dict(options)
+    if opts.pop("geoid", False):
+        return None
+    if model == "table":
+        if opts.get("table") is None:
+            return None                   # evaluate names the missing table
+        nodes = table.nodes_from_options(opts)
+        return PointKernel(model, table.point_function(nodes), float(nodes[0][0]),
+                           float(nodes[0][-1]))
+    if model == "us76":
+        fields = us76.point
+    elif model == "isa2":
+        fields = simple.isa2_point
+    elif model == "isa3":
+        fields = simple.isa3_point
+    elif model == "constant":
+        fields = simple.constant_point(**opts)
+    else:
+        return None
+    lo, hi = info.validity["alt_m"][:2]
+    return PointKernel(model, fields, -math.inf if lo is None else float(lo),
+                       math.inf if hi is None else float(hi))

@@ -1,15 +1,21 @@
 """Simple atmospheres: constant, the two-zone ISA and the NASA Glenn three-zone fits.
 
-Each ``compute_*`` takes flat, checked float64 altitudes (m) and returns a dict of outputs.
+Each ``compute_*`` takes flat, checked float64 altitudes (m) and returns a dict of outputs;
+``isa2_point``, ``isa3_point`` and ``constant_point`` are their one-altitude forms.
 """
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
-from ..constants import (G0_M_S2 as G0, M0_KG_KMOL as M0, P0_PA, R_AIR_J_KG_K as R_AIR,
-                         R_STAR_J_KMOL_K as RSTAR, T0_K)
+from ..constants import G0_M_S2 as G0
+from ..constants import M0_KG_KMOL as M0
+from ..constants import P0_PA, T0_K
+from ..constants import R_AIR_J_KG_K as R_AIR
+from ..constants import R_STAR_J_KMOL_K as RSTAR
 from ..errors import InputError
-from .state import speed_of_sound, sutherland_viscosity
+from .state import point_form, speed_of_sound, sutherland_viscosity
 
 
 def _finite_positive(name: str, value) -> float:
@@ -78,6 +84,13 @@ def compute_constant(alt_m, temperature_K=None, pressure_Pa=None, density_kg_m3=
     return out
 
 
+def constant_point(**options) -> Callable[[float], dict]:
+    """The one-altitude form of :func:`compute_constant` with ``options`` (checked here,
+    once): the same values at every altitude."""
+    values = point_form(lambda alt: compute_constant(alt, **options))(0.0)
+    return lambda alt_m: dict(values)
+
+
 # ----------------------------------------------------------------------------- isa2
 ISA2_TROPOPAUSE_M = 11000.0
 ISA2_LAPSE_K_M = -0.0065
@@ -124,3 +137,7 @@ def compute_isa3(alt_m):
     out = _derived(tc + 273.15, p_kpa * 1000.0, rho)
     out["mean_molar_mass_kg_kmol"] = np.full(h.shape, M0)
     return out
+
+
+isa2_point = point_form(compute_isa2)
+isa3_point = point_form(compute_isa3)

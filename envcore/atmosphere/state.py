@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -70,3 +71,12 @@ def sutherland_viscosity(temperature_K):
     """Dynamic viscosity (Pa s) by Sutherland's law with the US76 constants (eq. 51)."""
     t = np.asarray(temperature_K, dtype=np.float64)
     return SUTHERLAND_BETA * t * np.sqrt(t) / (t + SUTHERLAND_S_K)
+
+
+def point_form(compute: Callable[[np.ndarray], dict]) -> Callable[[float], dict]:
+    """The one-altitude form of a vectorised ``compute(alt_m) -> {output: array}``: the same
+    function on a one-element array, its outputs as scalars (for models whose plain-float
+    form would only repeat the formulas)."""
+    def point(alt_m: float) -> dict:
+        return {k: v[0] for k, v in compute(np.array([alt_m])).items()}
+    return point

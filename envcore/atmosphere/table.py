@@ -15,14 +15,17 @@ layer); outside the table's altitude range the model raises OutOfDomainError.
 """
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 
 import numpy as np
 
 from .._validate import as_float_array
-from ..constants import G0_M_S2 as G0, M0_KG_KMOL as M0, R_STAR_J_KMOL_K as RSTAR
+from ..constants import G0_M_S2 as G0
+from ..constants import M0_KG_KMOL as M0
+from ..constants import R_STAR_J_KMOL_K as RSTAR
 from ..errors import InputError
 from .simple import _derived, _finite_positive, ideal_gas_complete
+from .state import point_form
 
 MAX_ROWS = 10000
 COLUMNS = ("alt_m", "temperature_K", "pressure_Pa", "density_kg_m3")
@@ -103,3 +106,19 @@ def compute_table(alt_m, nodes):
     out = _derived(ti, pi, ri, mm)
     out["mean_molar_mass_kg_kmol"] = np.full(alt_m.shape, mm)
     return out
+
+
+def nodes_from_options(options: Mapping) -> tuple:
+    """The checked nodes of the table model's ``options`` (``table``, and
+    ``mean_molar_mass_kg_kmol`` and ``base_pressure_Pa`` when given)."""
+    if options.get("table") is None:
+        raise InputError("the table model needs table={alt_m: [...], temperature_K: [...], "
+                         "...}", field="table")
+    return parse_table(options["table"],
+                       mean_molar_mass_kg_kmol=options.get("mean_molar_mass_kg_kmol", M0),
+                       base_pressure_Pa=options.get("base_pressure_Pa"))
+
+
+def point_function(nodes) -> Callable[[float], dict]:
+    """The one-altitude form of :func:`compute_table` on checked ``nodes``."""
+    return point_form(lambda alt: compute_table(alt, nodes))

@@ -32,17 +32,29 @@ The mean molar mass in the eddy-diffusion term is M0 below 100 km and the mean o
 background gases above (N2 for O and O2; N2+O+O2 for Ar and He), and the molecular diffusion
 coefficient is D_i = a_i (T/273.15)^b_i / n_background (eq. 34), the reading that reproduces the
 document's tables (e.g. n_O(100 km) = 4.298e17 m^-3; Pietrobon's reproduction of the tables).
+
+:func:`point` is the same model for one altitude in plain Python floats (the flight-loop fast
+path of envcore.environment), beside :func:`compute` so that both read the same layer
+coefficients and table; the module is over 400 lines because the model, its integration and its
+two evaluation forms belong together.
 """
 from __future__ import annotations
 
+import math
 import threading
+from bisect import bisect_right
+from collections.abc import Callable
 
 import numpy as np
 
 from .._chunks import CHUNK
-from ..constants import (AVOGADRO_US76_PER_KMOL as NA, BOLTZMANN_US76_J_K as K_B,
-                         G0_M_S2 as G0, GAMMA_AIR, M0_KG_KMOL as M0, P0_PA, R0_US76_M as R0,
-                         R_STAR_J_KMOL_K as RSTAR, T0_K)
+from ..constants import AVOGADRO_US76_PER_KMOL as NA
+from ..constants import BOLTZMANN_US76_J_K as K_B
+from ..constants import G0_M_S2 as G0
+from ..constants import GAMMA_AIR, P0_PA, T0_K
+from ..constants import M0_KG_KMOL as M0
+from ..constants import R0_US76_M as R0
+from ..constants import R_STAR_J_KMOL_K as RSTAR
 from .state import SUTHERLAND_BETA, SUTHERLAND_S_K
 
 ALT_MIN_M = -5000.0
@@ -390,3 +402,78 @@ def compute(alt_m: np.ndarray) -> dict:
     res = dict(zip(ROWS, out))
     res["exospheric_temperature_K"] = np.full(n, _TINF)
     return res
+
+
+# ------------------------------------------------------------------------- one point, floats
+def _point_function() -> Callable[[float], dict]:
+    """:func:`point`: the formulas of ``_lower`` and ``_upper`` for one altitude in plain
+    floats, every constant bound once as a local (the per-call cost is the interpreter's)."""
+    r0, z86 = float(R0), float(Z86_M)
+    coef = [tuple(float(c) for c in row) for row in _LAYER_COEF]
+    lut = [int(i) for i in _LUT]
+    lut_offset = float(_LUT_OFFSET)
+    mz = [float(v) for v in _MRATIO_Z]
+    mr = [float(v) for v in _MRATIO]
+    rho_per_p_t, sound = float(_RHO_PER_P_T), float(_SOUND)
+    m0, k_b, na = float(M0), float(K_B), float(NA)
+    f_n2, f_o2, f_ar, f_he = float(F_N2), float(F_O2), float(F_AR), float(F_HE)
+    gamma_rstar = float(GAMMA_AIR * RSTAR)
+    tinf = float(_TINF)
+    step = float(TABLE_STEP_M)
+    beta, s_k = float(SUTHERLAND_BETA), float(SUTHERLAND_S_K)
+    table: dict = {}
+    exp, log, sqrt = math.exp, math.log, math.sqrt
+
+    def upper_table():
+        if not table:
+            _, base, delta = _upper_table()
+            table["base"] = [row.tolist() for row in base]
+            table["delta"] = [row.tolist() for row in delta]
+            table["last"] = base.shape[1] - 1
+        return table["base"], table["delta"], table["last"]
+
+    def point(z: float) -> dict:
+        """US76 at one geometric altitude ``z`` (m, within [ALT_MIN_M, ALT_MAX_M], not
+        checked): the outputs of :func:`compute` as floats."""
+        if z <= z86:
+            h = z * r0 / (r0 + z)                                 # eq. 18
+            c0, c1, c2, c3, c4 = coef[lut[int((h + lut_offset) * 1e-3)]]
+            tm = c0 + c1 * h
+            p = exp(log(tm) * c3 + c2 + c4 * h)                   # eqs. 33a, 33b
+            rho = p * rho_per_p_t / tm                            # eq. 42
+            a = sqrt(tm * sound)                                  # eq. 50
+            if z > 80000.0:                                       # table 8
+                j = min(bisect_right(mz, z) - 1, len(mz) - 2)
+                ratio = (mr[j + 1] - mr[j]) / (mz[j + 1] - mz[j]) * (z - mz[j]) + mr[j]
+                if z == mz[-1]:
+                    ratio = mr[-1]
+                t = tm * ratio
+                mm = ratio * m0
+            else:
+                t, mm = tm, m0
+            n = p / t * (1.0 / k_b)
+            dens = (n * f_n2, n * f_o2, 0.0, n * f_ar, n * f_he, 0.0)
+        else:
+            base, delta, last = upper_table()
+            u = (z - z86) * (1.0 / step)
+            i = min(int(u), last)
+            f = u - i
+            v = [base[k][i] + delta[k][i] * f for k in range(9)]
+            t = v[0]
+            p, rho = exp(v[1]), exp(v[2])
+            dens = tuple(exp(x) for x in v[3:9])
+            n = p / t * (1.0 / k_b)
+            mm = rho / n * na
+            a = sqrt(t / mm * gamma_rstar)
+        mu = sqrt(t) * t * beta / (t + s_k)                       # eq. 51
+        return {"temperature_K": t, "pressure_Pa": p, "density_kg_m3": rho,
+                "number_density_N2_m3": dens[0], "number_density_O2_m3": dens[1],
+                "number_density_O_m3": dens[2], "number_density_Ar_m3": dens[3],
+                "number_density_He_m3": dens[4], "number_density_H_m3": dens[5],
+                "speed_of_sound_m_s": a, "dynamic_viscosity_Pa_s": mu,
+                "kinematic_viscosity_m2_s": mu / rho, "mean_molar_mass_kg_kmol": mm,
+                "number_density_m3": n, "exospheric_temperature_K": tinf}
+    return point
+
+
+point = _point_function()

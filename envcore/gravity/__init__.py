@@ -40,8 +40,7 @@ from .._validate import as_vectors, first_index
 from ..errors import InputError, OutOfDomainError
 from ..registry import ModelInfo, Parameter, lookup
 from . import _simple
-from ._fields import (SphericalHarmonicField, field_names, get_field, load_gfc,
-                      register_field)
+from ._fields import SphericalHarmonicField, field_names, get_field, load_gfc, register_field
 from ._harmonics import evaluate as _sh_evaluate
 
 OMEGA_RAD_S = K.WGS84_OMEGA_RAD_S
@@ -287,6 +286,38 @@ def acceleration_and_potential(model, r_ecef_m, epoch=None, **options):
     return _evaluate(model, r_ecef_m, epoch, True, options)
 
 
+def point_kernel(model: str, options: dict):
+    """The one-position kernel of ``model`` with ``options``, built once: f((x, y, z)) -> the
+    (3,) ECEF acceleration :func:`acceleration` gives (without its checks), or None at a
+    position where :func:`acceleration` raises (inside the Earth, the centre). None (no
+    kernel) where none covers the configuration: third bodies and spherical harmonics (they
+    need the epoch or the harmonic recursion), the other models, a gravitational parameter or
+    radius that is not positive (:func:`acceleration` names the error)."""
+    opts = dict(options)
+    centrifugal = bool(opts.pop("centrifugal", False))
+    if opts.pop("third_bodies", ()) or opts.pop("coefficients", None) is not None:
+        return None
+    opts.pop("ephemeris", None)
+    opts.pop("rotation", None)
+    gm, a = _simple.GM, _simple.A
+    if model == "point":
+        gm = float(opts.pop("gm_m3_s2", gm))
+        jn = {}
+    elif model == "j2":
+        gm = float(opts.pop("gm_m3_s2", gm))
+        a = float(opts.pop("radius_m", a))
+        jn = {2: float(opts.pop("j2", _simple.J_EGM96[2]))}
+    elif model == "zonal6":
+        jn = dict(_simple.J_EGM96)
+    else:
+        return None
+    if opts or not (gm > 0 and a > 0):
+        return None               # an unknown option or a bad value: acceleration says which
+    return _simple.point_function(
+        gm, a, jn, omega2_rad2_s2=OMEGA_RAD_S ** 2 if centrifugal else 0.0,
+        outside=None if model == "point" else (_A2, _B2, MIN_ALT_M))
+
+
 def total(model, r_ecef_m, epoch, ephemeris="analytic", **options):
     """Earth model + Moon + Sun (the seed's total gravity), ECEF, m/s^2. Gravitation only
     unless ``centrifugal=True``."""
@@ -311,4 +342,4 @@ def acceleration_eci(model, r_eci_m, epoch, rotation="iau2006", **options):
 
 __all__ = ["MODELS", "acceleration", "potential", "acceleration_and_potential", "total",
            "acceleration_eci", "SphericalHarmonicField", "load_gfc", "register_field",
-           "get_field", "field_names", "OMEGA_RAD_S"]
+           "get_field", "field_names", "OMEGA_RAD_S", "point_kernel"]

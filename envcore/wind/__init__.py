@@ -21,11 +21,17 @@ import numpy as np
 
 from .._validate import as_float_array, broadcast_shape, check_latitude, scalar_out
 from ..errors import InputError
-from ..registry import ModelInfo, Parameter, lookup
+from ..registry import ModelInfo, Parameter, lookup, resolve
 from ..results import ResultMixin
 from . import mean
-from .dryden import (DrydenParameters, DrydenTurbulence, TurbulenceState, dryden_psd,
-                     mil_parameters, sigma_p)
+from .dryden import (
+    DrydenParameters,
+    DrydenTurbulence,
+    TurbulenceState,
+    dryden_psd,
+    mil_parameters,
+    sigma_p,
+)
 from .gust import discrete_gust, discrete_gust_time
 
 __all__ = ["evaluate", "MODELS", "TURBULENCE", "WindState", "DrydenTurbulence",
@@ -130,13 +136,8 @@ TURBULENCE = {
 def evaluate(model: str, alt_m, lat_deg=0.0, lon_deg=0.0, epoch=None, **options) -> WindState:
     """The mean wind of ``model`` at altitude ``alt_m`` (m); inputs broadcast, scalar in,
     scalar out (``wind_ned_m_s`` then has shape (3,))."""
-    info = lookup(MODELS, model, "wind")
-    allowed = {p.name for p in info.parameters}
-    for key in options:
-        if key not in allowed:
-            raise InputError(f"unknown option {key!r} for wind model {model!r}; valid: "
-                             f"{', '.join(sorted(allowed)) or 'none'}", field=key,
-                             valid_range=sorted(allowed))
+    resolve(lookup(MODELS, model, "wind"), options, domain="wind",
+            check_ranges=False)             # values: the model's own checks
     alt = as_float_array("alt_m", alt_m)
     lat = as_float_array("lat_deg", lat_deg)
     lon = as_float_array("lon_deg", lon_deg)

@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from envcore import Environment, Epoch, InputError, UnknownModelError, geodesy
-from envcore.environment import DEFAULTS, _geodetic_scalar, validate_config
+from envcore.effects import shadow
+from envcore.environment import DEFAULTS, validate_config
 
 
 def test_defaults_out_of_the_box():
@@ -51,7 +52,7 @@ def test_unknown_rotation_model_lists_valid_names():
 @pytest.mark.parametrize("r", [[6378137.0 + 11e3, 0, 0], [1e6, -2e6, 6.2e6],
                                [-4e6, 3e6, -4.0e6], [0.0, 0.0, 6356752.0 + 100], [42164e3, 1, 0]])
 def test_scalar_geodetic_equals_geodesy(r):
-    phi, lam, h = _geodetic_scalar(*r)
+    phi, lam, h = geodesy.ecef_to_geodetic_point(*r)
     lat, lon, hh = geodesy.ecef_to_geodetic(np.array(r))
     # same algorithm, plain floats vs numpy: equal to rounding (1e-12 deg ~ 0.1 um)
     assert abs(np.degrees(phi) - lat) < 1e-12 and abs(np.degrees(lam) - lon) < 1e-12
@@ -124,9 +125,6 @@ def test_include_limits_the_fields():
 
 
 def test_shadow_factor_behind_and_before_the_earth():
-    from envcore.environment import domain
-    if domain("ephemeris") is None or domain("effects") is None:
-        pytest.skip("needs envcore.ephemeris and envcore.effects")
     env = Environment()
     sun = env.at(0.0, [7e6, 0, 0], include=["ephemeris"]).sun_ecef_m
     u = sun / np.linalg.norm(sun)
@@ -138,10 +136,6 @@ def test_shadow_factor_behind_and_before_the_earth():
 def test_sunlit_shortcut_equals_the_shadow_model():
     """The one-point path's shadow factor (shadow.factor_point, plain floats) is the shadow
     model's, to the bit (the same operations in the same order)."""
-    from envcore.environment import domain
-    if domain("ephemeris") is None or domain("effects") is None:
-        pytest.skip("needs envcore.ephemeris and envcore.effects")
-    from envcore.effects import shadow
     env = Environment()
     rng = np.random.default_rng(3)
     dirs = rng.normal(size=(300, 3))

@@ -3,11 +3,14 @@ ceiling (every amount of gas zero, also for a table atmosphere), turbulence afte
 (DrydenTurbulence.record = stepping), the epoch's ISO string without ERFA per call."""
 from __future__ import annotations
 
+import zlib
+
 import numpy as np
 import pytest
 
-from envcore import Environment, Epoch, OutOfDomainError
-from envcore.environment import _IsoDay, _is_amount, _iso_datetime64, domain
+from envcore import Environment, Epoch, OutOfDomainError, geodesy, wind
+from envcore.environment.policies import is_amount
+from envcore.timescales import IsoDayCache, iso_utc_datetime64
 
 R_EQ = 6378137.0
 TABLE = {"alt_m": [0.0, 10000.0, 20000.0], "temperature_K": [288.15, 223.25, 216.65],
@@ -15,13 +18,11 @@ TABLE = {"alt_m": [0.0, 10000.0, 20000.0], "temperature_K": [288.15, 223.25, 216
 
 
 def _amounts(state):
-    return {k: v for k, v in state.__dict__.items() if _is_amount(k) and v is not None}
+    return {k: v for k, v in state.__dict__.items() if is_amount(k) and v is not None}
 
 
 @pytest.mark.parametrize("model", ["us76", "nrlmsise00"])
 def test_vacuum_zeroes_every_amount_of_gas(model):
-    if domain("atmosphere") is None:
-        pytest.skip("needs envcore.atmosphere")
     env = Environment({"atmosphere": model})
     top = env.at(0.0, [R_EQ + 1000e3 - 1.0, 0.0, 0.0], include=["atmosphere"]).atmosphere
     for r in ([R_EQ + 1200e3, 0.0, 0.0], np.array([[R_EQ + 1200e3, 0.0, 0.0]])):
@@ -71,8 +72,6 @@ def test_table_atmosphere_above_its_top():
 
 
 def test_magnetic_rotation_option_is_the_environments():
-    if domain("magnetic") is None:
-        pytest.skip("needs envcore.magnetic")
     a = Environment({"magnetic": {"model": "wmm2025", "rotation": "era"}})
     b = Environment()
     r = [R_EQ + 1e4, 1e5, 2e5]
@@ -83,12 +82,6 @@ def test_magnetic_rotation_option_is_the_environments():
 # ------------------------------------------------------------------------- turbulence gaps
 @pytest.mark.parametrize("gap_steps", [3, 16, 17, 2500])
 def test_turbulence_after_a_gap_equals_stepping(gap_steps):
-    wind = domain("wind")
-    if wind is None:
-        pytest.skip("needs envcore.wind")
-    import zlib
-
-    from envcore import geodesy
     cfg = {"wind": {"mean": "none", "turbulence": "dryden", "seed": 3, "dt_s": 0.01}}
     r, v = [R_EQ + 800.0, 0.0, 0.0], [0.0, 60.0, 5.0]
     env = Environment(cfg)
@@ -111,22 +104,22 @@ def test_turbulence_after_a_gap_equals_stepping(gap_steps):
 # ---------------------------------------------------------------------------- ISO strings
 def test_iso_of_one_epoch_equals_datetime64():
     env = Environment()
-    iso = _IsoDay()
+    iso = IsoDayCache()
     rng = np.random.default_rng(4)
     secs = np.concatenate([rng.uniform(0, 400 * 86400, 3000), [0.0, 86400.0 - 1e-7, 86400.0,
                            86399.9999995, 1.0e-6, 0.01 * 123457]])
     for s in secs:
         t = env.epoch_at(float(s))
-        assert iso(t) == _iso_datetime64(t), s
+        assert iso(t) == iso_utc_datetime64(t), s
 
 
 def test_iso_across_a_leap_second():
     """The day of a leap second (2016-12-31, 86401 s) always takes the datetime64 path."""
-    iso = _IsoDay()
+    iso = IsoDayCache()
     start = Epoch("2016-12-31T23:59:58Z")
     for s in np.arange(0.0, 4.0, 0.25):
         t = start + float(s)
-        assert iso(t) == _iso_datetime64(t), s
+        assert iso(t) == iso_utc_datetime64(t), s
     assert iso._day is None or iso._day[2] == "2017-01-01"
     t = Epoch("2017-01-01T10:00:00.5Z")
     assert iso(t) == iso(t) == "2017-01-01T10:00:00.500000Z"

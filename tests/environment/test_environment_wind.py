@@ -4,11 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from envcore import Environment, InputError, geodesy
-from envcore.environment import domain
-
-wind = domain("wind")
-pytestmark = pytest.mark.skipif(wind is None, reason="needs envcore.wind")
+from envcore import Environment, InputError, geodesy, wind
 
 CFG = {"wind": {"mean": "log-profile", "speed_ref_m_s": 8.0, "turbulence": "dryden",
                 "seed": 7, "intensity": "moderate", "dt_s": 0.01}}

@@ -10,7 +10,7 @@ interpolated; only the fast part is computed per call:
   for the interpolated UT1 (IERS 2010 eq. 5.15, ERFA ``era00``'s two-part arithmetic). Over
   30 min the largest second derivatives (13.7-d nutation, ~0.5") give < 3e-11 rad of
   interpolation error, plus the kinks of the daily EOP table (UT1, pole): measured < 1.5e-10
-  rad; tests/environment/test_fastframe.py checks < 3e-10 rad (0.06 mas) against
+  rad; tests/environment/test_rotation_cache.py checks < 3e-10 rad (0.06 mas) against
   ``rotation.gcrs_to_itrs_matrix`` over a year of random epochs.
 - Sun and Moon (GCRS) from ``envcore.ephemeris.position`` at nodes every ``BODY_GRID_S``
   seconds, 4-point Lagrange interpolation (error < 1 mm for the Moon at 10-min spacing, far below
@@ -23,12 +23,15 @@ import threading
 
 import numpy as np
 
-from .timescales import Epoch
+from .. import ephemeris, rotation
+from ..constants import ERA_AT_J2000_TURNS
+from ..constants import ERA_RATE_MINUS_ONE_TURNS_PER_UT1_DAY as ERA_RATE_FRAC
+from ..constants import J2000_JD as _J2000
+from ..constants import SECONDS_PER_DAY as _DAY
+from ..timescales import Epoch
 
 ROT_GRID_S = 1800.0
 BODY_GRID_S = 600.0
-_J2000 = 2451545.0
-_DAY = 86400.0
 _MAX_NODES = 256
 
 
@@ -36,7 +39,7 @@ def _era(u1: float, u2: float) -> float:
     """Earth Rotation Angle (rad) from a two-part UT1 Julian date (ERFA era00)."""
     t = u1 + (u2 - _J2000) if u1 > u2 else u2 + (u1 - _J2000)
     f = math.fmod(u1, 1.0) + math.fmod(u2, 1.0)
-    theta = 2.0 * math.pi * (f + 0.7790572732640 + 0.00273781191135448 * t)
+    theta = 2.0 * math.pi * (f + ERA_AT_J2000_TURNS + ERA_RATE_FRAC * t)
     return theta % (2.0 * math.pi)
 
 
@@ -57,10 +60,9 @@ class FrameCache:
         node = self._rot.get(k)
         if node is not None:
             return node
-        from . import rotation
         days = k * ROT_GRID_S / _DAY
         whole = math.floor(days)
-        t = Epoch._from_tt(np.array(_J2000 + whole), np.array(days - whole))
+        t = Epoch.from_tt(np.array(_J2000 + whole), np.array(days - whole))
         u1, u2 = t.jd2("ut1")
         tt1, tt2 = t.jd2("tt")
         ut1_minus_tt_s = float(((u1 - tt1) + (u2 - tt2)) * _DAY)
@@ -140,8 +142,8 @@ class FrameCache:
         d1 = np.array([lut[i + 1][2] for i in ki]).reshape(k.shape)
         dut = d0 + u * (d1 - d0)
         u1, u2 = np.asarray(tt1, float), np.asarray(tt2, float) + dut / _DAY
-        era = (2.0 * np.pi * (np.fmod(u1, 1.0) + np.fmod(u2, 1.0) + 0.7790572732640
-                              + 0.00273781191135448 * ((u1 - _J2000) + u2))) % (2.0 * np.pi)
+        era = (2.0 * np.pi * (np.fmod(u1, 1.0) + np.fmod(u2, 1.0) + ERA_AT_J2000_TURNS
+                              + ERA_RATE_FRAC * ((u1 - _J2000) + u2))) % (2.0 * np.pi)
         c, sn = np.cos(era), np.sin(era)
         r3 = np.zeros(k.shape + (3, 3))
         r3[..., 0, 0] = c
@@ -202,11 +204,10 @@ class FrameCache:
         out = np.empty((2, 4, 3))
         missing = [j for j in range(4) if (k0 - 1 + j) not in self._bodies]
         if missing:
-            from . import ephemeris
             ks = np.array([k0 - 1 + j for j in missing], dtype=float)
             days = ks * BODY_GRID_S / _DAY
             whole = np.floor(days)
-            t = Epoch._from_tt(_J2000 + whole, days - whole)
+            t = Epoch.from_tt(_J2000 + whole, days - whole)
             sun = np.asarray(ephemeris.position("sun", t, source=self.source, frame="eci"))
             moon = np.asarray(ephemeris.position("moon", t, source=self.source, frame="eci"))
             with self._lock:

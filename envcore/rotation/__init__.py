@@ -26,11 +26,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._validate import as_vectors
-from .constants import ARCSEC_RAD, EARTH_ROTATION_RATE_RAD_S
-from .errors import InputError
-from .registry import ModelInfo, lookup
-from .timescales import Epoch
+from .._validate import as_vectors
+from ..constants import ARCSEC_RAD, EARTH_ROTATION_RATE_RAD_S
+from ..errors import InputError
+from ..registry import ModelInfo, lookup
+from ..timescales import Epoch
 
 _GRID_DAYS = 1.0
 _ORDER = 6

@@ -1,13 +1,12 @@
 """The fast path's cached rotation and Sun/Moon equal the direct envcore functions within the
-stated interpolation tolerances (envcore/_fastframe.py)."""
+stated interpolation tolerances (envcore.rotation.cache)."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from envcore import Environment, Epoch, rotation
-from envcore._fastframe import FrameCache
-from envcore.environment import domain
+from envcore import Environment, Epoch, ephemeris, rotation
+from envcore.rotation.cache import FrameCache
 
 T0 = Epoch("2026-01-01T00:00:00Z")
 SECONDS = np.random.default_rng(7).uniform(0, 365 * 86400, 60)
@@ -24,16 +23,13 @@ def test_rotation_within_3e_10_rad(model):
 
 
 def test_sun_and_moon_within_1_m():
-    eph = domain("ephemeris")
-    if eph is None:
-        pytest.skip("needs envcore.ephemeris")
     fc = FrameCache("iau2006", "analytic")
     for s in SECONDS[:30]:
         t = T0 + float(s)
         sun, moon = fc.sun_moon_gcrs(t)
         # 4-point Lagrange on 10-min nodes: ~1e-2 m for the Sun at 1.5e11 m, < 1e-3 m Moon
-        assert np.linalg.norm(sun - eph.position("sun", t)) < 1.0
-        assert np.linalg.norm(moon - eph.position("moon", t)) < 1.0
+        assert np.linalg.norm(sun - ephemeris.position("sun", t)) < 1.0
+        assert np.linalg.norm(moon - ephemeris.position("moon", t)) < 1.0
 
 
 @pytest.mark.parametrize("iso", ["2026-01-01T00:00:00Z", "2026-07-01T12:00:00Z",
@@ -59,10 +55,8 @@ def test_many_epochs_from_the_caches():
     fc = FrameCache("iau2006", "analytic")
     t = T0 + np.linspace(0.0, 7200.0, 40)
     assert np.abs(fc.gcrs_to_itrs_many(t) - rotation.gcrs_to_itrs_matrix(t)).max() < 3e-10
-    eph = domain("ephemeris")
-    if eph is not None:
-        sun, moon = fc.sun_moon_gcrs_many(t)
-        assert np.linalg.norm(sun - eph.position("sun", t), axis=-1).max() < 1.0
-        assert np.linalg.norm(moon - eph.position("moon", t), axis=-1).max() < 1.0
+    sun, moon = fc.sun_moon_gcrs_many(t)
+    assert np.linalg.norm(sun - ephemeris.position("sun", t), axis=-1).max() < 1.0
+    assert np.linalg.norm(moon - ephemeris.position("moon", t), axis=-1).max() < 1.0
     # a year of epochs spans too many nodes: the caller goes to envcore.rotation directly
     assert fc.gcrs_to_itrs_many(T0 + SECONDS) is None

@@ -1,0 +1,72 @@
+"""The environment's policies at the edges of its models (explicit, never silent).
+
+- ``atmosphere.above_top = "vacuum"`` (default): points above the atmosphere model's validity
+  ceiling (for ``table``, the table's last altitude) get every amount of gas 0 - pressure,
+  density, effective density (NRLMSISE-00) and the number densities - and the gas's own
+  properties of the ceiling: temperature, speed of sound, mean molar mass, dynamic and
+  kinematic viscosity (finite, so that an orbit still samples cleanly; mu/rho has no vacuum
+  value, so a Reynolds number is formed from the zero density, not from it); ``"error"``
+  raises OutOfDomainError instead.
+- ``magnetic.above_top = "extrapolate"`` (default): above the WMM's 850 km ceiling the model's
+  internal-field potential is evaluated upward (what orbit tools do; accuracy degrades with
+  external fields), never outside its 5-year span; ``"error"`` raises OutOfDomainError.
+"""
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from ..atmosphere import PointKernel, table
+from ..registry import ModelInfo
+
+
+def vacuum(state, zero: Callable[[Any], Any]):
+    """The vacuum policy on an AtmosphereState evaluated at (or below) the model's ceiling:
+    ``zero(value)`` applied to every quantity that measures the amount of gas (pressure,
+    density, effective density, the number densities), which are 0 in vacuum; the
+    properties of the gas itself (temperature, speed of sound, mean molar mass, dynamic and
+    kinematic viscosity, exospheric temperature) stay the ceiling's, so that an orbit samples
+    finite values (the kinematic viscosity mu/rho has no vacuum value; a Reynolds number must
+    be formed from the zero density, not from it)."""
+    kwargs = {}
+    for f in dataclasses.fields(state):
+        val = getattr(state, f.name)
+        if val is not None and is_amount(f.name):
+            val = zero(val)
+        kwargs[f.name] = val if (val is None or isinstance(val, (str, float)) or np.ndim(val)
+                                 ) else np.asarray(val)[()]
+    return type(state)(**kwargs)
+
+
+def is_amount(name: str) -> bool:
+    """Whether an AtmosphereState field measures an amount of gas (0 in vacuum)."""
+    return (name in ("pressure_Pa", "density_kg_m3", "effective_density_kg_m3")
+            or name.startswith(("density_", "number_density_")))
+
+
+def atmosphere_ceiling(info: ModelInfo, options: dict,
+                       kernel: PointKernel | None) -> float | None:
+    """The atmosphere model's validity ceiling (m) for the vacuum policy, or None: the
+    registry's, or for ``table`` (validity "table") the top of the environment's own table
+    (its point kernel's, or from the table itself when no kernel covers it, e.g. with the
+    geoid; None when the table is missing: evaluation names that)."""
+    top = info.validity.get("alt_m", (None, None))[1]
+    if isinstance(top, str):
+        if kernel is not None:
+            return kernel.hi_m
+        if options.get("table") is None:
+            return None
+        return float(table.nodes_from_options(options)[0][-1])
+    return None if top is None else float(top)
+
+
+def magnetic_extrapolates(above_top: str, info: ModelInfo, h_max_m: float,
+                          allow_extrapolation: bool) -> bool:
+    """Whether the extrapolate policy applies: above the model's height ceiling, the policy
+    "extrapolate", and the caller did not already ask for it."""
+    top = info.validity.get("alt_m", (None, None))[1]
+    return (above_top == "extrapolate" and top is not None and h_max_m > top
+            and not allow_extrapolation)
