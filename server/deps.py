@@ -12,8 +12,10 @@ from __future__ import annotations
 import hmac
 from typing import Annotated, Any, Callable
 
-from fastapi import Depends, Query, Request
+from fastapi import APIRouter, Depends, Query, Request
 from fastapi.responses import Response
+from starlette._utils import get_route_path
+from starlette.routing import Match
 
 from envcore.environment import Environment
 from envcore.errors import InputError
@@ -120,3 +122,14 @@ def epoch_q(description: str | None = None):
 
 def lat_q(default=...):
     return q(default, description="geodetic latitude, deg", minimum=-90.0, maximum=90.0)
+
+
+class Router(APIRouter):
+    """An APIRouter for one URL prefix that tells a path outside its prefix at once: the app
+    tries its routers in turn for every request, and without this each router would match the
+    path against every one of its routes first (~3 us each)."""
+
+    def matches(self, scope):
+        if self.prefix and not get_route_path(scope).startswith(self.prefix):
+            return Match.NONE, {}
+        return super().matches(scope)

@@ -11,16 +11,15 @@ from __future__ import annotations
 
 from typing import Optional
 
-from fastapi import APIRouter
 
 import envcore.atmosphere as atmosphere
 
 from .. import schemas as S
 from ..checks import match_length, model_options, parse_epoch, query_options
-from ..deps import Context, Ctx, env_q, epoch_q, lat_q, q, scale_q
+from ..deps import Context, Ctx, Router, env_q, epoch_q, lat_q, q, scale_q
 from ..docs import body_doc
 
-router = APIRouter(prefix="/v1/atmosphere", tags=["atmosphere"])
+router = Router(prefix="/v1/atmosphere", tags=["atmosphere"])
 _DECLARED = frozenset({"model", "alt_m", "lat_deg", "lon_deg", "epoch", "scale", "environment"})
 
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 from typing import Optional
 
 import numpy as np
-from fastapi import APIRouter, Query
+from fastapi import Query
 
 import envcore.atmosphere
 from envcore._validate import as_float_array, as_vectors, check_range, first_index
@@ -19,11 +19,11 @@ from envcore.errors import InputError, OutOfDomainError
 from .. import schemas as S
 from ..checks import (check_finite, finite_result, match_length, model_options, one_of,
                       parse_epoch, query_list, query_vector)
-from ..deps import MATRIX_DOC, VECTOR_DOC, Context, Ctx, env_q, epoch_q, q, scale_q
+from ..deps import MATRIX_DOC, VECTOR_DOC, Context, Ctx, Router, env_q, epoch_q, q, scale_q
 from ..limits import POSITION_LIMIT_M, SPEED_LIMIT_M_S
 from ..docs import body_doc
 
-router = APIRouter(prefix="/v1/effects", tags=["effects"])
+router = Router(prefix="/v1/effects", tags=["effects"])
 
 _R_MIN_M = 6356752.314245 - 1000.0     # WGS84 polar radius less 1 km, as envcore.gravity
 

@@ -5,7 +5,7 @@ import dataclasses
 from typing import Optional
 
 import numpy as np
-from fastapi import APIRouter, Depends, Path, Query
+from fastapi import Depends, Path, Query
 
 from envcore import geodesy
 from envcore._validate import as_float_array, as_vectors
@@ -14,13 +14,13 @@ from envcore.errors import InputError
 from .. import codec
 from .. import schemas as S
 from ..checks import match_length, parse_epoch, query_list, query_vector
-from ..deps import VECTOR_DOC, Context, Ctx, epoch_q, lat_q, q, require_key, scale_q
+from ..deps import VECTOR_DOC, Context, Ctx, Router, epoch_q, lat_q, q, require_key, scale_q
 from ..errors import PayloadTooLarge, ServiceError
 from ..limits import (POSITION_LIMIT_M, SPEED_LIMIT_M_S, TIME_OFFSET_LIMIT_S, check_table_sizes,
                       check_time_offset)
 from ..docs import body_doc
 
-router = APIRouter(prefix="/v1/environments", tags=["environments"])
+router = Router(prefix="/v1/environments", tags=["environments"])
 NAME = Path(description="environment name (letters, digits, '-', '_', '.')", examples=["default"],
             json_schema_extra={"pattern": S.ENV_NAME_PATTERN})
 

@@ -5,17 +5,16 @@ from __future__ import annotations
 from typing import Optional
 
 import numpy as np
-from fastapi import APIRouter
 
 import envcore.ephemeris as ephemeris
 from envcore.registry import lookup
 
 from .. import schemas as S
 from ..checks import one_of, parse_epoch
-from ..deps import Context, Ctx, env_q, epoch_q, q, scale_q
+from ..deps import Context, Ctx, Router, env_q, epoch_q, q, scale_q
 from ..docs import body_doc
 
-router = APIRouter(prefix="/v1/ephemeris", tags=["ephemeris"])
+router = Router(prefix="/v1/ephemeris", tags=["ephemeris"])
 
 
 def _ephemeris(ctx: Ctx, body, epoch, scale, source, frame, env_name) -> dict:

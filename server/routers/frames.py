@@ -4,7 +4,6 @@ from __future__ import annotations
 from typing import Optional
 
 import numpy as np
-from fastapi import APIRouter
 
 from envcore import rotation
 from envcore._validate import as_vectors
@@ -13,11 +12,11 @@ from envcore.registry import lookup
 
 from .. import schemas as S
 from ..checks import match_length, parse_epoch, query_vector
-from ..deps import VECTOR_DOC, Context, Ctx, env_q, epoch_q, q, scale_q
+from ..deps import VECTOR_DOC, Context, Ctx, Router, env_q, epoch_q, q, scale_q
 from ..limits import POSITION_LIMIT_M, SPEED_LIMIT_M_S
 from ..docs import body_doc
 
-router = APIRouter(prefix="/v1/frames", tags=["frames"])
+router = Router(prefix="/v1/frames", tags=["frames"])
 _FRAMES = {"gcrs": "gcrs", "eci": "gcrs", "itrs": "itrs", "ecef": "itrs"}
 
 

@@ -7,18 +7,18 @@ from __future__ import annotations
 
 from typing import Optional
 
-from fastapi import APIRouter, Query
+from fastapi import Query
 
 from envcore import geodesy
 from envcore._validate import as_vectors
 
 from .. import schemas as S
 from ..checks import match_length, query_vector
-from ..deps import VECTOR_DOC, Context, Ctx, env_q, lat_q, q
+from ..deps import VECTOR_DOC, Context, Ctx, Router, env_q, lat_q, q
 from ..limits import POSITION_LIMIT_M
 from ..docs import body_doc
 
-router = APIRouter(prefix="/v1/geodesy", tags=["geodesy"])
+router = Router(prefix="/v1/geodesy", tags=["geodesy"])
 
 
 def _ell(ctx: Ctx, ellipsoid, env_name):

@@ -6,7 +6,6 @@ from __future__ import annotations
 from typing import Optional
 
 import numpy as np
-from fastapi import APIRouter
 
 import envcore.gravity as gravity
 from envcore import geodesy
@@ -15,11 +14,11 @@ from envcore.errors import InputError
 
 from .. import schemas as S
 from ..checks import match_length, model_options, parse_epoch, query_options, query_vector
-from ..deps import VECTOR_DOC, Context, Ctx, env_q, epoch_q, q, scale_q
+from ..deps import VECTOR_DOC, Context, Ctx, Router, env_q, epoch_q, q, scale_q
 from ..limits import POSITION_LIMIT_M
 from ..docs import body_doc
 
-router = APIRouter(prefix="/v1/gravity", tags=["gravity"])
+router = Router(prefix="/v1/gravity", tags=["gravity"])
 _DECLARED = frozenset({"model", "r_ecef_m", "epoch", "scale", "environment"})
 
 

@@ -6,16 +6,16 @@ from __future__ import annotations
 
 from typing import Optional
 
-from fastapi import APIRouter, Query
+from fastapi import Query
 
 import envcore.magnetic as magnetic
 
 from .. import schemas as S
 from ..checks import match_length, model_options, parse_epoch, query_options
-from ..deps import Context, Ctx, env_q, epoch_q, lat_q, q, scale_q
+from ..deps import Context, Ctx, Router, env_q, epoch_q, lat_q, q, scale_q
 from ..docs import body_doc
 
-router = APIRouter(prefix="/v1/magnetic", tags=["magnetic"])
+router = Router(prefix="/v1/magnetic", tags=["magnetic"])
 _DECLARED = frozenset({"model", "lat_deg", "lon_deg", "alt_m", "epoch", "scale", "environment"})
 
 

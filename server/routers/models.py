@@ -3,13 +3,14 @@ from __future__ import annotations
 
 from typing import Any
 
-from fastapi import APIRouter, Path
+from fastapi import Path
 
 from .. import catalogue as cat
 from .. import schemas as S
+from ..deps import Router
 from ..errors import NotFound
 
-router = APIRouter(prefix="/v1/models", tags=["models"])
+router = Router(prefix="/v1/models", tags=["models"])
 
 
 @router.get("", response_model=S.Catalogue)

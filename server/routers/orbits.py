@@ -5,19 +5,18 @@ from __future__ import annotations
 from typing import Optional
 
 import numpy as np
-from fastapi import APIRouter
 
 from envcore.errors import InputError
 from envcore.orbits import tle
 
 from .. import schemas as S
 from ..checks import parse_epoch
-from ..deps import Context, Ctx, env_q, epoch_q, q, scale_q
+from ..deps import Context, Ctx, Router, env_q, epoch_q, q, scale_q
 from ..errors import PayloadTooLarge
 from ..limits import MAX_TLES, check_points
 from ..docs import body_doc
 
-router = APIRouter(prefix="/v1/orbits", tags=["orbits"])
+router = Router(prefix="/v1/orbits", tags=["orbits"])
 
 
 def _satellites(b: dict) -> list:

@@ -21,11 +21,12 @@ from __future__ import annotations
 import asyncio
 import time
 
-from fastapi import APIRouter, WebSocket, WebSocketDisconnect
+from fastapi import WebSocket, WebSocketDisconnect
 
 from envcore._validate import vector3
 from envcore.errors import EnvcoreError, InputError
 
+from ..deps import Router
 from ..errors import ServiceError, error_body, internal_error
 from ..limits import max_norm
 from ..offload import OFFLOAD_BYTES, Offloader
@@ -33,7 +34,7 @@ from ..scene_hub import SceneHub, Subscriber, encode_state, states_message
 from ..sockets import (Connection, check_id, check_seq, check_t, decode, dumps, key_ok,
                        open_socket, receive, send, send_error, state, time_of, when)
 
-router = APIRouter()
+router = Router(prefix="/v1/scene")
 
 
 SCENE_MODES = ("both", "publish", "subscribe")
@@ -133,7 +134,7 @@ def _scene_message(ws, env, payload, binary, mode, can_publish) -> tuple[list, b
     return _check_states(env, msg)
 
 
-@router.websocket("/v1/scene/{environment}")
+@router.websocket("/{environment}")
 async def scene_stream(ws: WebSocket, environment: str):
     mode = ws.query_params.get("mode", "both")
     env = await open_socket(ws, environment)

@@ -20,12 +20,13 @@ import dataclasses
 import msgpack
 import msgspec
 import numpy as np
-from fastapi import APIRouter, WebSocket, WebSocketDisconnect
+from fastapi import WebSocket, WebSocketDisconnect
 
 from envcore._validate import as_vectors, vector3
 from envcore.errors import EnvcoreError, InputError
 
 from .. import codec
+from ..deps import Router
 from ..errors import ServiceError, internal_error
 from ..limits import max_norm
 from ..offload import OFFLOAD_BYTES, OFFLOAD_POINTS, Offloader
@@ -33,7 +34,7 @@ from ..scene_hub import SceneHub
 from ..sockets import (Connection, check_id, check_seq, decode, dumps, key_ok, open_socket,
                        receive, send_error, state, when)
 
-router = APIRouter()
+router = Router(prefix="/v1/stream")
 _msgspec_json = msgspec.json.Encoder()
 
 
@@ -187,7 +188,7 @@ async def _reader(ws, queue: asyncio.Queue) -> None:
         await queue.put(None)
 
 
-@router.websocket("/v1/stream/{environment}")
+@router.websocket("/{environment}")
 async def vehicle_stream(ws: WebSocket, environment: str):
     env = await open_socket(ws, environment)
     if env is None:

@@ -3,17 +3,16 @@ from __future__ import annotations
 
 from typing import Optional
 
-from fastapi import APIRouter
 
 from envcore import rotation
 from envcore.timescales import SCALES, Epoch
 
 from .. import schemas as S
 from ..checks import parse_epoch
-from ..deps import Context, env_q, epoch_q, scale_q
+from ..deps import Context, Router, env_q, epoch_q, scale_q
 from ..docs import body_doc
 
-router = APIRouter(prefix="/v1/time", tags=["time"])
+router = Router(prefix="/v1/time", tags=["time"])
 
 
 def _time(t: Epoch) -> dict:

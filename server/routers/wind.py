@@ -5,17 +5,16 @@ from __future__ import annotations
 
 from typing import Optional
 
-from fastapi import APIRouter
 
 import envcore.wind as wind
 
 from .. import schemas as S
 from ..checks import finite_result, match_length, model_options, parse_epoch, query_options
-from ..deps import Context, Ctx, env_q, epoch_q, lat_q, q, scale_q
+from ..deps import Context, Ctx, Router, env_q, epoch_q, lat_q, q, scale_q
 from ..docs import body_doc
 
 
-router = APIRouter(prefix="/v1/wind", tags=["wind"])
+router = Router(prefix="/v1/wind", tags=["wind"])
 _DECLARED = frozenset({"model", "alt_m", "lat_deg", "lon_deg", "epoch", "scale", "environment"})
 
 
