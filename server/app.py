@@ -11,8 +11,23 @@ from . import docs, errors
 from .deps import ROUTE_DEPS
 from .limits import BodyLimitMiddleware
 from .offload import Offloader, default_threads
-from .routers import (atmosphere, effects, environments, ephemeris, frames, geodesy, gravity,
-                      health, magnetic, models, orbits, scene, stream, time, wind)
+from .routers import (
+    atmosphere,
+    effects,
+    environments,
+    ephemeris,
+    frames,
+    geodesy,
+    gravity,
+    health,
+    magnetic,
+    models,
+    orbits,
+    scene,
+    stream,
+    time,
+    wind,
+)
 from .scene_hub import SceneHub
 from .settings import Settings
 from .store import EnvironmentStore

@@ -10,7 +10,8 @@ FastAPI runs a plain function dependency in a worker thread, ~50 us per request.
 from __future__ import annotations
 
 import hmac
-from typing import Annotated, Any, Callable
+from collections.abc import Callable
+from typing import Annotated, Any
 
 from fastapi import APIRouter, Depends, Query, Request
 from fastapi.responses import Response
@@ -95,9 +96,9 @@ async def require_key(request: Request) -> None:
 # parameters, so that generated requests (schemathesis) reach the models.
 _NUM = r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?"
 VECTOR_PATTERN = rf"^\s*{_NUM}\s*,\s*{_NUM}\s*,\s*{_NUM}\s*$"
-VECTOR_DOC = {"pattern": VECTOR_PATTERN, "examples": ["7000000,0,0"]}
+VECTOR_DOC: dict[str, Any] = {"pattern": VECTOR_PATTERN, "examples": ["7000000,0,0"]}
 MATRIX_PATTERN = rf"^\s*{_NUM}(\s*,\s*{_NUM}){{8}}\s*$"
-MATRIX_DOC = {"pattern": MATRIX_PATTERN, "examples": ["100,0,0,0,200,0,0,0,300"]}
+MATRIX_DOC: dict[str, Any] = {"pattern": MATRIX_PATTERN, "examples": ["100,0,0,0,200,0,0,0,300"]}
 
 
 def q(default=None, *, description: str | None = None, alias: str | None = None, **schema):

@@ -20,7 +20,8 @@ are touched on the loop only.
 """
 from __future__ import annotations
 
-from typing import Callable, TypeVar
+from collections.abc import Callable
+from typing import TypeVar
 
 import anyio.to_thread
 from anyio import CapacityLimiter

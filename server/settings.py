@@ -1,21 +1,21 @@
 """Service settings, read from ``ENVCORE_*`` environment variables (or given directly).
 
-| variable                     | default                 | meaning                                   |
-|------------------------------|-------------------------|-------------------------------------------|
-| ENVCORE_HOST                 | 127.0.0.1               | bind address of ``envcore serve``         |
-| ENVCORE_PORT                 | 8000                    | port                                      |
-| ENVCORE_DATA_DIR             | ./var/envcore           | where the environment store lives         |
-| ENVCORE_API_KEY              | (none)                  | if set, writes need header X-API-Key      |
-| ENVCORE_CORS_ORIGINS         | (none: CORS closed)     | comma-separated origins, or ``*``         |
-| ENVCORE_MAX_POINTS           | 1000000                 | points per request                        |
-| ENVCORE_MAX_BODY_BYTES       | 67108864 (64 MiB)       | request body size (413 above)             |
-| ENVCORE_MAX_WS_MESSAGE_BYTES | 1048576                 | one WebSocket message                     |
-| ENVCORE_MAX_WS_CONNECTIONS   | 256                     | open WebSocket connections                |
-| ENVCORE_MAX_ENVIRONMENTS     | 1000                    | stored environments                       |
-| ENVCORE_MAX_ENVIRONMENT_BYTES| 1048576                 | one environment configuration (as JSON)   |
-| ENVCORE_MAX_TABLE_ROWS       | 10000                   | rows of a table (atmosphere/wind tables)  |
-| ENVCORE_SCENE_STALE_S        | 10                      | a vehicle silent this long is "stale"     |
-| ENVCORE_COMPUTE_THREADS      | 0 (= cores, at most 8)  | threads for large batches (server/offload)|
+| variable                     | default                 | meaning                                 |
+|------------------------------|-------------------------|-----------------------------------------|
+| ENVCORE_HOST                 | 127.0.0.1               | bind address of ``envcore serve``       |
+| ENVCORE_PORT                 | 8000                    | port                                    |
+| ENVCORE_DATA_DIR             | ./var/envcore           | where the environment store lives       |
+| ENVCORE_API_KEY              | (none)                  | if set, writes need header X-API-Key    |
+| ENVCORE_CORS_ORIGINS         | (none: CORS closed)     | comma-separated origins, or ``*``       |
+| ENVCORE_MAX_POINTS           | 1000000                 | points per request                      |
+| ENVCORE_MAX_BODY_BYTES       | 67108864 (64 MiB)       | request body size (413 above)           |
+| ENVCORE_MAX_WS_MESSAGE_BYTES | 1048576                 | one WebSocket message                   |
+| ENVCORE_MAX_WS_CONNECTIONS   | 256                     | open WebSocket connections              |
+| ENVCORE_MAX_ENVIRONMENTS     | 1000                    | stored environments                     |
+| ENVCORE_MAX_ENVIRONMENT_BYTES| 1048576                 | one environment configuration (as JSON) |
+| ENVCORE_MAX_TABLE_ROWS       | 10000                   | rows of a table (atmosphere, wind)      |
+| ENVCORE_SCENE_STALE_S        | 10                      | a vehicle silent this long is "stale"   |
+| ENVCORE_COMPUTE_THREADS      | 0 (= cores, at most 8)  | threads for large batches (offload.py)  |
 """
 from __future__ import annotations
 
@@ -46,7 +46,7 @@ class Settings:
     extra: dict = field(default_factory=dict)
 
     @classmethod
-    def from_env(cls, environ=None, **overrides) -> "Settings":
+    def from_env(cls, environ=None, **overrides) -> Settings:
         """Settings from ``ENVCORE_*`` variables; ``overrides`` win. Bad values raise
         ValueError naming the variable."""
         environ = os.environ if environ is None else environ
@@ -80,7 +80,7 @@ class Settings:
             raise ValueError("ENVCORE_COMPUTE_THREADS must be 0 (one per core) or positive")
         return s
 
-    def with_(self, **changes) -> "Settings":
+    def with_(self, **changes) -> Settings:
         return replace(self, **changes)
 
     @property

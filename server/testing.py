@@ -70,7 +70,7 @@ class LiveServer:
         self.args = tuple(args)               # more uvicorn options (e.g. --ws-max-size)
         self.proc: subprocess.Popen | None = None
 
-    def start(self) -> "LiveServer":
+    def start(self) -> LiveServer:
         env = dict(os.environ)
         env.update({"ENVCORE_DATA_DIR": self.data_dir, "ENVCORE_PORT": str(self.port)})
         env.update(self.extra_env)

@@ -9,9 +9,6 @@ range), equal batch lengths here.
 """
 from __future__ import annotations
 
-from typing import Optional
-
-
 import envcore.atmosphere as atmosphere
 
 from .. import schemas as S
@@ -35,12 +32,12 @@ def _atmosphere(ctx: Ctx, model, alt, lat, lon, epoch, scale, env_name, options)
 
 @router.get("", response_model=S.AtmosphereResponse, responses=S.ERRORS)
 async def atmosphere_get(ctx: Context, alt_m: float,
-                         model: Optional[str] = q(None, description="us76, isa2, isa3, "
+                         model: str | None = q(None, description="us76, isa2, isa3, "
                                                   "nrlmsise00, ... (see /v1/models)",
                                                   enum=S.ATMOSPHERE_MODELS),
                          lat_deg: float = lat_q(0.0), lon_deg: float = 0.0,
-                         epoch: Optional[str] = epoch_q(), scale: str = scale_q(),
-                         environment_: Optional[str] = env_q()):
+                         epoch: str | None = epoch_q(), scale: str = scale_q(),
+                         environment_: str | None = env_q()):
     """Atmosphere at one point; model options (f107, f107a, ap, ...) as further parameters."""
     return ctx.answer(_atmosphere(ctx, model, alt_m, lat_deg, lon_deg, epoch, scale,
                                   environment_, query_options(ctx.request.query_params,

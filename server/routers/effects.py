@@ -6,8 +6,6 @@ row), POST for batches. Results are envcore's own (``envcore.effects.shadow.fact
 """
 from __future__ import annotations
 
-from typing import Optional
-
 import numpy as np
 from fastapi import Query
 
@@ -17,11 +15,19 @@ from envcore.effects import drag, gravity_gradient, shadow, srp
 from envcore.errors import InputError, OutOfDomainError
 
 from .. import schemas as S
-from ..checks import (check_finite, finite_result, match_length, model_options, one_of,
-                      parse_epoch, query_list, query_vector)
+from ..checks import (
+    check_finite,
+    finite_result,
+    match_length,
+    model_options,
+    one_of,
+    parse_epoch,
+    query_list,
+    query_vector,
+)
 from ..deps import MATRIX_DOC, VECTOR_DOC, Context, Ctx, Router, env_q, epoch_q, q, scale_q
-from ..limits import POSITION_LIMIT_M, SPEED_LIMIT_M_S
 from ..docs import body_doc
+from ..limits import POSITION_LIMIT_M, SPEED_LIMIT_M_S
 
 router = Router(prefix="/v1/effects", tags=["effects"])
 
@@ -43,7 +49,7 @@ def _position(name: str, r) -> np.ndarray:
     return r
 
 
-def _matrix(text: Optional[str], field: str):
+def _matrix(text: str | None, field: str):
     """Nine comma-separated numbers (row by row) -> a 3x3 array; None stays None."""
     if text is None:
         return None
@@ -74,12 +80,12 @@ def _shadow(ctx: Ctx, r, epoch, scale, model, occulters, env_name) -> dict:
 async def shadow_get(ctx: Context,
                      r_eci_m: str = q(..., description="x,y,z (m, GCRS), outside the Earth",
                                       **VECTOR_DOC),
-                     epoch: Optional[str] = epoch_q(), scale: str = scale_q(),
+                     epoch: str | None = epoch_q(), scale: str = scale_q(),
                      model: str = q("conical", description="conical or cylindrical",
                                     enum=S.SHADOW_MODELS),
                      occulters: str = Query("earth,moon", description="comma-separated: "
                                             "earth, moon"),
-                     environment_: Optional[str] = env_q()):
+                     environment_: str | None = env_q()):
     """Shadow factor (1 = full sunlight, 0 = umbra) with the Earth and the Moon occulting."""
     return ctx.answer(_shadow(ctx, query_vector(r_eci_m, "r_eci_m"), epoch, scale, model,
                               query_list(occulters), environment_))
@@ -127,19 +133,19 @@ def _srp(ctx: Ctx, b: dict) -> dict:
 async def srp_get(ctx: Context,
                   r_eci_m: str = q(..., description="x,y,z (m, GCRS), outside the Earth",
                                    **VECTOR_DOC),
-                  epoch: Optional[str] = epoch_q(), scale: str = scale_q(),
+                  epoch: str | None = epoch_q(), scale: str = scale_q(),
                   model: str = q("cannonball", description="cannonball or flat_plate",
                                  enum=S.SRP_MODELS),
                   area_m2: float = q(1.0, minimum=0.0), cr: float = q(1.3, minimum=0.0,
                                                                        maximum=2.0),
-                  normal: Optional[str] = q(None, description="x,y,z", **VECTOR_DOC),
+                  normal: str | None = q(None, description="x,y,z", **VECTOR_DOC),
                   reflectivity: float = q(0.3, minimum=0.0, maximum=1.0),
                   two_sided: bool = True,
-                  mass_kg: Optional[float] = q(None, minimum=1e-12),
-                  shadow: Optional[str] = q("conical", description="conical, cylindrical or "
+                  mass_kg: float | None = q(None, minimum=1e-12),
+                  shadow: str | None = q("conical", description="conical, cylindrical or "
                                             "none (always lit)",
                                             enum=[*S.SHADOW_MODELS, "none", "null"]),
-                  environment_: Optional[str] = env_q()):
+                  environment_: str | None = env_q()):
     """Solar radiation pressure force (N, ECI), with the shadow factor; acceleration with
     mass_kg. ``shadow=none`` for always lit."""
     return ctx.answer(_srp(ctx, {
@@ -192,16 +198,16 @@ def _drag(ctx: Ctx, b: dict) -> dict:
 async def drag_get(ctx: Context,
                    r_m: str = q(..., description="x,y,z (m), outside the Earth", **VECTOR_DOC),
                    v_m_s: str = q(..., description="vx,vy,vz (m/s)", **VECTOR_DOC),
-                   epoch: Optional[str] = epoch_q(), scale: str = scale_q(),
+                   epoch: str | None = epoch_q(), scale: str = scale_q(),
                    frame: str = q("eci", description="eci (GCRS) or ecef (ITRS)",
                                   enum=["eci", "ecef"]),
                    cd: float = q(2.2, minimum=0.0), area_m2: float = q(1.0, minimum=0.0),
-                   mass_kg: Optional[float] = q(None, minimum=1e-12),
-                   density_kg_m3: Optional[float] = q(None, minimum=0.0),
-                   atmosphere: Optional[str] = q(None, description="atmosphere model (default: "
+                   mass_kg: float | None = q(None, minimum=1e-12),
+                   density_kg_m3: float | None = q(None, minimum=0.0),
+                   atmosphere: str | None = q(None, description="atmosphere model (default: "
                                                  "the environment's)",
                                                  enum=S.ATMOSPHERE_MODELS),
-                   environment_: Optional[str] = env_q()):
+                   environment_: str | None = env_q()):
     """Aerodynamic drag force (N, in ``frame``) with the velocity relative to the rotating
     atmosphere. Density: ``density_kg_m3`` if given, else the ``atmosphere`` model if named,
     else the environment's air with its policies (geoid heights, and above the model's
@@ -239,12 +245,12 @@ async def gg_get(ctx: Context,
                  inertia_kg_m2: str = q(..., description="Ixx,Ixy,Ixz,Iyx,...,Izz",
                                         **MATRIX_DOC),
                  r_m: str = q(..., description="x,y,z (m), outside the Earth", **VECTOR_DOC),
-                 dcm_body_from_frame: Optional[str] = q(None, description="nine numbers",
+                 dcm_body_from_frame: str | None = q(None, description="nine numbers",
                                                         **MATRIX_DOC),
                  model: str = q("point", description="point, or any gravity model (r in "
                                 "ECEF)", enum=S.GRAVITY_MODELS),
-                 epoch: Optional[str] = epoch_q(), scale: str = scale_q(),
-                 environment_: Optional[str] = env_q()):
+                 epoch: str | None = epoch_q(), scale: str = scale_q(),
+                 environment_: str | None = env_q()):
     """Gravity-gradient torque (N m, body axes) on a rigid body."""
     return ctx.answer(_gg(ctx, {
         "inertia_kg_m2": _matrix(inertia_kg_m2, "inertia_kg_m2"),

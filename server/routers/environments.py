@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import dataclasses
-from typing import Optional
 
 import numpy as np
 from fastapi import Depends, Path, Query
@@ -15,10 +14,15 @@ from .. import codec
 from .. import schemas as S
 from ..checks import match_length, parse_epoch, query_list, query_vector
 from ..deps import VECTOR_DOC, Context, Ctx, Router, epoch_q, lat_q, q, require_key, scale_q
-from ..errors import PayloadTooLarge, ServiceError
-from ..limits import (POSITION_LIMIT_M, SPEED_LIMIT_M_S, TIME_OFFSET_LIMIT_S, check_table_sizes,
-                      check_time_offset)
 from ..docs import body_doc
+from ..errors import PayloadTooLarge, ServiceError
+from ..limits import (
+    POSITION_LIMIT_M,
+    SPEED_LIMIT_M_S,
+    TIME_OFFSET_LIMIT_S,
+    check_table_sizes,
+    check_time_offset,
+)
 
 router = Router(prefix="/v1/environments", tags=["environments"])
 NAME = Path(description="environment name (letters, digits, '-', '_', '.')", examples=["default"],
@@ -122,20 +126,20 @@ def _sample(ctx: Ctx, name, t, epoch, scale, r, v, lat, lon, alt, include, vehic
 
 @router.get("/{name}/sample", response_model=S.SampleResponse, responses=S.ERRORS)
 async def sample_get(ctx: Context, name: str = NAME,
-                     t: Optional[float] = q(None, description="seconds since the "
+                     t: float | None = q(None, description="seconds since the "
                                             "environment's epoch",
                                             minimum=-TIME_OFFSET_LIMIT_S,
                                             maximum=TIME_OFFSET_LIMIT_S),
-                     epoch: Optional[str] = epoch_q("absolute epoch instead of t"),
+                     epoch: str | None = epoch_q("absolute epoch instead of t"),
                      scale: str = scale_q(),
-                     r_ecef_m: Optional[str] = q(None, description="x,y,z (m)", **VECTOR_DOC),
-                     v_ecef_m_s: Optional[str] = q(None, description="vx,vy,vz (m/s)",
+                     r_ecef_m: str | None = q(None, description="x,y,z (m)", **VECTOR_DOC),
+                     v_ecef_m_s: str | None = q(None, description="vx,vy,vz (m/s)",
                                                    **VECTOR_DOC),
-                     lat_deg: Optional[float] = lat_q(None), lon_deg: Optional[float] = None,
-                     alt_m: Optional[float] = None,
-                     include: Optional[str] = Query(None, description="comma-separated "
+                     lat_deg: float | None = lat_q(None), lon_deg: float | None = None,
+                     alt_m: float | None = None,
+                     include: str | None = Query(None, description="comma-separated "
                                                     "fields (default all)"),
-                     vehicle: Optional[str] = q(None, minLength=1, maxLength=128,
+                     vehicle: str | None = q(None, minLength=1, maxLength=128,
                                                 description="vehicle id: steps its "
                                                 "turbulence (stateful per vehicle)")):
     """Everything a vehicle needs at one state: geodetic position, atmosphere, wind, gravity

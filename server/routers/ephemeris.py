@@ -2,8 +2,6 @@
 with the environment's rotation model), at one epoch (GET) or many (POST)."""
 from __future__ import annotations
 
-from typing import Optional
-
 import numpy as np
 
 import envcore.ephemeris as ephemeris
@@ -33,13 +31,13 @@ def _ephemeris(ctx: Ctx, body, epoch, scale, source, frame, env_name) -> dict:
 @router.get("", response_model=S.EphemerisResponse, responses=S.ERRORS)
 async def ephemeris_get(ctx: Context,
                         body: str = q(..., description="sun or moon", enum=S.BODIES),
-                        epoch: Optional[str] = epoch_q(), scale: str = scale_q(),
-                        source: Optional[str] = q(None, description="analytic, de405, de421 "
+                        epoch: str | None = epoch_q(), scale: str = scale_q(),
+                        source: str | None = q(None, description="analytic, de405, de421 "
                                                   "(default: the environment's)",
                                                   enum=S.EPHEMERIS_SOURCES),
                         frame: str = q("eci", description="eci (GCRS) or ecef (ITRS)",
                                        enum=["eci", "ecef"]),
-                        environment_: Optional[str] = env_q()):
+                        environment_: str | None = env_q()):
     """Geocentric position of the Sun or the Moon (m), in ECI (GCRS) or ECEF (ITRS, with the
     environment's rotation model)."""
     return ctx.answer(_ephemeris(ctx, body, epoch, scale, source, frame, environment_))

@@ -1,8 +1,6 @@
 """/v1/frames/transform: position (and velocity) between GCRS (ECI) and ITRS (ECEF)."""
 from __future__ import annotations
 
-from typing import Optional
-
 import numpy as np
 
 from envcore import rotation
@@ -13,8 +11,8 @@ from envcore.registry import lookup
 from .. import schemas as S
 from ..checks import match_length, parse_epoch, query_vector
 from ..deps import VECTOR_DOC, Context, Ctx, Router, env_q, epoch_q, q, scale_q
-from ..limits import POSITION_LIMIT_M, SPEED_LIMIT_M_S
 from ..docs import body_doc
+from ..limits import POSITION_LIMIT_M, SPEED_LIMIT_M_S
 
 router = Router(prefix="/v1/frames", tags=["frames"])
 _FRAMES = {"gcrs": "gcrs", "eci": "gcrs", "itrs": "itrs", "ecef": "itrs"}
@@ -62,12 +60,12 @@ async def transform_get(ctx: Context,
                         to_frame: str = q(..., description="gcrs|eci or itrs|ecef",
                                           enum=S.FRAMES),
                         r_m: str = q(..., description="x,y,z in metres", **VECTOR_DOC),
-                        v_m_s: Optional[str] = q(None, description="vx,vy,vz in m/s",
+                        v_m_s: str | None = q(None, description="vx,vy,vz in m/s",
                                                  **VECTOR_DOC),
-                        epoch: Optional[str] = epoch_q(), scale: str = scale_q(),
-                        model: Optional[str] = q(None, description="rotation model",
+                        epoch: str | None = epoch_q(), scale: str = scale_q(),
+                        model: str | None = q(None, description="rotation model",
                                                  enum=S.ROTATION_MODELS),
-                        environment_: Optional[str] = env_q()):
+                        environment_: str | None = env_q()):
     """Position (and velocity) between GCRS (ECI) and ITRS (ECEF), with the rotation matrix."""
     return ctx.answer(_transform(ctx, from_frame, to_frame, query_vector(r_m, "r_m"),
                                  query_vector(v_m_s, "v_m_s", required=False), epoch, scale,

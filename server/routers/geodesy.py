@@ -5,8 +5,6 @@ latitude within [-90, 90], under their own names); the service adds the equal ba
 """
 from __future__ import annotations
 
-from typing import Optional
-
 from fastapi import Query
 
 from envcore import geodesy
@@ -15,8 +13,8 @@ from envcore._validate import as_vectors
 from .. import schemas as S
 from ..checks import match_length, query_vector
 from ..deps import VECTOR_DOC, Context, Ctx, Router, env_q, lat_q, q
-from ..limits import POSITION_LIMIT_M
 from ..docs import body_doc
+from ..limits import POSITION_LIMIT_M
 
 router = Router(prefix="/v1/geodesy", tags=["geodesy"])
 
@@ -37,8 +35,8 @@ _ELL_Q = q(None, description="wgs84 or grs80 (default: the environment's, else w
 
 @router.get("/geodetic-to-ecef", response_model=S.EcefResponse, responses=S.ERRORS)
 async def to_ecef_get(ctx: Context, lat_deg: float = lat_q(), lon_deg: float = Query(...),
-                      alt_m: float = 0.0, ellipsoid: Optional[str] = _ELL_Q,
-                      environment_: Optional[str] = _ENV_Q):
+                      alt_m: float = 0.0, ellipsoid: str | None = _ELL_Q,
+                      environment_: str | None = _ENV_Q):
     """Geodetic latitude, longitude (deg) and ellipsoidal height (m) -> ECEF (m)."""
     return ctx.answer({"r_ecef_m": geodesy.geodetic_to_ecef(
         lat_deg, lon_deg, alt_m, _ell(ctx, ellipsoid, environment_))})
@@ -58,8 +56,8 @@ async def to_ecef_post(ctx: Context):
 @router.get("/ecef-to-geodetic", response_model=S.GeodeticResponse, responses=S.ERRORS)
 async def to_geodetic_get(ctx: Context,
                           r_ecef_m: str = q(..., description="x,y,z in metres", **VECTOR_DOC),
-                          ellipsoid: Optional[str] = _ELL_Q,
-                          environment_: Optional[str] = _ENV_Q):
+                          ellipsoid: str | None = _ELL_Q,
+                          environment_: str | None = _ENV_Q):
     """ECEF (m) -> geodetic latitude, longitude (deg) and ellipsoidal height (m)."""
     return ctx.answer(_to_geodetic(ctx, query_vector(r_ecef_m, "r_ecef_m"), ellipsoid,
                                    environment_))

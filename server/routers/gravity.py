@@ -3,8 +3,6 @@
 and its options from that environment; explicit values win."""
 from __future__ import annotations
 
-from typing import Optional
-
 import numpy as np
 
 import envcore.gravity as gravity
@@ -15,8 +13,8 @@ from envcore.errors import InputError
 from .. import schemas as S
 from ..checks import match_length, model_options, parse_epoch, query_options, query_vector
 from ..deps import VECTOR_DOC, Context, Ctx, Router, env_q, epoch_q, q, scale_q
-from ..limits import POSITION_LIMIT_M
 from ..docs import body_doc
+from ..limits import POSITION_LIMIT_M
 
 router = Router(prefix="/v1/gravity", tags=["gravity"])
 _DECLARED = frozenset({"model", "r_ecef_m", "epoch", "scale", "environment"})
@@ -46,11 +44,11 @@ def _gravity(ctx: Ctx, model, r, epoch, scale, env_name, options) -> dict:
 async def gravity_get(ctx: Context,
                       r_ecef_m: str = q(..., description="x,y,z in metres (ECEF)",
                                         **VECTOR_DOC),
-                      model: Optional[str] = q(None, description="point, j2, zonal6, "
+                      model: str | None = q(None, description="point, j2, zonal6, "
                                                "spherical_harmonics, ... (see /v1/models)",
                                                enum=S.GRAVITY_MODELS),
-                      epoch: Optional[str] = epoch_q(), scale: str = scale_q(),
-                      environment_: Optional[str] = env_q()):
+                      epoch: str | None = epoch_q(), scale: str = scale_q(),
+                      environment_: str | None = env_q()):
     """Gravitational acceleration (ECEF and NED, m/s^2) at one point; options (degree, ...) as
     further parameters."""
     return ctx.answer(_gravity(ctx, model, query_vector(r_ecef_m, "r_ecef_m"), epoch, scale,

@@ -4,8 +4,6 @@ epoch from that environment; explicit values win. The inputs are checked by
 ``envcore.magnetic.field`` itself."""
 from __future__ import annotations
 
-from typing import Optional
-
 from fastapi import Query
 
 import envcore.magnetic as magnetic
@@ -32,10 +30,10 @@ def _magnetic(ctx: Ctx, model, lat, lon, alt, epoch, scale, env_name, options) -
 @router.get("", response_model=S.MagneticResponse, responses=S.ERRORS)
 async def magnetic_get(ctx: Context, lat_deg: float = lat_q(), lon_deg: float = Query(...),
                        alt_m: float = 0.0,
-                       model: Optional[str] = q(None, description="wmm2010, wmm2015, "
+                       model: str | None = q(None, description="wmm2010, wmm2015, "
                                                 "wmm2020, wmm2025", enum=S.MAGNETIC_MODELS),
-                       epoch: Optional[str] = epoch_q(), scale: str = scale_q(),
-                       environment_: Optional[str] = env_q()):
+                       epoch: str | None = epoch_q(), scale: str = scale_q(),
+                       environment_: str | None = env_q()):
     """Geomagnetic field (NED components, intensity, inclination, declination) at one point."""
     return ctx.answer(_magnetic(ctx, model, lat_deg, lon_deg, alt_m, epoch, scale, environment_,
                                 query_options(ctx.request.query_params, _DECLARED)))

@@ -2,8 +2,6 @@
 epochs, in TEME, ITRS (ECEF) or GCRS (ECI) (``envcore.orbits.tle.propagate``)."""
 from __future__ import annotations
 
-from typing import Optional
-
 import numpy as np
 
 from envcore.errors import InputError
@@ -12,9 +10,9 @@ from envcore.orbits import tle
 from .. import schemas as S
 from ..checks import parse_epoch
 from ..deps import Context, Ctx, Router, env_q, epoch_q, q, scale_q
+from ..docs import body_doc
 from ..errors import PayloadTooLarge
 from ..limits import MAX_TLES, check_points
-from ..docs import body_doc
 
 router = Router(prefix="/v1/orbits", tags=["orbits"])
 
@@ -63,10 +61,10 @@ async def tle_get(ctx: Context,
                                  examples=[S.TLE_EXAMPLE[0]]),
                   line2: str = q(..., description="TLE line 2", pattern=S.TLE_LINE2_PATTERN,
                                  examples=[S.TLE_EXAMPLE[1]]),
-                  epoch: Optional[str] = epoch_q(), scale: str = scale_q(),
+                  epoch: str | None = epoch_q(), scale: str = scale_q(),
                   frame: str = q("gcrs", description="teme, itrs (ECEF) or gcrs (ECI)",
                                  enum=S.TLE_FRAMES),
-                  name: Optional[str] = None, environment_: Optional[str] = env_q()):
+                  name: str | None = None, environment_: str | None = env_q()):
     """SGP4 state (m, m/s) of one TLE at one epoch, in TEME, ITRS (ECEF) or GCRS (ECI)."""
     return ctx.answer(_tle(ctx, {"line1": line1, "line2": line2, "name": name, "epoch": epoch,
                                  "scale": scale, "frame": frame, "environment": environment_}))

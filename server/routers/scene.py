@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import asyncio
 import time
+from functools import partial
 
 from fastapi import WebSocket, WebSocketDisconnect
 
@@ -31,8 +32,22 @@ from ..errors import ServiceError, error_body, internal_error
 from ..limits import max_norm
 from ..offload import OFFLOAD_BYTES, Offloader
 from ..scene_hub import SceneHub, Subscriber, encode_state, states_message
-from ..sockets import (Connection, check_id, check_seq, check_t, decode, dumps, key_ok,
-                       open_socket, receive, send, send_error, state, time_of, when)
+from ..sockets import (
+    Connection,
+    check_id,
+    check_seq,
+    check_t,
+    decode,
+    dumps,
+    key_ok,
+    open_socket,
+    receive,
+    send,
+    send_error,
+    state,
+    time_of,
+    when,
+)
 
 router = Router(prefix="/v1/scene")
 
@@ -173,7 +188,7 @@ async def scene_stream(ws: WebSocket, environment: str):
                     # a large batch is decoded, checked and serialised in a compute thread;
                     # the hub (and every socket) is touched on the loop only
                     checked, batch = await offload.run(
-                        lambda: _scene_message(ws, env, payload, binary, mode, can_publish),
+                        partial(_scene_message, ws, env, payload, binary, mode, can_publish),
                         heavy=len(payload) >= OFFLOAD_BYTES)
                     for body in _publish_checked(env, hub, checked, batch, published):
                         await send(ws, {"type": "error", "seq": None, "error": body}, binary)
@@ -201,7 +216,7 @@ async def _drain(ws: WebSocket, sub: Subscriber, hub: SceneHub, env_name: str,
         while True:
             try:
                 await asyncio.wait_for(sub.event.wait(), timeout=check_s)
-            except asyncio.TimeoutError:
+            except TimeoutError:
                 pass
             sub.event.clear()
             frags, sub.pending = list(sub.pending.values()), {}

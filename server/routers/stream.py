@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import asyncio
 import dataclasses
+from functools import partial
 
 import msgpack
 import msgspec
@@ -31,8 +32,19 @@ from ..errors import ServiceError, internal_error
 from ..limits import max_norm
 from ..offload import OFFLOAD_BYTES, OFFLOAD_POINTS, Offloader
 from ..scene_hub import SceneHub
-from ..sockets import (Connection, check_id, check_seq, decode, dumps, key_ok, open_socket,
-                       receive, send_error, state, when)
+from ..sockets import (
+    Connection,
+    check_id,
+    check_seq,
+    decode,
+    dumps,
+    key_ok,
+    open_socket,
+    receive,
+    send_error,
+    state,
+    when,
+)
 
 router = Router(prefix="/v1/stream")
 _msgspec_json = msgspec.json.Encoder()
@@ -119,6 +131,10 @@ def _prepare(ws, env, payload, binary, can_publish) -> _Job:
         return _Job(seq=seq, binary=binary, error=internal_error(exc))
 
 
+def _prepare_all(ws, env, items: list, can_publish: bool) -> list:
+    return [_prepare(ws, env, payload, binary, can_publish) for payload, binary in items]
+
+
 def _batchable(env, job) -> bool:
     return (job.error is None and job.t is not None
             and env.config["wind"]["turbulence"] == "none")
@@ -172,6 +188,12 @@ def _encode_reply(msg: dict, binary: bool):
         return codec.pack(msg) if binary else dumps(msg)
 
 
+def _encoded_sample(env, job):
+    """The encoded answer of one job evaluated alone (a large array message)."""
+    return _encode_reply({"type": "sample", "seq": job.seq, "id": job.vid,
+                          "sample": _body(env, job)}, job.binary)
+
+
 async def _reply(ws, job, body) -> None:
     out = _encode_reply({"type": "sample", "seq": job.seq, "id": job.vid, "sample": body},
                         job.binary)
@@ -214,9 +236,8 @@ async def vehicle_stream(ws: WebSocket, environment: str):
                         break
                     items.append(nxt)
                 # large messages are decoded in a compute thread
-                jobs = await offload.run(
-                    lambda: [_prepare(ws, env, p, b, can_publish) for p, b in items],
-                    heavy=any(len(p) >= OFFLOAD_BYTES for p, _ in items))
+                jobs = await offload.run(partial(_prepare_all, ws, env, items, can_publish),
+                                         heavy=any(len(p) >= OFFLOAD_BYTES for p, _ in items))
                 await _run(ws, env, jobs, hub, published, offload)
         except (WebSocketDisconnect, RuntimeError, OSError):
             pass
@@ -246,21 +267,19 @@ async def _run(ws, env, jobs, hub, published, offload: Offloader) -> None:
                    and jobs[i + len(group)].include == job.include):
                 group.append(jobs[i + len(group)])
         if len(group) >= OFFLOAD_POINTS:
-            bodies = await offload.run(lambda: _evaluate(env, group))
+            bodies = await offload.run(partial(_evaluate, env, group))
         elif len(group) >= MIN_BATCH:
             bodies = _evaluate(env, group)
         else:
             bodies = [None] * len(group)
-        for j, body in zip(group, bodies):
+        for j, body in zip(group, bodies, strict=True):
             if body is None and _points(j.r) >= OFFLOAD_POINTS:   # one large array message
-                out = await _guarded(ws, j, lambda: _encode_reply(
-                    {"type": "sample", "seq": j.seq, "id": j.vid, "sample": _body(env, j)},
-                    j.binary), offload)
+                out = await _guarded(ws, j, partial(_encoded_sample, env, j), offload)
                 if out is not None:
                     await (ws.send_bytes(out) if j.binary else ws.send_text(out))
                 continue      # (array messages are never published: publish needs one point)
             if body is None:
-                body = await _guarded(ws, j, lambda: _body(env, j))
+                body = await _guarded(ws, j, partial(_body, env, j))
                 if body is None:
                     continue
             if j.publish:

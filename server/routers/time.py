@@ -1,9 +1,6 @@
 """/v1/time: one epoch (GET) or many (POST) in every time scale, with ERA and GMST."""
 from __future__ import annotations
 
-from typing import Optional
-
-
 from envcore import rotation
 from envcore.timescales import SCALES, Epoch
 
@@ -25,9 +22,9 @@ def _time(t: Epoch) -> dict:
 
 @router.get("", response_model=S.TimeResponse, responses=S.ERRORS)
 async def time_get(ctx: Context,
-                   epoch: Optional[str] = epoch_q(S.EPOCH_DOC + " (or now, when no "
+                   epoch: str | None = epoch_q(S.EPOCH_DOC + " (or now, when no "
                                                   "environment is named)"),
-                   scale: str = scale_q(), environment_: Optional[str] = env_q()):
+                   scale: str = scale_q(), environment_: str | None = env_q()):
     """One epoch in every time scale (UTC, TAI, TT, UT1, TDB), with ERA and GMST."""
     env = ctx.environment(environment_) if environment_ is not None else None
     return ctx.answer(_time(parse_epoch(epoch, scale, env)))

@@ -3,16 +3,12 @@ many (POST). Turbulence is stateful per vehicle: it comes with the vehicle strea
 environment samples."""
 from __future__ import annotations
 
-from typing import Optional
-
-
 import envcore.wind as wind
 
 from .. import schemas as S
 from ..checks import finite_result, match_length, model_options, parse_epoch, query_options
 from ..deps import Context, Ctx, Router, env_q, epoch_q, lat_q, q, scale_q
 from ..docs import body_doc
-
 
 router = Router(prefix="/v1/wind", tags=["wind"])
 _DECLARED = frozenset({"model", "alt_m", "lat_deg", "lon_deg", "epoch", "scale", "environment"})
@@ -29,11 +25,11 @@ def _wind(ctx: Ctx, model, alt, lat, lon, epoch, scale, env_name, options) -> di
 
 @router.get("", response_model=S.WindResponse, responses=S.ERRORS)
 async def wind_get(ctx: Context, alt_m: float,
-                   model: Optional[str] = q(None, description="none, constant, log-profile, "
+                   model: str | None = q(None, description="none, constant, log-profile, "
                                             "table", enum=S.WIND_MODELS),
                    lat_deg: float = lat_q(0.0), lon_deg: float = 0.0,
-                   epoch: Optional[str] = epoch_q(), scale: str = scale_q(),
-                   environment_: Optional[str] = env_q()):
+                   epoch: str | None = epoch_q(), scale: str = scale_q(),
+                   environment_: str | None = env_q()):
     """Mean wind (NED, m/s; speed; direction it blows from). Turbulence is stateful per
     vehicle: it comes with the vehicle stream and the environment samples."""
     return ctx.answer(_wind(ctx, model, alt_m, lat_deg, lon_deg, epoch, scale, environment_,

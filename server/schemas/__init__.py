@@ -17,10 +17,10 @@ document, so that generated requests reach the models):
 - **batch sizes** (``maxItems``) are the point limit, answered 413 by the handlers; the served
   document carries the configured ENVCORE_MAX_POINTS (``LIMIT_KEY`` marks where).
 """
+from ..limits import MAX_TLES  # noqa: F401
 from ._base import *  # noqa: F401,F403
 from ._base import LIMIT_KEY, MAX_POINTS  # noqa: F401
 from .domains import *  # noqa: F401,F403
 from .effects import *  # noqa: F401,F403
 from .environments import *  # noqa: F401,F403
 from .frames import *  # noqa: F401,F403
-from ..limits import MAX_TLES  # noqa: F401

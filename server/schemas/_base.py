@@ -2,7 +2,7 @@
 matrices, epochs, names from envcore's registries, the error body, the service's own answers."""
 from __future__ import annotations
 
-from typing import Annotated, Any, Optional, Union
+from typing import Annotated, Any
 
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag
 
@@ -18,13 +18,12 @@ from envcore import environment as _environment
 from envcore import geodesy, rotation
 from envcore.timescales import SCALES
 
-from ..limits import POSITION_LIMIT_M, SPEED_LIMIT_M_S, TIME_OFFSET_LIMIT_S
+from ..limits import POSITION_LIMIT_M, SPEED_LIMIT_M_S
 from ..settings import Settings
 
-
 # Response fields (anything the models answer).
-FloatOrList = Union[float, list[float]]
-Vectors = Union[list[float], list[list[float]]]
+FloatOrList = float | list[float]
+Vectors = list[float] | list[list[float]]
 
 EPOCH_DOC = ("ISO-8601 UTC string(s) ('2026-12-12T12:00:00Z') or Julian date(s) in `scale`; "
              "default: the environment's epoch")
@@ -84,7 +83,7 @@ def numbers(lo: float | None = None, hi: float | None = None):
     bounds = {k: v for k, v in (("minimum", lo), ("maximum", hi)) if v is not None}
     item = Annotated[float, doc(**bounds)] if bounds else float
     batch = Annotated[list[item], Field(json_schema_extra=_points_max())]
-    return Annotated[Union[Annotated[item, Tag("one")], Annotated[batch, Tag("many")]],
+    return Annotated[Annotated[item, Tag("one")] | Annotated[batch, Tag("many")],
                      Discriminator(_one_or_many)]
 
 
@@ -98,7 +97,7 @@ def vectors(limit: float | None = None):
     within [-limit, limit] documented."""
     one = _vec3(limit)
     batch = Annotated[list[one], Field(min_length=1, json_schema_extra=_points_max())]
-    return Annotated[Union[Annotated[one, Tag("one")], Annotated[batch, Tag("many")]],
+    return Annotated[Annotated[one, Tag("one")] | Annotated[batch, Tag("many")],
                      Discriminator(_vector_or_vectors)]
 
 
@@ -106,7 +105,7 @@ def matrices():
     """One 3x3 matrix (3 rows of 3 numbers) or a batch of them."""
     one = Annotated[list[_vec3(None)], Field(min_length=3, max_length=3)]
     batch = Annotated[list[one], Field(min_length=1, json_schema_extra=_points_max())]
-    return Annotated[Union[Annotated[one, Tag("one")], Annotated[batch, Tag("many")]],
+    return Annotated[Annotated[one, Tag("one")] | Annotated[batch, Tag("many")],
                      Discriminator(lambda v: "many" if isinstance(v, list) and v and
                                    isinstance(v[0], list) and v[0] and
                                    isinstance(v[0][0], list) else "one")]
@@ -116,14 +115,13 @@ Position = vectors(POSITION_LIMIT_M)
 Velocity = vectors(SPEED_LIMIT_M_S)
 Latitude = numbers(-90.0, 90.0)
 Numbers = numbers()
-EpochIn = Optional[Union[
-    Annotated[str, doc(examples=[EPOCH_EXAMPLE])], float,
-    Annotated[list[str], Field(json_schema_extra=_points_max())],
-    Annotated[list[float], Field(json_schema_extra=_points_max())]]]
+EpochIn = (Annotated[str, doc(examples=[EPOCH_EXAMPLE])] | float
+           | Annotated[list[str], Field(json_schema_extra=_points_max())]
+           | Annotated[list[float], Field(json_schema_extra=_points_max())] | None)
 Scale = names(SCALES)
 ENV_NAME_PATTERN = _environment.NAME_RE.pattern
 ENV_NAME = doc(pattern=ENV_NAME_PATTERN, examples=["default"])
-EnvName = Optional[Annotated[str, ENV_NAME]]
+EnvName = Annotated[str, ENV_NAME] | None
 
 
 def options_field(description: str, *registries):
@@ -143,12 +141,13 @@ class Open(BaseModel):
 class ErrorBody(BaseModel):
     type: str = Field(description="error class, e.g. InputError, OutOfDomainError, NotFound")
     detail: str = Field(description="what is wrong and how to fix it")
-    field: Optional[str] = None
-    index: Optional[Union[int, list[int]]] = None
-    valid_range: Optional[list[Any]] = None
+    field: str | None = None
+    index: int | list[int] | None = None
+    valid_range: list[Any] | None = None
 
 
-ERRORS = {s: {"model": ErrorBody} for s in (401, 404, 413, 415, 422, 503)}
+ERRORS: dict[int | str, dict[str, Any]] = {
+    s: {"model": ErrorBody} for s in (401, 404, 413, 415, 422, 503)}
 
 
 # ----------------------------------------------------------------------------- meta

@@ -1,7 +1,8 @@
-"""Schemas of the model endpoints: /v1/atmosphere, /v1/gravity, /v1/magnetic, /v1/ephemeris, /v1/wind."""
+"""Schemas of the model endpoints: /v1/atmosphere, /v1/gravity, /v1/magnetic, /v1/ephemeris,
+/v1/wind."""
 from __future__ import annotations
 
-from typing import Any, Optional, Union
+from typing import Any
 
 from pydantic import Field
 
@@ -10,13 +11,32 @@ import envcore.gravity
 import envcore.magnetic
 import envcore.wind
 
-from ._base import *  # noqa: F403 - the building blocks
-from ._base import EPOCH_DOC, Open, Strict, options_field
+from ._base import (
+    ATMOSPHERE_MODELS,
+    BODIES,
+    EPHEMERIS_SOURCES,
+    EPOCH_DOC,
+    GRAVITY_MODELS,
+    MAGNETIC_MODELS,
+    WIND_MODELS,
+    EnvName,
+    EpochIn,
+    FloatOrList,
+    Latitude,
+    Numbers,
+    Open,
+    Position,
+    Scale,
+    Strict,
+    Vectors,
+    names,
+    options_field,
+)
 
 
 # ----------------------------------------------------------------------------- domains
 class AtmosphereRequest(Strict):
-    model: Optional[names(ATMOSPHERE_MODELS)] = Field(
+    model: names(ATMOSPHERE_MODELS) | None = Field(
         None, description="us76, isa2, isa3, nrlmsise00, ... (default: the environment's)")
     alt_m: Numbers
     lat_deg: Latitude = 0.0
@@ -24,7 +44,7 @@ class AtmosphereRequest(Strict):
     epoch: EpochIn = Field(None, description=EPOCH_DOC)
     scale: Scale = "utc"
     environment: EnvName = None
-    options: dict[str, Union[float, int, str, bool]] = options_field(
+    options: dict[str, float | int | str | bool] = options_field(
         "model parameters, e.g. f107, f107a, ap", envcore.atmosphere.MODELS)
 
 
@@ -37,13 +57,13 @@ class AtmosphereResponse(Open):
 
 
 class GravityRequest(Strict):
-    model: Optional[names(GRAVITY_MODELS)] = Field(
+    model: names(GRAVITY_MODELS) | None = Field(
         None, description="point, j2, zonal6, spherical_harmonics, ...")
     r_ecef_m: Position
     epoch: EpochIn = Field(None, description=EPOCH_DOC)
     scale: Scale = "utc"
     environment: EnvName = None
-    options: dict[str, Union[float, int, str, bool]] = options_field(
+    options: dict[str, float | int | str | bool] = options_field(
         "model parameters, e.g. degree", envcore.gravity.MODELS)
 
 
@@ -54,7 +74,7 @@ class GravityResponse(Open):
 
 
 class MagneticRequest(Strict):
-    model: Optional[names(MAGNETIC_MODELS)] = Field(
+    model: names(MAGNETIC_MODELS) | None = Field(
         None, description="wmm2010, wmm2015, wmm2020, wmm2025")
     lat_deg: Latitude
     lon_deg: Numbers
@@ -62,7 +82,7 @@ class MagneticRequest(Strict):
     epoch: EpochIn = Field(None, description=EPOCH_DOC)
     scale: Scale = "utc"
     environment: EnvName = None
-    options: dict[str, Union[float, int, str, bool]] = options_field(
+    options: dict[str, float | int | str | bool] = options_field(
         "model parameters, e.g. allow_extrapolation", envcore.magnetic.MODELS)
 
 
@@ -77,7 +97,7 @@ class EphemerisRequest(Strict):
     body: names(BODIES) = Field(description="sun or moon")
     epoch: EpochIn = Field(None, description=EPOCH_DOC)
     scale: Scale = "utc"
-    source: Optional[names(EPHEMERIS_SOURCES)] = Field(
+    source: names(EPHEMERIS_SOURCES) | None = Field(
         None, description="analytic or de405 (default: the environment's)")
     frame: names(("eci", "ecef")) = Field("eci", description="eci (GCRS) or ecef (ITRS)")
     environment: EnvName = None
@@ -92,7 +112,7 @@ class EphemerisResponse(Open):
 
 
 class WindRequest(Strict):
-    model: Optional[names(WIND_MODELS)] = Field(
+    model: names(WIND_MODELS) | None = Field(
         None, description="mean wind: none, constant, log-profile, table (default: the "
         "environment's)")
     alt_m: Numbers

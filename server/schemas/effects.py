@@ -1,13 +1,34 @@
 """Schemas of /v1/effects (shadow, SRP, drag, gravity-gradient torque) and /v1/orbits (TLE)."""
 from __future__ import annotations
 
-from typing import Annotated, Any, Optional
+from typing import Annotated, Any
 
 from pydantic import ConfigDict, Field
 
 from ..limits import MAX_TLES
-from ._base import *  # noqa: F403 - the building blocks
-from ._base import EPOCH_DOC, Open, Strict, doc, matrices, numbers, vectors
+from ._base import (
+    ATMOSPHERE_MODELS,
+    EPOCH_DOC,
+    GRAVITY_MODELS,
+    OCCULTERS,
+    SHADOW_MODELS,
+    SRP_MODELS,
+    TLE_FRAMES,
+    EnvName,
+    EpochIn,
+    FloatOrList,
+    Open,
+    Position,
+    Scale,
+    Strict,
+    Vectors,
+    Velocity,
+    doc,
+    matrices,
+    names,
+    numbers,
+    vectors,
+)
 
 
 class ShadowRequest(Strict):
@@ -31,11 +52,11 @@ class SrpRequest(Strict):
     model: names(SRP_MODELS) = Field("cannonball", description="cannonball or flat_plate")
     area_m2: Annotated[float, doc(minimum=0.0)] = 1.0
     cr: Annotated[float, doc(minimum=0.0, maximum=2.0)] = 1.3
-    normal: Optional[vectors()] = Field(None, description="plate normal (ECI), flat_plate")
+    normal: vectors() | None = Field(None, description="plate normal (ECI), flat_plate")
     reflectivity: Annotated[float, doc(minimum=0.0, maximum=1.0)] = 0.3
     two_sided: bool = True
-    mass_kg: Optional[Annotated[float, doc(minimum=1e-12)]] = None
-    shadow: Optional[names(SHADOW_MODELS)] = Field("conical",
+    mass_kg: Annotated[float, doc(minimum=1e-12)] | None = None
+    shadow: names(SHADOW_MODELS) | None = Field("conical",
                                                    description="conical, cylindrical or null")
     environment: EnvName = None
 
@@ -54,9 +75,9 @@ class DragRequest(Strict):
     frame: names(("eci", "ecef")) = Field("eci", description="eci (GCRS) or ecef (ITRS)")
     cd: Annotated[float, doc(minimum=0.0)] = 2.2
     area_m2: Annotated[float, doc(minimum=0.0)] = 1.0
-    mass_kg: Optional[Annotated[float, doc(minimum=1e-12)]] = None
-    density_kg_m3: Optional[numbers(0.0)] = Field(None, description="instead of the model")
-    atmosphere: Optional[names(ATMOSPHERE_MODELS)] = Field(
+    mass_kg: Annotated[float, doc(minimum=1e-12)] | None = None
+    density_kg_m3: numbers(0.0) | None = Field(None, description="instead of the model")
+    atmosphere: names(ATMOSPHERE_MODELS) | None = Field(
         None, description="atmosphere model (default: the environment's)")
     environment: EnvName = None
 
@@ -72,7 +93,7 @@ class GravityGradientRequest(Strict):
         description="inertia tensor(s) about the centre of mass, body axes, (3, 3) or (n, 3, 3)")
     r_m: Position = Field(description="position(s) of the centre of mass, m (ECEF unless "
                           "model=point), outside the Earth")
-    dcm_body_from_frame: Optional[matrices()] = None
+    dcm_body_from_frame: matrices() | None = None
     model: names(GRAVITY_MODELS) = Field("point", description="point, or any gravity model (r "
                                          "in ECEF)")
     epoch: EpochIn = Field(None, description=EPOCH_DOC)
@@ -105,12 +126,12 @@ class TleRequest(Strict):
     # line1 and line2, or tles (checked by the handler)
     model_config = ConfigDict(json_schema_extra={
         "anyOf": [{"required": ["line1", "line2"]}, {"required": ["tles"]}]})
-    line1: Optional[TleLine1] = None
-    line2: Optional[TleLine2] = None
-    name: Optional[str] = None
-    tles: Optional[Annotated[list[Annotated[dict[str, str], doc(
+    line1: TleLine1 | None = None
+    line2: TleLine2 | None = None
+    name: str | None = None
+    tles: Annotated[list[Annotated[dict[str, str], doc(
         properties={"line1": TLE_LINE1_DOC, "line2": TLE_LINE2_DOC, "name": {"type": "string"}},
-        required=["line1", "line2"])]], doc(maxItems=MAX_TLES)]] = Field(
+        required=["line1", "line2"])]], doc(maxItems=MAX_TLES)] | None = Field(
         None, description=f"several (at most {MAX_TLES}): [{{line1, line2, name}}] instead of "
         "line1/line2")
     epoch: EpochIn = Field(None, description=EPOCH_DOC)

@@ -1,7 +1,7 @@
 """Schemas of /v1/environments: configurations, lists, samples."""
 from __future__ import annotations
 
-from typing import Annotated, Any, Optional, Union
+from typing import Annotated, Any
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -13,9 +13,33 @@ import envcore.wind
 from envcore import environment as _environment
 
 from ..limits import TIME_OFFSET_LIMIT_S
-from ._base import *  # noqa: F403 - the building blocks
-from ._base import EPOCH_EXAMPLE, Open, Strict, _options, doc, numbers
-
+from ._base import (
+    ATMOSPHERE_MODELS,
+    BODIES,
+    ELLIPSOIDS,
+    EPHEMERIS_SOURCES,
+    EPOCH_EXAMPLE,
+    GRAVITY_MODELS,
+    MAGNETIC_MODELS,
+    ROTATION_MODELS,
+    SAMPLE_FIELDS,
+    TURBULENCE_MODELS,
+    WIND_MODELS,
+    EpochIn,
+    FloatOrList,
+    Latitude,
+    Numbers,
+    Open,
+    Position,
+    Scale,
+    Strict,
+    Vectors,
+    Velocity,
+    _options,
+    doc,
+    names,
+    numbers,
+)
 
 _D = _environment.DEFAULTS
 _SK = _environment._SECTION_KEYS
@@ -69,14 +93,14 @@ class EnvironmentConfig(Open):
     epoch: str = Field(_D["epoch"], description="ISO-8601 UTC", examples=[EPOCH_EXAMPLE])
     rotation: names(ROTATION_MODELS) = _D["rotation"]
     ellipsoid: names(ELLIPSOIDS) = _D["ellipsoid"]
-    gravity: Union[names(GRAVITY_MODELS), GravitySection] = Field(
+    gravity: names(GRAVITY_MODELS) | GravitySection = Field(
         default_factory=lambda: dict(_D["gravity"]))
-    atmosphere: Union[names(ATMOSPHERE_MODELS), AtmosphereSection] = Field(
+    atmosphere: names(ATMOSPHERE_MODELS) | AtmosphereSection = Field(
         default_factory=lambda: dict(_D["atmosphere"]))
     wind: WindSection = Field(default_factory=lambda: dict(_D["wind"]))
-    magnetic: Union[names(MAGNETIC_MODELS), MagneticSection] = Field(
+    magnetic: names(MAGNETIC_MODELS) | MagneticSection = Field(
         default_factory=lambda: dict(_D["magnetic"]))
-    ephemeris: Union[names(EPHEMERIS_SOURCES), EphemerisSection] = Field(
+    ephemeris: names(EPHEMERIS_SOURCES) | EphemerisSection = Field(
         default_factory=lambda: dict(_D["ephemeris"]))
 
 
@@ -98,41 +122,41 @@ class SampleRequest(Strict):
     # which the schema cannot say: a null t is no t)
     model_config = ConfigDict(json_schema_extra={
         "anyOf": [{"required": ["r_ecef_m"]}, {"required": ["lat_deg", "lon_deg"]}]})
-    t: Optional[numbers(-TIME_OFFSET_LIMIT_S, TIME_OFFSET_LIMIT_S)] = Field(
+    t: numbers(-TIME_OFFSET_LIMIT_S, TIME_OFFSET_LIMIT_S) | None = Field(
         None, description="seconds since the environment's epoch")
     epoch: EpochIn = Field(None, description="absolute epoch(s) instead of t")
     scale: Scale = "utc"
-    r_ecef_m: Optional[Position] = Field(None, description="ECEF position(s), m")
-    v_ecef_m_s: Optional[Velocity] = Field(None, description="ECEF velocity(ies), m/s")
-    lat_deg: Optional[Latitude] = Field(None, description="instead of r_ecef_m")
-    lon_deg: Optional[Numbers] = None
-    alt_m: Optional[Numbers] = None
-    include: Optional[list[names(SAMPLE_FIELDS)]] = Field(
+    r_ecef_m: Position | None = Field(None, description="ECEF position(s), m")
+    v_ecef_m_s: Velocity | None = Field(None, description="ECEF velocity(ies), m/s")
+    lat_deg: Latitude | None = Field(None, description="instead of r_ecef_m")
+    lon_deg: Numbers | None = None
+    alt_m: Numbers | None = None
+    include: list[names(SAMPLE_FIELDS)] | None = Field(
         None, description="fields to compute: geodetic, atmosphere, wind, gravity, magnetic, "
         "ephemeris, shadow (default all)")
-    vehicle: Optional[Annotated[str, doc(minLength=1, maxLength=128)]] = Field(
+    vehicle: Annotated[str, doc(minLength=1, maxLength=128)] | None = Field(
         None, description="vehicle id: steps its turbulence (stateful per vehicle, in the "
         "order of the points)")
 
 
 class SampleResponse(Open):
     environment: str
-    epoch: Union[str, list[str]]
+    epoch: str | list[str]
     r_ecef_m: Vectors
     v_ecef_m_s: Vectors
     lat_deg: FloatOrList
     lon_deg: FloatOrList
     alt_m: FloatOrList
-    alt_msl_m: Optional[FloatOrList] = None
-    atmosphere: Optional[dict[str, Any]] = None
-    wind_ned_m_s: Optional[Vectors] = None
-    turbulence_ned_m_s: Optional[Vectors] = None
-    gravity_ecef_m_s2: Optional[Vectors] = None
-    gravity_ned_m_s2: Optional[Vectors] = None
-    magnetic: Optional[dict[str, Any]] = None
-    sun_ecef_m: Optional[Vectors] = None
-    moon_ecef_m: Optional[Vectors] = None
-    sun_eci_m: Optional[Vectors] = None
-    moon_eci_m: Optional[Vectors] = None
-    shadow_factor: Optional[FloatOrList] = None
+    alt_msl_m: FloatOrList | None = None
+    atmosphere: dict[str, Any] | None = None
+    wind_ned_m_s: Vectors | None = None
+    turbulence_ned_m_s: Vectors | None = None
+    gravity_ecef_m_s2: Vectors | None = None
+    gravity_ned_m_s2: Vectors | None = None
+    magnetic: dict[str, Any] | None = None
+    sun_ecef_m: Vectors | None = None
+    moon_ecef_m: Vectors | None = None
+    sun_eci_m: Vectors | None = None
+    moon_eci_m: Vectors | None = None
+    shadow_factor: FloatOrList | None = None
 

@@ -1,12 +1,26 @@
 """Schemas of /v1/time, /v1/frames and /v1/geodesy."""
 from __future__ import annotations
 
-from typing import Optional, Union
-
 from pydantic import Field
 
-from ._base import *  # noqa: F403 - the building blocks
-from ._base import EPOCH_DOC, Open, Strict
+from ._base import (
+    ELLIPSOIDS,
+    EPOCH_DOC,
+    FRAMES,
+    ROTATION_MODELS,
+    EnvName,
+    EpochIn,
+    FloatOrList,
+    Latitude,
+    Numbers,
+    Open,
+    Position,
+    Scale,
+    Strict,
+    Vectors,
+    Velocity,
+    names,
+)
 
 
 # ----------------------------------------------------------------------------- time
@@ -17,15 +31,15 @@ class TimeRequest(Strict):
 
 
 class TimeResponse(Open):
-    epoch: Union[str, list[str]]
-    jd: dict[str, Union[float, list[float]]]
-    jd2: dict[str, list[Union[float, list[float]]]]
-    mjd_utc: Union[float, list[float]]
-    tai_minus_utc_s: Union[float, list[float]]
-    ut1_minus_utc_s: Union[float, list[float]]
-    era_rad: Union[float, list[float]]
-    gmst_rad: Union[float, list[float]]
-    decimal_year: Union[float, list[float]]
+    epoch: str | list[str]
+    jd: dict[str, float | list[float]]
+    jd2: dict[str, list[float | list[float]]]
+    mjd_utc: float | list[float]
+    tai_minus_utc_s: float | list[float]
+    ut1_minus_utc_s: float | list[float]
+    era_rad: float | list[float]
+    gmst_rad: float | list[float]
+    decimal_year: float | list[float]
 
 
 # ----------------------------------------------------------------------------- frames
@@ -33,10 +47,10 @@ class TransformRequest(Strict):
     from_frame: names(FRAMES) = Field(description="gcrs (= eci) or itrs (= ecef)")
     to_frame: names(FRAMES) = Field(description="gcrs (= eci) or itrs (= ecef)")
     r_m: Position = Field(description="position(s), (3,) or (n, 3), metres")
-    v_m_s: Optional[Velocity] = Field(None, description="velocity(ies), m/s (optional)")
+    v_m_s: Velocity | None = Field(None, description="velocity(ies), m/s (optional)")
     epoch: EpochIn = Field(None, description=EPOCH_DOC)
     scale: Scale = "utc"
-    model: Optional[names(ROTATION_MODELS)] = Field(
+    model: names(ROTATION_MODELS) | None = Field(
         None, description="rotation model: iau2006 or era (default: the environment's)")
     environment: EnvName = None
 
@@ -46,8 +60,8 @@ class TransformResponse(Open):
     to_frame: str
     model: str
     r_m: Vectors
-    v_m_s: Optional[Vectors] = None
-    matrix: Optional[list[list[float]]] = None
+    v_m_s: Vectors | None = None
+    matrix: list[list[float]] | None = None
 
 
 # ----------------------------------------------------------------------------- geodesy
@@ -55,7 +69,7 @@ class GeodeticRequest(Strict):
     lat_deg: Latitude
     lon_deg: Numbers
     alt_m: Numbers = 0.0
-    ellipsoid: Optional[names(ELLIPSOIDS)] = Field(None, description="wgs84 or grs80 (default: "
+    ellipsoid: names(ELLIPSOIDS) | None = Field(None, description="wgs84 or grs80 (default: "
                                                    "the environment's, else wgs84)")
     environment: EnvName = None
 
@@ -66,7 +80,7 @@ class EcefResponse(Open):
 
 class EcefRequest(Strict):
     r_ecef_m: Position
-    ellipsoid: Optional[names(ELLIPSOIDS)] = Field(None, description="wgs84 or grs80 (default: "
+    ellipsoid: names(ELLIPSOIDS) | None = Field(None, description="wgs84 or grs80 (default: "
                                                    "the environment's, else wgs84)")
     environment: EnvName = None
 
@@ -83,7 +97,7 @@ class LatLonRequest(Strict):
 
 
 class NedBasisResponse(Open):
-    ned_basis: Union[list[list[float]], list[list[list[float]]]]
+    ned_basis: list[list[float]] | list[list[list[float]]]
 
 
 class GeoidResponse(Open):
