@@ -43,7 +43,7 @@ def test_keys_are_compared_in_constant_time():
     """Every key check goes through hmac.compare_digest; no == on a key anywhere."""
     sources = {p: p.read_text() for d in ("server", "web") for p in (ROOT / d).rglob("*.py")}
     checks = [p for p, t in sources.items() if "api_key" in t and "compare_digest" in t]
-    assert {p.name for p in checks} >= {"common.py", "streams.py", "proxy.py"}
+    assert {p.name for p in checks} >= {"deps.py", "sockets.py", "proxy.py"}
     for p, text in sources.items():
         assert not re.search(r"(api_key|key)\s*[!=]=\s*(given|key|api_key)\b", text), p
 
