@@ -74,6 +74,7 @@ class Environment:
         # second, conflicting one)
         opts.pop("rotation", None)
         self._mag = (magnetic, sec["model"], opts, model_info("magnetic", sec["model"]))
+        self._mag_ceiling = policies.magnetic_ceiling(sec["above_top"], self._mag[3])
         self._mag_point = magnetic.PointField(sec["model"], opts.get("secular_variation", True))
         self._eph = (ephemeris, cfg["ephemeris"]["source"])
         sec = cfg["wind"]
@@ -306,9 +307,9 @@ class Environment:
         mod, model, opts, info = self._mag
         opts = dict(opts)
         dy = self._frames.decimal_year(epoch) if fast else None
-        extrapolate = policies.magnetic_extrapolates(
-            self.config["magnetic"]["above_top"], info, h if fast else np.max(h),
-            bool(opts.get("allow_extrapolation")))
+        top = self._mag_ceiling
+        extrapolate = (top is not None and (h if fast else np.max(h)) > top
+                       and not opts.get("allow_extrapolation"))
         span = info.validity.get("decimal_year")
         if fast and (not extrapolate or span is None or span[0] <= dy < span[1]):
             # the compiled kernels on one point (magnetic.PointField: the same numbers as

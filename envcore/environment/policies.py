@@ -63,10 +63,8 @@ def atmosphere_ceiling(info: ModelInfo, options: dict,
     return None if top is None else float(top)
 
 
-def magnetic_extrapolates(above_top: str, info: ModelInfo, h_max_m: float,
-                          allow_extrapolation: bool) -> bool:
-    """Whether the extrapolate policy applies: above the model's height ceiling, the policy
-    "extrapolate", and the caller did not already ask for it."""
+def magnetic_ceiling(above_top: str, info: ModelInfo) -> float | None:
+    """The height (m) above which the magnetic model is continued upward (the extrapolate
+    policy: the model's validity ceiling), or None (policy "error", or no ceiling)."""
     top = info.validity.get("alt_m", (None, None))[1]
-    return (above_top == "extrapolate" and top is not None and h_max_m > top
-            and not allow_extrapolation)
+    return None if above_top != "extrapolate" or top is None else float(top)

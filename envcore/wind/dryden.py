@@ -151,24 +151,27 @@ def mil_parameters(height_m, intensity="moderate", *, probability_of_exceedance=
     shape = hm.shape
     poe, w20 = _poe_and_w20(intensity, probability_of_exceedance, wind20_m_s)
     h = np.maximum(hm.reshape(-1) / FT_M, MIN_FT)
-    w20_ft = w20 / FT_M
-
-    def low(hh):
-        den = 0.177 + 0.000823 * hh
-        lw = hh
-        luv = hh / den ** 1.2
-        sw = 0.1 * w20_ft
-        suv = sw / den ** 0.4
-        return suv, sw, luv, lw
-    suv_l, sw_l, luv_l, lw_l = low(np.minimum(h, LOW_FT))
     s_h = _high_sigma_ft_s(np.maximum(h, HIGH_FT), poe)
-    f = np.clip((h - LOW_FT) / (HIGH_FT - LOW_FT), 0.0, 1.0)
-    su = suv_l + f * (s_h - suv_l)
-    sw = sw_l + f * (s_h - sw_l)
-    lu = luv_l + f * (L_HIGH_FT - luv_l)
-    lw = lw_l + f * (L_HIGH_FT - lw_l)
-    r = lambda a: scalar_out((a * FT_M).reshape(shape))  # noqa: E731
+    su, sw, lu, lw = _scales(h, 0.1 * w20 / FT_M, s_h, np)
+    r = lambda a: scalar_out(a.reshape(shape))  # noqa: E731
     return DrydenParameters(r(su), r(su), r(sw), r(lu), r(lu), r(lw))
+
+
+def _scales(h_ft, sw_low_ft_s, s_high_ft_s, xp):
+    """(sigma_u = sigma_v, sigma_w, L_u = L_v, L_w) in m/s and m at heights ``h_ft`` (ft
+    above ground, >= MIN_FT), given the low-altitude sigma_w (0.1 W20) and the figure-7 sigma
+    at max(h, 2000 ft): the low-altitude formulas below 1000 ft, the high-altitude values
+    above 2000 ft, linear in h between (MIL-F-8785C 3.7.2; see the module docstring)."""
+    hl = xp.minimum(h_ft, LOW_FT)
+    den = 0.177 + 0.000823 * hl
+    luv_l = hl / den ** 1.2
+    suv_l = sw_low_ft_s / den ** 0.4
+    f = xp.clip((h_ft - LOW_FT) * (1.0 / (HIGH_FT - LOW_FT)), 0.0, 1.0)
+    su = (suv_l + f * (s_high_ft_s - suv_l)) * FT_M
+    sw = (sw_low_ft_s + f * (s_high_ft_s - sw_low_ft_s)) * FT_M
+    lu = (luv_l + f * (L_HIGH_FT - luv_l)) * FT_M
+    lw = (hl + f * (L_HIGH_FT - hl)) * FT_M
+    return su, sw, lu, lw
 
 
 def dryden_psd(omega_rad_s, airspeed_m_s, params: DrydenParameters, wingspan_m):
@@ -203,132 +206,152 @@ def sigma_p(params: DrydenParameters, wingspan_m):
 
 
 # ------------------------------------------------------------------ exact discretisation
+# Each formula below is written once and serves both forms: numpy arrays (many vehicles) and
+# plain floats (one vehicle per call, the environment's flight loop, where numpy's per-call
+# overhead would be most of the cost). ``xp`` is numpy or _FLOATS, the same operations on floats.
+class _Floats:
+    """numpy's operations used below, for plain floats."""
+    exp = staticmethod(math.exp)
+    expm1 = staticmethod(math.expm1)
+    sqrt = staticmethod(math.sqrt)
+    maximum = staticmethod(max)
+    minimum = staticmethod(min)
+
+    @staticmethod
+    def clip(x, lo, hi):
+        return min(max(x, lo), hi)
+
+    @staticmethod
+    def where(condition, a, b):
+        return a if condition else b
+
+    all = any = bool
+
+
+_FLOATS = _Floats
 _SERIES_TERMS = 10
-_SERIES = np.array([[1.0 / (math.factorial(n) * (n + k + 1)) * (-1) ** n
-                     for n in range(_SERIES_TERMS)] for k in range(3)])
+# coefficients (-1)^n / (n! (n + k + 1)) of the three series, highest n first (Horner's rule)
+_SERIES_FIRST, *_SERIES_REST = zip(*[[(-1) ** n / (math.factorial(n) * (n + k + 1))
+                                       for n in range(_SERIES_TERMS - 1, -1, -1)]
+                                      for k in range(3)], strict=True)
 
 
-def _moments(a, h):
+def _moments(a, h, xp=np):
     """I_k = integral_0^h s^k exp(-a s) ds for k = 0, 1, 2 (a > 0), without cancellation:
     the series h^(k+1) sum_n (-x)^n / (n! (n + k + 1)), x = a h, below x = 0.05 (10 terms:
-    truncation < 1e-20), the closed forms above (their cancellation costs < 1e-12 there)."""
+    truncation < 1e-20, Horner's rule), the closed forms above (their cancellation costs
+    < 1e-12 there)."""
     x = a * h
-    e = np.exp(-x)
-    em1 = -np.expm1(-x)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        c0 = em1 / a
-        c1 = (em1 - x * e) / (a * a)
-        c2 = (2.0 * em1 - e * x * (2.0 + x)) / (a * a * a)
     small = x < 0.05
-    if not small.any():
-        return c0, c1, c2
-    out = []
-    for k, c in enumerate((c0, c1, c2)):
-        poly = np.full_like(x, _SERIES[k, -1])
-        for coef in _SERIES[k, -2::-1]:
-            poly = poly * x + coef
-        out.append(np.where(small, h ** (k + 1) * poly, c))
-    return tuple(out)
+    series = None
+    if xp.any(small):
+        p0, p1, p2 = _SERIES_FIRST
+        for c0, c1, c2 in _SERIES_REST:
+            p0 = p0 * x + c0
+            p1 = p1 * x + c1
+            p2 = p2 * x + c2
+        series = (h ** 1 * p0, h ** 2 * p1, h ** 3 * p2)
+        if xp.all(small):
+            return series
+    e = xp.exp(-x)
+    em1 = -xp.expm1(-x)
+    closed = (em1 / a, (em1 - x * e) / (a * a), (2.0 * em1 - e * x * (2.0 + x)) / (a * a * a))
+    if series is None:
+        return closed
+    return tuple(xp.where(small, m, c) for m, c in zip(series, closed, strict=True))
 
 
-def _chol3(q11, q12, q22, q13, q23, q33):
+def _chol3(q11, q12, q22, q13, q23, q33, xp=np):
     """Cholesky factor of the symmetric 3x3 covariances [[q11, q12, q13], [., q22, q23],
-    [., ., q33]] (vectorised). Round-off can leave a pivot a hair below zero: clamped to a
-    1e-300 floor, i.e. that direction gets no noise."""
-    l11 = np.sqrt(np.maximum(q11, 1e-300))
+    [., ., q33]]. Round-off can leave a pivot a hair below zero: clamped to a 1e-300 floor,
+    i.e. that direction gets no noise."""
+    l11 = xp.sqrt(xp.maximum(q11, 1e-300))
     l21 = q12 / l11
     l31 = q13 / l11
-    l22 = np.sqrt(np.maximum(q22 - l21 * l21, 1e-300))
+    l22 = xp.sqrt(xp.maximum(q22 - l21 * l21, 1e-300))
     l32 = (q23 - l31 * l21) / l22
-    l33 = np.sqrt(np.maximum(q33 - l31 * l31 - l32 * l32, 0.0))
+    l33 = xp.sqrt(xp.maximum(q33 - l31 * l31 - l32 * l32, 0.0))
     return l11, l21, l22, l31, l32, l33
 
 
-def _channel(lam, mu, h, moments=None):
+def _channel(lam, mu, h, xp=np, moments=None):
     """Transition factors and Cholesky factor of the noise increment of the 3-state channel
     x1 = eta/(1+s/lam), x2 = x1/(1+s/lam), x3 = eta/(1+s/mu), noise intensity 1/lam (so that
     sqrt(3) x1 + (1 - sqrt(3)) x2 has unit variance). h = inf: the stationary covariance.
 
     Q = (1/lam) integral_0^h g g^T ds with the impulse responses g = (lam e^(-lam s),
     lam^2 s e^(-lam s), mu e^(-mu s)); transition x1' = E x1, x2' = E (x2 + lam h x1),
-    x3' = e^(-mu h) x3 with E = e^(-lam h)."""
-    if np.isinf(h):
-        q11 = np.full_like(lam, 0.5)
-        q12 = np.full_like(lam, 0.25)
-        q22 = np.full_like(lam, 0.25)
-        q13 = mu / (lam + mu)
-        q23 = lam * mu / (lam + mu) ** 2
-        q33 = mu / (2 * lam)
-        return None, None, None, _chol3(q11, q12, q22, q13, q23, q33)
+    x3' = e^(-mu h) x3 with E = e^(-lam h). ``moments``: the integrals of the three
+    exponents 2 lam, lam + mu, 2 mu if already at hand (:func:`_moments`)."""
+    if math.isinf(h):
+        return None, None, None, _chol3(0.5, 0.25, 0.25, mu / (lam + mu),
+                                        lam * mu / (lam + mu) ** 2, mu / (2 * lam), xp)
+    if moments is None:
+        moments = (_moments(2 * lam, h, xp), _moments(lam + mu, h, xp)[:2],
+                   _moments(2 * mu, h, xp)[0])
     (a0, a1, a2), (b0, b1), c0 = moments
-    q11 = lam * a0
-    q12 = lam * lam * a1
-    q22 = lam * lam * lam * a2
-    q13 = mu * b0
-    q23 = lam * mu * b1
-    q33 = mu * mu / lam * c0
-    ea = np.exp(-lam * h)
-    return ea, ea * lam * h, np.exp(-mu * h), _chol3(q11, q12, q22, q13, q23, q33)
+    ea = xp.exp(-lam * h)
+    return ea, ea * lam * h, xp.exp(-mu * h), _chol3(
+        lam * a0, lam * lam * a1, lam * lam * lam * a2, mu * b0, lam * mu * b1,
+        mu * mu / lam * c0, xp)
 
 
-def _partial_fractions(a, c):
+def _partial_fractions(a, c, xp=np):
     """A1, A2, A3 with s (1 + sqrt3 a s) / ((1 + c s)(1 + a s)^2)
     = A1/(1 + a s) + A2/(1 + a s)^2 + A3/(1 + c s)."""
-    c = np.where(np.abs(c - a) < 1e-6 * a, a * (1 + 1e-6), c)   # repeated pole: nudge 1e-6
+    c = xp.where(abs(c - a) < 1e-6 * a, a * (1 + 1e-6), c)     # repeated pole: nudge 1e-6
     a2 = (SQRT3 - 1.0) / (a - c)
     a3 = -(c - SQRT3 * a) / (c - a) ** 2
     return -a2 - a3, a2, a3
 
 
-def _moments_1(a, h):
-    """Scalar _moments (the same rule: series below x = 0.05, closed forms above)."""
-    x = a * h
-    if x < 0.05:
-        out = []
-        for k in range(3):
-            poly = _SERIES_L[k][-1]
-            for coef in _SERIES_L[k][-2::-1]:
-                poly = poly * x + coef
-            out.append(h ** (k + 1) * poly)
-        return out
-    e = math.exp(-x)
-    em1 = -math.expm1(-x)
-    return [em1 / a, (em1 - x * e) / (a * a), (2.0 * em1 - e * x * (2.0 + x)) / (a * a * a)]
+# The filter states as 8 columns (u; v1, v2, v3 (r); w1, w2, w3 (q); p), each an array over
+# vehicles or a float: the same recursions for both forms.
+def _advance(x, dyn, xi) -> list:
+    """One exact step of the normalised states ``x`` with the normals ``xi``."""
+    phi_u, g_u, ch_v, ch_w, phi_p, g_p = dyn
+    new = [phi_u * x[0] + g_u * xi[0]]
+    for c0, ch in ((1, ch_v), (4, ch_w)):
+        ea, eah, ec, (l11, l21, l22, l31, l32, l33) = ch
+        z1, z2, z3 = xi[c0], xi[c0 + 1], xi[c0 + 2]
+        x1, x2, x3 = x[c0], x[c0 + 1], x[c0 + 2]
+        new += [ea * x1 + l11 * z1, ea * x2 + eah * x1 + (l21 * z1 + l22 * z2),
+                ec * x3 + (l31 * z1 + l32 * z2 + l33 * z3)]
+    new.append(phi_p * x[7] + g_p * xi[7])
+    return new
 
 
-_SERIES_L = _SERIES.tolist()
+def _stationary(dyn_inf, xi) -> list:
+    """A state drawn from the stationary distribution with the normals ``xi``."""
+    _, _, ch_v, ch_w, _, _ = dyn_inf
+    x = [xi[0]]
+    for c0, ch in ((1, ch_v), (4, ch_w)):
+        l11, l21, l22, l31, l32, l33 = ch[3]
+        z1, z2, z3 = xi[c0], xi[c0 + 1], xi[c0 + 2]
+        x += [l11 * z1, l21 * z1 + l22 * z2, l31 * z1 + l32 * z2 + l33 * z3]
+    x.append(xi[7])
+    return x
 
 
-def _chol3_1(q11, q12, q22, q13, q23, q33):
-    l11 = math.sqrt(max(q11, 1e-300))
-    l21 = q12 / l11
-    l31 = q13 / l11
-    l22 = math.sqrt(max(q22 - l21 * l21, 1e-300))
-    l32 = (q23 - l31 * l21) / l22
-    l33 = math.sqrt(max(q33 - l31 * l31 - l32 * l32, 0.0))
-    return l11, l21, l22, l31, l32, l33
+def _outputs(x, out) -> tuple:
+    """The gusts (u, v, w, p, q, r) of the normalised states ``x``."""
+    su, sv, sw, spp, (av1, av2, av3), (aw1, aw2, aw3), vel = out
+    yv = SQRT3 * x[1] + (1 - SQRT3) * x[2]
+    yw = SQRT3 * x[4] + (1 - SQRT3) * x[5]
+    r = (sv / vel) * (av1 * x[1] + av2 * x[2] + av3 * x[3])
+    q = -(sw / vel) * (aw1 * x[4] + aw2 * x[5] + aw3 * x[6])
+    return (su * x[0], sv * yv, sw * yw, spp * x[7], q, r)
 
 
-def _channel_1(lam, mu, h):
-    """Scalar _channel (h finite) or the stationary Cholesky factor (h = inf)."""
-    if math.isinf(h):
-        return None, None, None, _chol3_1(0.5, 0.25, 0.25, mu / (lam + mu),
-                                          lam * mu / (lam + mu) ** 2, mu / (2 * lam))
-    a0, a1, a2 = _moments_1(2 * lam, h)
-    b0, b1, _ = _moments_1(lam + mu, h)
-    c0 = _moments_1(2 * mu, h)[0]
-    ea = math.exp(-lam * h)
-    return ea, ea * lam * h, math.exp(-mu * h), _chol3_1(
-        lam * a0, lam * lam * a1, lam * lam * lam * a2, mu * b0, lam * mu * b1,
-        mu * mu / lam * c0)
-
-
-def _partial_fractions_1(a, c):
-    if abs(c - a) < 1e-6 * a:
-        c = a * (1 + 1e-6)
-    a2 = (SQRT3 - 1.0) / (a - c)
-    a3 = -(c - SQRT3 * a) / (c - a) ** 2
-    return -a2 - a3, a2, a3
+def _interp(x: float, xs: list, ys: list) -> float:
+    """np.interp for one float (the same clamping at the ends)."""
+    if x >= xs[-1]:
+        return ys[-1]
+    if x <= xs[0]:
+        return ys[0]
+    j = bisect.bisect_right(xs, x) - 1
+    w = (x - xs[j]) / (xs[j + 1] - xs[j])
+    return ys[j] + w * (ys[j + 1] - ys[j])
 
 
 class DrydenTurbulence:
@@ -440,90 +463,43 @@ class DrydenTurbulence:
                               probability_of_exceedance=self.probability_of_exceedance,
                               wind20_m_s=self.wind20_m_s)
 
-    def _params(self, alt):
-        """Lean mil_parameters for flat arrays (ft inside, returned in m and m/s)."""
-        h = np.maximum((alt - self.ground_alt_m) * (1.0 / FT_M), MIN_FT)
-        hl = np.minimum(h, LOW_FT)
-        den = 0.177 + 0.000823 * hl
-        luv_l = hl / den ** 1.2
-        suv_l = self._sw_low_ft_s / den ** 0.4
-        s_h = np.interp(np.maximum(h, HIGH_FT), POE_ALT_FT, self._row_ft_s)
-        f = np.clip((h - LOW_FT) * (1.0 / (HIGH_FT - LOW_FT)), 0.0, 1.0)
-        su = (suv_l + f * (s_h - suv_l)) * FT_M
-        sw = (self._sw_low_ft_s + f * (s_h - self._sw_low_ft_s)) * FT_M
-        lu = (luv_l + f * (L_HIGH_FT - luv_l)) * FT_M
-        lw = (hl + f * (L_HIGH_FT - hl)) * FT_M
-        return su, sw, lu, lw
-
-    def _coefficients(self, alt, vel, h):
-        su, sw, lu, lw = self._params(alt)
+    def _coefficients(self, alt, vel, h, xp=np):
+        """The step's transition and noise factors (``dyn``, h = inf: only the stationary
+        factors) and the output factors (``out``) at altitudes ``alt`` and airspeeds ``vel``."""
+        h_ft = xp.maximum((alt - self.ground_alt_m) / FT_M, MIN_FT)
+        if xp is np:
+            s_h = np.interp(np.maximum(h_ft, HIGH_FT), POE_ALT_FT, self._row_ft_s)
+        else:
+            s_h = _interp(max(h_ft, HIGH_FT), self._alt_list, self._row_list)
+        su, sw, lu, lw = _scales(h_ft, self._sw_low_ft_s, s_h, xp)
         b = self.wingspan_m
         cq = 4 * b / (math.pi * vel)
         cr = 3 * b / (math.pi * vel)
         lam_v, mu_v = vel / lu, 1.0 / cr
         lam_w, mu_w = vel / lw, 1.0 / cq
-        if np.isinf(h):
-            ch_v = _channel(lam_v, mu_v, h)
-            ch_w = _channel(lam_w, mu_w, h)
-            phi_u = phi_p = np.zeros_like(vel)
-            g_u = g_p = np.ones_like(vel)
+        if math.isinf(h):
+            dyn = (None, None, _channel(lam_v, mu_v, h, xp), _channel(lam_w, mu_w, h, xp),
+                   None, None)
         else:
-            n = vel.size
-            i0, i1, i2 = _moments(np.concatenate([2 * lam_v, lam_v + mu_v, 2 * mu_v,
-                                                  2 * lam_w, lam_w + mu_w, 2 * mu_w]), h)
-            part = lambda k: slice(k * n, (k + 1) * n)  # noqa: E731
-            ch_v = _channel(lam_v, mu_v, h, ((i0[part(0)], i1[part(0)], i2[part(0)]),
-                                             (i0[part(1)], i1[part(1)]), i0[part(2)]))
-            ch_w = _channel(lam_w, mu_w, h, ((i0[part(3)], i1[part(3)], i2[part(3)]),
-                                             (i0[part(4)], i1[part(4)]), i0[part(5)]))
-            phi_u = np.exp(-h * vel / lu)
-            phi_p = np.exp(-h * mu_w)
-            g_u = np.sqrt(-np.expm1(-2 * h * vel / lu))
-            g_p = np.sqrt(-np.expm1(-2 * h * mu_w))
+            if xp is np:        # the six exponents of both channels in one vectorised call
+                n = vel.size
+                i0, i1, i2 = _moments(np.concatenate([2 * lam_v, lam_v + mu_v, 2 * mu_v,
+                                                      2 * lam_w, lam_w + mu_w, 2 * mu_w]), h)
+                part = lambda k: slice(k * n, (k + 1) * n)  # noqa: E731
+                mv = ((i0[part(0)], i1[part(0)], i2[part(0)]), (i0[part(1)], i1[part(1)]),
+                      i0[part(2)])
+                mw = ((i0[part(3)], i1[part(3)], i2[part(3)]), (i0[part(4)], i1[part(4)]),
+                      i0[part(5)])
+            else:
+                mv = mw = None
+            dyn = (xp.exp(-h * vel / lu), xp.sqrt(-xp.expm1(-2 * h * vel / lu)),
+                   _channel(lam_v, mu_v, h, xp, mv), _channel(lam_w, mu_w, h, xp, mw),
+                   xp.exp(-h * mu_w), xp.sqrt(-xp.expm1(-2 * h * mu_w)))
         # sigma_p = sigma_w sqrt(0.1 pi^2 (pi L_w/(4b))^(1/3) / (b L_w)), the integral of Phi_p
-        spp = sw * np.sqrt(0.1 * math.pi ** 2 * (math.pi * lw / (4 * b)) ** (1 / 3) / (b * lw))
-        out_v = _partial_fractions(lu / vel, cr)
-        out_w = _partial_fractions(lw / vel, cq)
-        return (phi_u, g_u, ch_v, ch_w, phi_p, g_p), (su, su, sw, spp, out_v, out_w, vel)
-
-    @staticmethod
-    def _advance(x, dyn, xi):
-        """One exact step of the normalised states x (n, 8) with normals xi (n, 8)."""
-        phi_u, g_u, ch_v, ch_w, phi_p, g_p = dyn
-        new = np.empty_like(x)
-        new[:, 0] = phi_u * x[:, 0] + g_u * xi[:, 0]
-        for c0, ch in ((1, ch_v), (4, ch_w)):
-            ea, eah, ec, (l11, l21, l22, l31, l32, l33) = ch
-            z1, z2, z3 = xi[:, c0], xi[:, c0 + 1], xi[:, c0 + 2]
-            x1, x2, x3 = x[:, c0], x[:, c0 + 1], x[:, c0 + 2]
-            new[:, c0] = ea * x1 + l11 * z1
-            new[:, c0 + 1] = ea * x2 + eah * x1 + (l21 * z1 + l22 * z2)
-            new[:, c0 + 2] = ec * x3 + (l31 * z1 + l32 * z2 + l33 * z3)
-        new[:, 7] = phi_p * x[:, 7] + g_p * xi[:, 7]
-        return new
-
-    @staticmethod
-    def _stationary(dyn_inf, xi):
-        _, _, ch_v, ch_w, _, _ = dyn_inf
-        x = np.empty_like(xi)
-        x[:, 0] = xi[:, 0]
-        x[:, 7] = xi[:, 7]
-        for c0, ch in ((1, ch_v), (4, ch_w)):
-            l11, l21, l22, l31, l32, l33 = ch[3]
-            z1, z2, z3 = xi[:, c0], xi[:, c0 + 1], xi[:, c0 + 2]
-            x[:, c0] = l11 * z1
-            x[:, c0 + 1] = l21 * z1 + l22 * z2
-            x[:, c0 + 2] = l31 * z1 + l32 * z2 + l33 * z3
-        return x
-
-    @staticmethod
-    def _outputs(x, out):
-        su, sv, sw, spp, (av1, av2, av3), (aw1, aw2, aw3), vel = out
-        yv = SQRT3 * x[..., 1] + (1 - SQRT3) * x[..., 2]
-        yw = SQRT3 * x[..., 4] + (1 - SQRT3) * x[..., 5]
-        r = (sv / vel) * (av1 * x[..., 1] + av2 * x[..., 2] + av3 * x[..., 3])
-        q = -(sw / vel) * (aw1 * x[..., 4] + aw2 * x[..., 5] + aw3 * x[..., 6])
-        return (su * x[..., 0], sv * yv, sw * yw, spp * x[..., 7], q, r)
+        spp = sw * xp.sqrt(0.1 * math.pi ** 2 * (math.pi * lw / (4 * b)) ** (1 / 3) / (b * lw))
+        out_v = _partial_fractions(lu / vel, cr, xp)
+        out_w = _partial_fractions(lw / vel, cq, xp)
+        return dyn, (su, su, sw, spp, out_v, out_w, vel)
 
     def _inputs(self, alt_m, airspeed_m_s, n):
         alt = as_float_array("alt_m", alt_m)
@@ -543,69 +519,21 @@ class DrydenTurbulence:
         new = ~self._started[idx]
         if new.any():
             dyn_inf, _ = self._coefficients(alt[new], vel[new], np.inf)
-            self._x[idx[new]] = self._stationary(dyn_inf, self._noise(idx[new]))
+            xi = self._noise(idx[new])
+            self._x[idx[new]] = np.stack(_stationary(dyn_inf, xi.T), axis=-1)
             self._started[idx[new]] = True
 
     def _step_one(self, i, alt, vel) -> TurbulenceState:
         """step() for one vehicle in plain floats (the service steps one vehicle per request):
         the same formulas as the vectorised path, about ten times fewer interpreter calls."""
-        b = self.wingspan_m
-        h = max((alt - self.ground_alt_m) / FT_M, MIN_FT)
-        hl = min(h, LOW_FT)
-        den = 0.177 + 0.000823 * hl
-        luv_l = hl / den ** 1.2
-        suv_l = self._sw_low_ft_s / den ** 0.4
-        hh = max(h, HIGH_FT)
-        alts = self._alt_list
-        if hh >= alts[-1]:
-            s_h = self._row_list[-1]
-        else:
-            j = bisect.bisect_right(alts, hh) - 1
-            w = (hh - alts[j]) / (alts[j + 1] - alts[j])
-            s_h = self._row_list[j] + w * (self._row_list[j + 1] - self._row_list[j])
-        f = min(max((h - LOW_FT) * (1.0 / (HIGH_FT - LOW_FT)), 0.0), 1.0)
-        su = (suv_l + f * (s_h - suv_l)) * FT_M
-        sw = (self._sw_low_ft_s + f * (s_h - self._sw_low_ft_s)) * FT_M
-        lu = (luv_l + f * (L_HIGH_FT - luv_l)) * FT_M
-        lw = (hl + f * (L_HIGH_FT - hl)) * FT_M
-        cq = 4 * b / (math.pi * vel)
-        cr = 3 * b / (math.pi * vel)
-        lam_v, mu_v, lam_w, mu_w = vel / lu, 1.0 / cr, vel / lw, 1.0 / cq
-        x = self._x[i]
         if not self._started[i]:
-            z = self._noise(np.array([i]))[0].tolist()
-            st = [z[0]]
-            for c0, (lam, mu) in ((1, (lam_v, mu_v)), (4, (lam_w, mu_w))):
-                l11, l21, l22, l31, l32, l33 = _channel_1(lam, mu, math.inf)[3]
-                z1, z2, z3 = z[c0], z[c0 + 1], z[c0 + 2]
-                st += [l11 * z1, l21 * z1 + l22 * z2, l31 * z1 + l32 * z2 + l33 * z3]
-            st.append(z[7])
-            x[:] = st
+            dyn_inf, _ = self._coefficients(alt, vel, math.inf, _FLOATS)
+            self._x[i] = _stationary(dyn_inf, self._noise(np.array([i]))[0].tolist())
             self._started[i] = True
-        xi = self._noise(np.array([i]))[0].tolist()
-        xo = x.tolist()
-        dt = self.dt_s
-        new = [0.0] * 8
-        new[0] = math.exp(-dt * vel / lu) * xo[0] + math.sqrt(-math.expm1(-2 * dt * vel / lu)) \
-            * xi[0]
-        for c0, (lam, mu) in ((1, (lam_v, mu_v)), (4, (lam_w, mu_w))):
-            ea, eah, ec, (l11, l21, l22, l31, l32, l33) = _channel_1(lam, mu, dt)
-            z1, z2, z3 = xi[c0], xi[c0 + 1], xi[c0 + 2]
-            x1, x2, x3 = xo[c0], xo[c0 + 1], xo[c0 + 2]
-            new[c0] = ea * x1 + l11 * z1
-            new[c0 + 1] = ea * x2 + eah * x1 + (l21 * z1 + l22 * z2)
-            new[c0 + 2] = ec * x3 + (l31 * z1 + l32 * z2 + l33 * z3)
-        new[7] = math.exp(-dt * mu_w) * xo[7] + math.sqrt(-math.expm1(-2 * dt * mu_w)) * xi[7]
-        x[:] = new
-        spp = sw * math.sqrt(0.1 * math.pi ** 2 * (math.pi * lw / (4 * b)) ** (1 / 3)
-                             / (b * lw))
-        av1, av2, av3 = _partial_fractions_1(lu / vel, cr)
-        aw1, aw2, aw3 = _partial_fractions_1(lw / vel, cq)
-        return TurbulenceState(
-            su * new[0], su * (SQRT3 * new[1] + (1 - SQRT3) * new[2]),
-            sw * (SQRT3 * new[4] + (1 - SQRT3) * new[5]), spp * new[7],
-            -(sw / vel) * (aw1 * new[4] + aw2 * new[5] + aw3 * new[6]),
-            (su / vel) * (av1 * new[1] + av2 * new[2] + av3 * new[3]))
+        dyn, out = self._coefficients(alt, vel, self.dt_s, _FLOATS)
+        new = _advance(self._x[i].tolist(), dyn, self._noise(np.array([i]))[0].tolist())
+        self._x[i] = new
+        return TurbulenceState(*_outputs(new, out))
 
     def step(self, alt_m, airspeed_m_s, vehicles=None) -> TurbulenceState:
         """Advance ``vehicles`` (an index, indices, or None = all) by dt_s at height ``alt_m``
@@ -626,9 +554,9 @@ class DrydenTurbulence:
         self._start(idx, alt, vel)
         xi = self._noise(idx)
         dyn, out = self._coefficients(alt, vel, self.dt_s)
-        x = self._advance(self._x[idx], dyn, xi)
-        self._x[idx] = x
-        res = self._outputs(x, out)
+        x = _advance(self._x[idx].T, dyn, xi.T)
+        self._x[idx] = np.stack(x, axis=-1)
+        res = _outputs(x, out)
         if single:
             return TurbulenceState(*(scalar_out(r[0]) for r in res))
         return TurbulenceState(*res)
@@ -665,4 +593,4 @@ class DrydenTurbulence:
         xs[7] = lag(phi_p[0], g_p[0] * xi[7], x0[7])
         self._x[i] = xs[:, -1]
         out1 = tuple(tuple(a[0] for a in o) if isinstance(o, tuple) else o[0] for o in out)
-        return TurbulenceState(*self._outputs(xs.T, out1))
+        return TurbulenceState(*_outputs(xs, out1))
