@@ -2,10 +2,15 @@
 
 Time scales and Earth rotation, frames and geodesy, gravity, atmosphere, wind and turbulence,
 the geomagnetic field, Sun and Moon ephemerides and the effects built on them, in SI units,
-vectorised with numpy. See shared/DESIGN.md for the conventions.
+vectorised with numpy. See docs/CONVENTIONS.md for the conventions.
 """
-from .errors import (DataUnavailableError, EnvcoreError, InputError, OutOfDomainError,
-                     UnknownModelError)
+from .errors import (
+    DataUnavailableError,
+    EnvcoreError,
+    InputError,
+    OutOfDomainError,
+    UnknownModelError,
+)
 from .timescales import Epoch
 
 __version__ = "0.1.0"

@@ -28,6 +28,9 @@ Conventions (one set, used by every function here):
   rotation about the vertical.
 
 Everything is vectorised over leading dimensions, which broadcast; scalar in, scalar out.
+
+The module is over 400 lines because the attitude representations and the frame chain are
+one set of conversions that call each other.
 """
 from __future__ import annotations
 
@@ -35,9 +38,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validate import as_float_array, as_vectors, first_index, scalar_out
+from ._validate import as_float_array, as_vectors, check_latitude, first_index, scalar_out
 from .errors import InputError
+from .geodesy import ned_basis
 from .results import ResultMixin
+from .rotation import gcrs_to_itrs_matrix
 
 _TWO_PI = 2.0 * np.pi
 _ORTHONORMAL_TOL = 1e-6     # max |C C^T - I| accepted as a rotation matrix
@@ -288,14 +293,12 @@ def dcm_to_euler321(c):
 # ----------------------------------------------------------------------- frame chain
 def dcm_ecef_to_ned(lat_deg, lon_deg) -> np.ndarray:
     """C_ecef_to_ned at geodetic (lat, lon): rows North, East, Down in ECEF."""
-    from .geodesy import ned_basis
     return ned_basis(lat_deg, lon_deg)
 
 
 def quat_ecef_to_ned(lat_deg, lon_deg) -> np.ndarray:
     """q_ecef_to_ned = qz(lon) (x) qy(-(lat + 90 deg)): C = R2(-(lat + 90)) R3(lon), which is
     :func:`dcm_ecef_to_ned`."""
-    from ._validate import check_latitude
     lat = as_float_array("lat_deg", lat_deg)
     lon = as_float_array("lon_deg", lon_deg)
     check_latitude(lat)
@@ -311,7 +314,6 @@ def quat_ecef_to_ned(lat_deg, lon_deg) -> np.ndarray:
 
 def dcm_eci_to_ecef(t, model: str = "iau2006") -> np.ndarray:
     """C_eci_to_ecef (GCRS -> ITRS) at the epoch(s) ``t`` (:mod:`envcore.rotation`)."""
-    from .rotation import gcrs_to_itrs_matrix
     return gcrs_to_itrs_matrix(t, model)
 
 

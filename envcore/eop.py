@@ -25,7 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .constants import ARCSEC_RAD
+from ._validate import first_index
+from .constants import ARCSEC_RAD, MJD_OFFSET, SECONDS_PER_DAY
 from .errors import DataUnavailableError
 
 _LOCK = threading.Lock()
@@ -135,7 +136,7 @@ def _install_in_erfa(table: LeapSeconds) -> None:
     import erfa
     rows = []
     for mjd, dat in zip(table.mjd_utc, table.tai_utc_s):
-        y, m, _, _ = erfa.jd2cal(2400000.5, mjd)
+        y, m, _, _ = erfa.jd2cal(MJD_OFFSET, mjd)
         rows.append((int(y), int(m), float(dat)))
     arr = np.array(rows, dtype=[("year", "i4"), ("month", "i4"), ("tai_utc", "f8")])
     try:
@@ -156,20 +157,19 @@ def utc_mjd_from_tai_mjd(mjd_tai: np.ndarray) -> np.ndarray:
     """UTC MJD from TAI MJD with the IERS table (fast and vectorised; exact except during an
     inserted leap second, where UTC has no unique real-number value). For table look-ups."""
     table = leap_seconds()
-    thresholds = table.mjd_utc + table.tai_utc_s / 86400.0   # TAI instants of each step
+    thresholds = table.mjd_utc + table.tai_utc_s / SECONDS_PER_DAY   # TAI instants of each step
     i = np.searchsorted(thresholds, mjd_tai, side="right") - 1
-    return mjd_tai - table.tai_utc_s[np.clip(i, 0, None)] / 86400.0
+    return mjd_tai - table.tai_utc_s[np.clip(i, 0, None)] / SECONDS_PER_DAY
 
 
 def _span_error(what: str, override: str, mjd_utc: np.ndarray, bad: np.ndarray,
                 table: Finals) -> DataUnavailableError:
-    from ._validate import first_index
     import erfa
     idx = first_index(bad)
     got = float(np.asarray(mjd_utc)[idx] if idx is not None else mjd_utc)
 
     def iso(m):
-        y, mo, d, _ = erfa.jd2cal(2400000.5, m)
+        y, mo, d, _ = erfa.jd2cal(MJD_OFFSET, m)
         return f"{int(y):04d}-{int(mo):02d}-{int(d):02d}"
     at = "" if idx is None else f" at index {idx}"
     return DataUnavailableError(

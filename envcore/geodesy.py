@@ -24,6 +24,7 @@ from ._chunks import map_chunks
 from ._validate import as_float_array, as_vectors, broadcast, check_latitude, scalar_out
 from .constants import GRS80_A_M, GRS80_INV_F, WGS84_A_M, WGS84_E2, WGS84_F, WGS84_INV_F
 from .errors import InputError
+from .geoid import undulation_m
 
 _BOWRING_ITERATIONS = 2
 _DEEP_Q2 = 0.25        # (p/a)^2 + (z/b)^2 below this: the exact interior solution instead
@@ -284,7 +285,6 @@ def ecef_to_local_ned_position(r_ecef_m, lat0_deg, lon0_deg, alt0_m, ellipsoid_=
 
 def geoid_undulation_m(lat_deg, lon_deg):
     """EGM96 geoid height above the WGS84 ellipsoid (m); see envcore.geoid."""
-    from .geoid import undulation_m
     return undulation_m(lat_deg, lon_deg)
 
 

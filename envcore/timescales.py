@@ -14,6 +14,9 @@ Inputs: ISO-8601 UTC strings (``2026-12-12T12:00:00Z``, with ``Z``, an offset or
 read as UTC; ``23:59:60`` leap seconds accepted), ``datetime`` (naive = UTC), ``numpy.datetime64``
 (read as UTC), Julian dates in any scale (:meth:`Epoch.from_jd`), or calendar fields
 (:meth:`Epoch.from_calendar`); scalars or arrays of any shape.
+
+The module is over 400 lines because the Epoch, its parsing and its formatting (including the
+fast ISO string of one epoch, :func:`iso_utc`) share the two-part date's internals.
 """
 from __future__ import annotations
 
@@ -26,8 +29,8 @@ import numpy as np
 
 from . import eop
 from ._validate import as_float_array, first_index, scalar_out
-from .constants import MJD_OFFSET, SECONDS_PER_DAY, TT_MINUS_TAI_S
-from .errors import EnvcoreError, InputError
+from .constants import J2000_JD, MJD_OFFSET, SECONDS_PER_DAY, TT_MINUS_TAI_S
+from .errors import EnvcoreError, InputError, OutOfDomainError
 
 SCALES = ("utc", "tai", "tt", "ut1", "tdb")
 _UNIX_EPOCH_JD = 2440587.5
@@ -300,7 +303,7 @@ class Epoch:
     def centuries_since_j2000(self, scale: str = "tt"):
         """Julian centuries since J2000.0 in ``scale`` (TT by default)."""
         a, b = self.jd2(scale)
-        return scalar_out(((a - 2451545.0) + b) / 36525.0)
+        return scalar_out(((a - J2000_JD) + b) / 36525.0)
 
     def tai_minus_utc_s(self):
         """TAI-UTC (s): the override, or the IERS table (it steps at 0h UTC after a leap second)."""
@@ -509,8 +512,8 @@ class IsoDayCache:
         day = self._day
         plain = t.tai_utc_override is None
         if day is not None and plain:
-            s = ((float(t._tt1) - day[0]) + (float(t._tt2) - day[1])) * 86400.0
-            if 0.0 <= s < 86400.0:
+            s = ((float(t._tt1) - day[0]) + (float(t._tt2) - day[1])) * SECONDS_PER_DAY
+            if 0.0 <= s < SECONDS_PER_DAY:
                 us = round(s * 1e9) // 1000
                 if us < 86_400_000_000:
                     sec, frac = divmod(us, 1_000_000)
@@ -530,7 +533,7 @@ class IsoDayCache:
             end = Epoch(nxt.isoformat() + "T00:00:00Z")
         except (EnvcoreError, ValueError, OverflowError):
             return
-        if abs((end - start) - 86400.0) < 1e-6:          # no leap second in this day
+        if abs((end - start) - SECONDS_PER_DAY) < 1e-6:          # no leap second in this day
             self._day = (float(start._tt1), float(start._tt2), date)
 
 
@@ -562,7 +565,6 @@ def _check_utc_range(jd_utc) -> None:
     """UTC is defined (with ERFA's tables) from 1960; earlier 'UTC' does not exist."""
     bad = np.asarray(jd_utc) < 2436934.5  # 1960-01-01
     if bad.any():
-        from .errors import OutOfDomainError
         idx = first_index(bad)
         raise OutOfDomainError(
             f"UTC is defined from 1960-01-01; got an earlier epoch{_at(idx)}. "
@@ -668,7 +670,7 @@ def _utc_day_length_s(mjd: np.ndarray) -> np.ndarray:
     """Length (SI s) of the UTC days starting at the integer MJDs ``mjd``: 86400 plus the step of
     TAI-UTC at its end (the IERS table from 1972; before, ERFA's rule as in its dtf2d)."""
     table = eop.leap_seconds()
-    out = 86400.0 + (eop.tai_minus_utc_s(mjd + 1.0) - eop.tai_minus_utc_s(mjd))
+    out = SECONDS_PER_DAY + (eop.tai_minus_utc_s(mjd + 1.0) - eop.tai_minus_utc_s(mjd))
     early = mjd < table.mjd_utc[0]
     if np.any(early):
         import erfa
@@ -680,7 +682,7 @@ def _utc_day_length_s(mjd: np.ndarray) -> np.ndarray:
             dat12 = erfa.dat(y, mo, d, 0.5)
             dat24 = erfa.dat(y2, mo2, d2, 0.0)
         out = np.array(out, dtype=float)
-        out[early] = 86400.0 + dat24 - (2.0 * dat12 - dat0)
+        out[early] = SECONDS_PER_DAY + dat24 - (2.0 * dat12 - dat0)
     return out
 
 

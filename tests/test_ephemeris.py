@@ -57,7 +57,7 @@ def test_analytic_against_de405_1900_2100(body, epochs_1900_2100):
     ang = _angle(r_an, r_de)
     dist = np.linalg.norm(r_an, axis=-1) / np.linalg.norm(r_de, axis=-1) - 1.0
     # van Flandern & Pulkkinen's stated accuracy: about 1 arcmin (reference file); measured
-    # here: Sun <= 0.25', Moon <= 0.5'. Distance: the issue's bound is 1 %; the series' distance
+    # here: Sun <= 0.25', Moon <= 0.5'. Distance: the required bound is 1 %; the series' distance
     # terms (to 1e-5 Earth radii / 1e-5 AU) give <= 2e-4, asserted at 1e-3.
     assert ang.max() < 1.0 * ARCMIN
     assert np.abs(dist).max() < 1e-3

@@ -13,7 +13,7 @@ import pytest
 from envcore import InputError, geodesy
 from envcore.constants import WGS84_A_M, WGS84_B_M, WGS84_E2
 
-TOL_M = 1e-4      # the bound: 0.1 mm
+TOL_M = 1e-4      # the required bound: 0.1 mm
 EXAMPLES = Path(__file__).parent / "reference" / "geodesy_examples.csv"
 
 

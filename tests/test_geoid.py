@@ -1,7 +1,7 @@
 """EGM96 geoid undulation against NGA's check points; grid nodes, poles, wrap, shapes, errors.
 
 Published values: tests/reference/egm96_geoid_points.csv (NGA EGM96 OUTINTPT.DAT check values,
-verbatim from shared/reference).
+verbatim).
 """
 from pathlib import Path
 
@@ -24,7 +24,7 @@ def test_nga_check_points():
     lat, lon, n = _points()
     got = geoid.undulation_m(lat, lon)
     # The check values are spherical-harmonic syntheses to degree 360; the 15' grid samples the
-    # same field. The issue's bound is 0.05 m; bicubic spline interpolation gives 3 mm here
+    # same field. The required bound is 0.05 m; bicubic spline interpolation gives 3 mm here
     # (bilinear would be off by up to 5.6 cm at (-23.6, 133.9)).
     np.testing.assert_allclose(got, n, atol=0.05, rtol=0)
     assert np.abs(got - n).max() < 0.005

@@ -145,7 +145,7 @@ def _somigliana(lat_deg):
 def test_normal_gravity_equator_and_pole(model):
     r = geodesy.geodetic_to_ecef(np.array([0.0, 90.0, -90.0]), 30.0, 0.0)
     g = np.linalg.norm(gravity.acceleration(model, r, centrifugal=True), axis=1)
-    # Issue's bound 1e-4 m/s^2: EGM96 J2..J6 against the level-ellipsoid field (GM differs by
+    # Required bound 1e-4 m/s^2: EGM96 J2..J6 against the level-ellipsoid field (GM differs by
     # 8e-10, J2 by 3e-9 relative).
     assert abs(g[0] - GAMMA_E) < 1e-4
     if model == "zonal6":

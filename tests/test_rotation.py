@@ -84,7 +84,7 @@ def test_interpolated_matches_direct_c2t06a(span_days):
     u1, u2 = t.jd2("ut1")
     xp, yp = t.polar_motion_rad()
     direct = erfa.c2t06a(tt1, tt2, u1, u2, xp, yp)
-    # The bound: 0.1 mas (3 mm at the surface); the design value is < 0.03 mas.
+    # The required bound: 0.1 mas (3 mm at the surface); the design value is < 0.03 mas.
     assert _rotation_angle_rad(m, direct).max() < 0.1 * MAS
     # Exact mode is ERFA's own chain: equal to rounding (1e-14 rad).
     exact = rotation.gcrs_to_itrs_matrix(t[:200], exact=True)

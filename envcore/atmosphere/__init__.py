@@ -26,6 +26,7 @@ import numpy as np
 
 from .._validate import as_float_array, broadcast_shape, check_latitude, check_range, scalar_out
 from ..constants import M0_KG_KMOL
+from ..geoid import undulation_m
 from ..registry import ModelInfo, Parameter, lookup, resolve
 from . import msis, simple, table, us76
 from .state import AtmosphereState
@@ -141,7 +142,6 @@ def evaluate(model: str, alt_m, lat_deg=0.0, lon_deg=0.0, epoch=None, **options
     uses_position = model in ("nrlmsise00", "nrlmsis21")
     h = alt
     if geoid and not uses_position:
-        from ..geoid import undulation_m
         h = alt - undulation_m(lat, lon)
     if h.shape != shape:
         h = np.broadcast_to(h, shape)

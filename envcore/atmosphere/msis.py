@@ -25,9 +25,17 @@ import threading
 
 import numpy as np
 
+from .. import eop
 from .._validate import as_float_array, check_range
-from ..constants import (AMU_KG, AVOGADRO_US76_PER_KMOL, BOLTZMANN_J_K, GAMMA_AIR,
-                         R_STAR_J_KMOL_K)
+from ..constants import (
+    AMU_KG,
+    AVOGADRO_US76_PER_KMOL,
+    BOLTZMANN_J_K,
+    GAMMA_AIR,
+    MJD_OFFSET,
+    R_STAR_J_KMOL_K,
+    SECONDS_PER_DAY,
+)
 from ..errors import DataUnavailableError, InputError
 from ..timescales import Epoch
 from .state import sutherland_viscosity
@@ -77,16 +85,15 @@ def _utc_dates(t: Epoch) -> np.ndarray:
     Epoch.datetime64() except inside an inserted leap second. Before 1972 (drifting offsets)
     or with a TAI-UTC override, Epoch.datetime64() itself."""
     a1, a2 = t.jd2("tai")
-    mjd_tai = (np.asarray(a1) - 2400000.5) + np.asarray(a2)
+    mjd_tai = (np.asarray(a1) - MJD_OFFSET) + np.asarray(a2)
     if getattr(t, "tai_utc_override", None) is not None or float(np.min(mjd_tai)) < 41318.0:
         return np.asarray(t.datetime64())
-    from .. import eop
     dat_days = mjd_tai - eop.utc_mjd_from_tai_mjd(mjd_tai)      # TAI-UTC (days), whole s
     # whole days and the fraction apart, so that whole UTC seconds stay whole to the ns (MSIS
     # truncates to seconds)
     d = np.asarray(a1) - 2440587.5
     di = np.floor(d)
-    frac = (d - di) + (np.asarray(a2) - np.round(dat_days * 86400.0) / 86400.0)
+    frac = (d - di) + (np.asarray(a2) - np.round(dat_days * SECONDS_PER_DAY) / SECONDS_PER_DAY)
     ns = di.astype(np.int64) * 86_400_000_000_000 + np.round(frac * 86400e9).astype(np.int64)
     return ns.astype("datetime64[ns]")
 

@@ -1,5 +1,6 @@
 """Physical effects on a vehicle built on the environment models: gravity-gradient torque
-(``gravity_gradient``), solar radiation pressure and drag (added separately).
+(``gravity_gradient``), solar radiation pressure (``srp``), drag (``drag``) and the
+Earth's and Moon's shadow (``shadow``).
 
 Submodules load lazily so that importing one effect does not import the others."""
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Aerodynamic drag force and torque (the seed's eqs. (6) and (7)).
+"""Aerodynamic drag force and torque (Briese, Klöckner, Reiner 2017, eqs. (6) and (7)).
 
     F = -1/2 rho Cd A |v_rel| v_rel          (6)
     T = r_cp x F                             (7)
@@ -20,10 +20,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import atmosphere as atm
 from .._validate import as_float_array, as_vectors, batch_shape, check_range, scalar_out
 from ..constants import EARTH_ROTATION_RATE_RAD_S
 from ..errors import InputError
+from ..geodesy import ecef_to_geodetic, ned_basis
 from ..results import ResultMixin
+from ..rotation import gcrs_to_itrs_matrix
 
 
 def _optional(name, value):
@@ -31,7 +34,6 @@ def _optional(name, value):
 
 
 def _gcrs_to_itrs_m(epoch, rotation):
-    from ..rotation import gcrs_to_itrs_matrix
     return gcrs_to_itrs_matrix(epoch, rotation)
 
 
@@ -78,7 +80,6 @@ def relative_velocity(r_m, v_m_s, epoch=None, frame: str = "eci", wind_ned_m_s=N
         if r_ecef is None:
             raise InputError("a wind in NED needs the epoch (to place the point on the "
                              "rotating Earth) or frame='ecef'", field="epoch")
-        from ..geodesy import ecef_to_geodetic, ned_basis
         lat, lon, _ = ecef_to_geodetic(r_ecef)
         w_ecef = np.einsum("...ji,...j->...i", ned_basis(lat, lon), wind)
         v_rel = v_rel - w_ecef          # in ECI v_rel is still in ECEF axes here
@@ -128,8 +129,6 @@ def drag(r_m, v_m_s, epoch=None, *, cd=2.2, area_m2=1.0, density_kg_m3=None,
         if callable(atmosphere):
             rho = atmosphere(r_ecef, epoch)
         else:
-            from .. import atmosphere as atm
-            from ..geodesy import ecef_to_geodetic
             lat, lon, alt = ecef_to_geodetic(r_ecef)
             rho = atm.evaluate(atmosphere, alt, lat, lon, epoch,
                                **dict(atmosphere_options or {})).density_kg_m3

@@ -1,4 +1,4 @@
-"""Gravity-gradient torque on a rigid body (the seed's equation (2)).
+"""Gravity-gradient torque on a rigid body (Briese, Klöckner, Reiner 2017, eq. (2)).
 
 A body of inertia tensor I_B (about its centre of mass, body axes) at position r feels, to
 first order in its size over |r|, the torque (Hughes, Spacecraft Attitude Dynamics, 1986,
@@ -27,7 +27,9 @@ from __future__ import annotations
 import numpy as np
 
 from .. import constants as K
+from .. import gravity
 from .._validate import as_float_array, as_vectors, batch_shape
+from ..attitude import _as_dcms
 from ..errors import InputError, OutOfDomainError
 
 _STEP_M = 10.0
@@ -43,7 +45,6 @@ def _matrices(name, value):
 def gradient_tensor(model, r_ecef_m, epoch=None, step_m: float = _STEP_M, **options):
     """Gravity-gradient tensor d a/d r (..., 3, 3) in s^-2, ECEF axes, of an envcore.gravity
     model, by central differences (gravitation only; third bodies if given in ``options``)."""
-    from .. import gravity
     if options.get("centrifugal"):
         raise InputError("the gravity-gradient torque uses gravitation; centrifugal=True is not "
                          "meaningful here", field="centrifugal")
@@ -71,7 +72,6 @@ def torque(inertia_kg_m2, r_m, dcm_body_from_frame=None, model="point", epoch=No
     r = as_vectors("r_m", r_m)
     # a DCM is a rotation (envcore.attitude's check): any other matrix would silently scale
     # or shear the torque
-    from ..attitude import _as_dcms
     dcm = np.eye(3) if dcm_body_from_frame is None else _as_dcms("dcm_body_from_frame",
                                                                   dcm_body_from_frame)
     # the batch dimensions (leading shapes) must broadcast: n inertias with n positions, ...

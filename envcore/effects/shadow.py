@@ -2,8 +2,8 @@
 
 Two models (``MODELS``):
 
-- ``cylindrical``: the seed's model (Montenbruck & Gill 2000, sec. 3.4.2, first part): the
-  shadow is a cylinder of the occulter's radius behind it along the Sun direction; chi is 0
+- ``cylindrical``: the model of Briese, Klöckner, Reiner 2017 (Montenbruck & Gill 2000,
+  sec. 3.4.2, first part): the shadow is a cylinder of the occulter's radius behind it along the Sun direction; chi is 0
   inside it and 1 outside. No penumbra.
 - ``conical``: the umbra/penumbra model of Montenbruck & Gill sec. 3.4.2 (eqs. 3.85-3.89): the
   apparent radii of the Sun, a = asin(R_sun / |r_sun - r|), and of the occulter,
@@ -24,6 +24,7 @@ import math
 
 import numpy as np
 
+from .. import ephemeris as eph
 from .._validate import as_vectors, scalar_out
 from ..constants import R_MOON_M, R_SUN_M, WGS84_A_M
 from ..errors import InputError
@@ -161,7 +162,6 @@ def _body(body, given, epoch, ephemeris, name):
     if epoch is None:
         raise InputError(f"the {body} position is needed: pass epoch= (to use the ephemeris) "
                          f"or {name}=", field="epoch")
-    from .. import ephemeris as eph
     return eph.position(body, epoch, source=ephemeris, frame="eci")
 
 

@@ -1,8 +1,9 @@
 """Solar radiation pressure: flat plate and cannonball, with the shadow factor.
 
-Flat plate (the seed's eqs. (3)-(5); Montenbruck & Gill 2000, Satellite Orbits, eq. 3.72): a
-plate of area A with unit normal n, reflectivity xi (specular fraction; the rest is absorbed),
-lit from the unit direction e_sun (satellite -> Sun), cos(theta) = n . e_sun:
+Flat plate (Briese, Klöckner, Reiner 2017, eqs. (3)-(5); Montenbruck & Gill 2000, Satellite
+Orbits, eq. 3.72): a plate of area A with unit normal n, reflectivity xi (specular fraction;
+the rest is absorbed), lit from the unit direction e_sun (satellite -> Sun),
+cos(theta) = n . e_sun:
 
     F = -chi p_sun A cos(theta) [(1 - xi) e_sun + 2 xi cos(theta) n]
 
@@ -152,7 +153,8 @@ MODELS = {
         name="flat_plate", function=flat_plate,
         description="flat plate with specular reflectivity: "
                     "F = -chi p_sun A cos(theta) [(1 - xi) e_sun + 2 xi cos(theta) n]",
-        reference="Montenbruck & Gill 2000, eq. 3.72; DLR Environment Library (seed) eqs. 3-5",
+        reference="Montenbruck & Gill 2000, eq. 3.72; Briese, Klöckner, Reiner 2017 (DLR "
+                  "Environment Library) eqs. 3-5",
         parameters=(Parameter("area_m2", "m^2", 1.0, "plate area", (0.0, None)),
                     Parameter("normal", "", None, "plate normal (ECI)"),
                     Parameter("reflectivity", "", 0.3, "specular reflectivity xi", (0.0, 1.0)),

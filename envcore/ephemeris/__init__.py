@@ -25,6 +25,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import rotation as rot
+from ..constants import J2000_JD, SECONDS_PER_DAY
 from ..errors import InputError
 from ..registry import ModelInfo, Parameter, lookup
 from ..timescales import Epoch
@@ -73,11 +75,11 @@ def _eci(body, t: Epoch, source, velocity):
     tt1, tt2 = t.jd2("tt")
     shape = np.shape(tt1)
     if source == "analytic":
-        days = ((np.asarray(tt1) - 2451545.0) + tt2).ravel()
+        days = ((np.asarray(tt1) - J2000_JD) + tt2).ravel()
         r = analytic.position_days(body, days)
         if not velocity:
             return r.reshape(shape + (3,)), None
-        h = _FD_STEP_S / 86400.0
+        h = _FD_STEP_S / SECONDS_PER_DAY
         v = (analytic.position_days(body, days + h) - analytic.position_days(body, days - h)) \
             / (2.0 * _FD_STEP_S)
         return r.reshape(shape + (3,)), v.reshape(shape + (3,))
@@ -89,7 +91,7 @@ def _eci(body, t: Epoch, source, velocity):
     if cached is not None:
         b1, b2 = cached
     else:
-        b1, b2 = np.asarray(tt1), np.asarray(tt2) + jpl.tdb_minus_tt_s(tt1, tt2) / 86400.0
+        b1, b2 = np.asarray(tt1), np.asarray(tt2) + jpl.tdb_minus_tt_s(tt1, tt2) / SECONDS_PER_DAY
         if memo is not None:
             memo[("ephemeris", "tdb_fast")] = (b1, b2)
     out = jpl.geocentric(body, source, b1, b2, velocity, memo)
@@ -100,7 +102,6 @@ def _eci(body, t: Epoch, source, velocity):
 
 def _result(r, v, t, frame, rotation):
     if frame == "ecef":
-        from .. import rotation as rot
         if v is None:
             r = rot.gcrs_to_itrs(r, t, rotation)
         else:

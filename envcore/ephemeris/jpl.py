@@ -37,11 +37,12 @@ import threading
 import numpy as np
 
 from .. import _compiled
-from ..errors import DataUnavailableError
 from .._validate import first_index
+from ..constants import J2000_JD, SECONDS_PER_DAY
+from ..errors import DataUnavailableError
 
 _KM = 1000.0
-_DAY_S = 86400.0
+_DAY_S = SECONDS_PER_DAY
 _SOURCES = {"de405": "de405", "de421": "de421"}
 _CACHE: dict = {}
 _LOCK = threading.Lock()
@@ -81,7 +82,7 @@ def tdb_minus_tt_s(tt1, tt2):
     + 0.98560028 deg/day (JD - 2451545) (Explanatory Supplement to the Astronomical Almanac,
     1992, eq. 2.222-1; Moyer 1981). Error <= 50 us against ERFA dtdb (Fairhead & Bretagnon
     1990) over 1600-2200 (measured): below 1.5 m in the Sun's and 5 cm in the Moon's position."""
-    g = (np.asarray(tt1) - 2451545.0) + tt2
+    g = (np.asarray(tt1) - J2000_JD) + tt2
     g *= _DEG_PER_DAY_RAD
     g += _G0_RAD
     sg = np.sin(g)
@@ -103,7 +104,7 @@ def _check_span(eph, source, tdb1, tdb2):
 
 
 def _year(jd: float) -> int:
-    return int(round(2000.0 + (jd - 2451545.0) / 365.25))
+    return int(round(2000.0 + (jd - J2000_JD) / 365.25))
 
 
 class Series:

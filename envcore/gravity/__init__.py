@@ -36,10 +36,11 @@ from __future__ import annotations
 import numpy as np
 
 from .. import constants as K
+from .. import rotation as rot
 from .._validate import as_vectors, first_index
 from ..errors import InputError, OutOfDomainError
 from ..registry import ModelInfo, Parameter, lookup
-from . import _simple
+from . import _simple, third_body
 from ._fields import SphericalHarmonicField, field_names, get_field, load_gfc, register_field
 from ._harmonics import evaluate as _sh_evaluate
 
@@ -247,7 +248,6 @@ def _evaluate(model, r_ecef_m, epoch, want_potential, options):
         if want_potential:
             pot = pot + 0.5 * OMEGA_RAD_S ** 2 * (r[..., 0] ** 2 + r[..., 1] ** 2)
     if bodies:
-        from . import third_body
         if epoch is None:
             raise InputError("third_bodies need the epoch (epoch=...)", field="epoch")
         tb = third_body.acceleration(r, epoch, bodies=tuple(bodies), source=ephemeris,
@@ -319,8 +319,8 @@ def point_kernel(model: str, options: dict):
 
 
 def total(model, r_ecef_m, epoch, ephemeris="analytic", **options):
-    """Earth model + Moon + Sun (the seed's total gravity), ECEF, m/s^2. Gravitation only
-    unless ``centrifugal=True``."""
+    """Earth model + Moon + Sun (the total gravity of Briese, Klöckner, Reiner 2017), ECEF,
+    m/s^2. Gravitation only unless ``centrifugal=True``."""
     return acceleration(model, r_ecef_m, epoch, third_bodies=("sun", "moon"),
                         ephemeris=ephemeris, **options)
 
@@ -329,7 +329,6 @@ def acceleration_eci(model, r_eci_m, epoch, rotation="iau2006", **options):
     """Gravitational acceleration (..., 3) m/s^2 in ECI (GCRS) axes at ECI positions: rotates
     to ECEF with ``envcore.rotation`` (``rotation`` = "iau2006" | "era"), evaluates, rotates
     back. The centrifugal term has no meaning in ECI and is refused."""
-    from .. import rotation as rot
     if options.get("centrifugal"):
         raise InputError("centrifugal=True applies to the rotating ECEF frame only; an ECI "
                          "acceleration is gravitation", field="centrifugal")

@@ -1,6 +1,6 @@
 """Third-body (tidal) perturbations of the Sun and the Moon on a near-Earth point.
 
-The seed's equation (1), relative to the (freely falling) Earth:
+Briese, Klöckner, Reiner 2017, eq. (1), relative to the (freely falling) Earth:
 
     g = GM_b (s - r)/|s - r|^3 - GM_b s/|s|^3          s: body, r: point, both geocentric
 
@@ -25,6 +25,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import constants as K
+from .. import ephemeris
 from .._validate import as_vectors
 from ..errors import InputError
 
@@ -69,7 +70,6 @@ def acceleration(r_m, epoch, bodies=("sun", "moon"), source="analytic", frame="e
 
     ``frame``: "ecef" (r in ITRS, result in ITRS; default) or "eci" (GCRS). ``source``: the
     ephemeris ("analytic", "de405", "de421"). ``epoch``: one epoch or one per point."""
-    from .. import ephemeris
     name = "r_ecef_m" if frame == "ecef" else "r_eci_m"
     r = as_vectors(name, r_m)
     if isinstance(bodies, str):

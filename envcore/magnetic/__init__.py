@@ -16,6 +16,9 @@ field it is; accuracy degrades, as the WMM reports warn).
 
 Reference: A. Chulliat et al., The US/UK World Magnetic Model for 2020-2025 (and 2015-2020,
 2025-2030), NOAA Technical Reports, sections 1.2-1.4 (equations numbered as there).
+
+The module is over 400 lines because the field, its one-point form (:class:`PointField`)
+and the registry entries share the coefficient handling.
 """
 from __future__ import annotations
 
@@ -28,11 +31,13 @@ from .._chunks import usable_cores
 from .._validate import as_float_array, broadcast, check_latitude, check_range, first_index
 from ..constants import WGS84_E2
 from ..errors import DataUnavailableError, InputError, OutOfDomainError
+from ..geodesy import _sincos_deg
 from ..registry import ModelInfo, Parameter, lookup
 from ..results import ResultMixin
+from ..rotation import itrs_to_gcrs_matrix
 from ..timescales import Epoch
-from ._coefficients import FILES, SPAN_YEARS, WMMCoefficients, load
 from . import _synthesis as _synth
+from ._coefficients import FILES, SPAN_YEARS, WMMCoefficients, load
 
 __all__ = ["field", "MagneticField", "MODELS", "PointField", "coefficients",
            "model_for_year"]
@@ -186,7 +191,6 @@ def field(model: str = "wmm", lat_deg=0.0, lon_deg=0.0, alt_m=0.0, epoch=None, *
     flat = [np.ascontiguousarray(a, dtype=float).ravel() for a in (lat, lon, alt, yrs)]
     m = None
     if rotation is not None:
-        from ..rotation import itrs_to_gcrs_matrix
         tt = t if t is not None else _epoch_from_years(years)
         try:
             m = itrs_to_gcrs_matrix(tt, rotation)
@@ -341,7 +345,6 @@ def _evaluate(names, lat, lon, alt, years, scalar_year: bool, with_rates: bool,
     With the compiled kernels (``_synth.BACKEND == "c"``) the derived elements and the vectors
     come from ``envcore._ckernels.wmm_elements``, written straight into the outputs; else from
     :func:`_elements` (numpy), the same formulas."""
-    from ..geodesy import _sincos_deg
     n = lat.size
     sphi, cphi = _sincos_deg(lat)
     slam, clam = _sincos_deg(lon)

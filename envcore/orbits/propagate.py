@@ -29,9 +29,18 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import atmosphere
+from .. import ephemeris as eph
+from .. import gravity as grav
 from .._validate import as_float_array, as_vectors
 from ..constants import EARTH_ROTATION_RATE_RAD_S, GM_MOON_M3_S2, GM_SUN_M3_S2
+from ..effects import shadow
+from ..effects import srp as srp_force
 from ..errors import InputError
+from ..geodesy import ecef_to_geodetic
+from ..gravity.third_body import tidal
+from ..registry import lookup
+from ..rotation import era_rad, gcrs_to_itrs_matrix
 from ..timescales import Epoch
 
 _NODE_S = 600.0
@@ -46,7 +55,6 @@ class _Tables:
                  bodies, ephemeris: str):
         from scipy.interpolate import CubicSpline
 
-        from ..rotation import era_rad, gcrs_to_itrs_matrix
         n = int(np.ceil((t_hi - t_lo) / _NODE_S)) + 1
         self.t0 = t_lo - _NODE_S
         self.nodes = self.t0 + _NODE_S * np.arange(n + 2)
@@ -62,7 +70,6 @@ class _Tables:
         self.era = era
         self.bodies = {}
         if bodies:
-            from .. import ephemeris as eph
             for body in bodies:
                 self.bodies[body] = CubicSpline(self.nodes,
                                                 eph.position(body, ep, source=ephemeris))
@@ -93,8 +100,6 @@ class ForceModel:
     rotation: str = "iau2006"
 
     def prepare(self, t_lo: float, t_hi: float) -> None:
-        from .. import gravity as grav
-        from ..registry import lookup
         lookup(grav.MODELS, self.gravity, "gravity")
         for body in self.third_bodies:
             if body not in _GM:
@@ -119,7 +124,6 @@ class ForceModel:
                               self.ephemeris)
 
     def acceleration(self, t: float, r: np.ndarray, v: np.ndarray) -> np.ndarray:
-        from .. import gravity as grav
         tab = self.tables
         if self._earth_fixed:
             m = tab.matrix(t)
@@ -130,13 +134,11 @@ class ForceModel:
             a = m.T @ np.asarray(grav.acceleration(self.gravity, r_ecef,
                                                    **self.gravity_options), float)
         if self.third_bodies:
-            from ..gravity.third_body import tidal
             for body in self.third_bodies:
                 a = a + tidal(r, tab.bodies[body](t), _GM[body])
         if self.drag is not None:
             a = a + m.T @ self._drag_ecef(t, r_ecef, m @ v - np.cross(_OMEGA, r_ecef))
         if self.srp is not None:
-            from ..effects import shadow, srp
             o = self.srp
             sun = tab.bodies["sun"](t)
             chi = 1.0
@@ -144,7 +146,7 @@ class ForceModel:
                 chi = shadow.factor(r, model=o.get("shadow", "conical"),
                                     occulters=o.get("occulters", ("earth", "moon")),
                                     r_sun_m=sun, r_moon_m=tab.bodies["moon"](t))
-            a = a + srp.cannonball(r, sun, o.get("area_m2", 1.0), o.get("cr", 1.3),
+            a = a + srp_force.cannonball(r, sun, o.get("area_m2", 1.0), o.get("cr", 1.3),
                                    chi) / o["mass_kg"]
         return a
 
@@ -152,8 +154,6 @@ class ForceModel:
         o = self.drag
         rho = o.get("density_kg_m3")
         if rho is None:
-            from .. import atmosphere
-            from ..geodesy import ecef_to_geodetic
             lat, lon, alt = ecef_to_geodetic(r_ecef)
             rho = atmosphere.evaluate(o.get("atmosphere", "nrlmsise00"), alt, lat, lon,
                                       self.epoch0 + t,

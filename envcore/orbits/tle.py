@@ -29,6 +29,7 @@ from .._validate import as_float_array
 from ..constants import EARTH_ROTATION_RATE_RAD_S
 from ..errors import InputError
 from ..results import ResultMixin
+from ..rotation import itrs_to_gcrs
 from ..timescales import Epoch
 
 FRAMES = ("teme", "itrs", "gcrs")
@@ -184,7 +185,6 @@ def propagate(tles, t, frame: str = "gcrs", rotation: str = "iau2006") -> TLESta
             v[bad] = 0.0
         r, v = teme_to_itrs(r, v, tt)
         if frame == "gcrs":
-            from ..rotation import itrs_to_gcrs
             r, v = itrs_to_gcrs(r, tt, rotation, v_ecef_m_s=v)
         if bad.any():
             r[bad] = np.nan

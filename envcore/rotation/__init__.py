@@ -27,7 +27,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._validate import as_vectors
-from ..constants import ARCSEC_RAD, EARTH_ROTATION_RATE_RAD_S
+from ..constants import ARCSEC_RAD, EARTH_ROTATION_RATE_RAD_S, J2000_JD
 from ..errors import InputError
 from ..registry import ModelInfo, lookup
 from ..timescales import Epoch
@@ -134,7 +134,7 @@ def _matrix_iau2006(t: Epoch, exact: bool = False):
     x, y, s = cip_xys(t, exact=exact)
     xp, yp = t.polar_motion_rad()
     tt1, tt2 = t.jd2("tt")
-    sp = -47e-6 * ARCSEC_RAD * ((tt1 - 2451545.0) + tt2) / 36525.0   # s' (IERS 2010 eq. 5.13)
+    sp = -47e-6 * ARCSEC_RAD * ((tt1 - J2000_JD) + tt2) / 36525.0   # s' (IERS 2010 eq. 5.13)
     return erfa.c2tcio(erfa.c2ixys(x, y, s), era_rad(t), erfa.pom00(xp, yp, sp))
 
 

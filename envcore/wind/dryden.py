@@ -36,6 +36,9 @@ Random streams: vehicle i draws from numpy's PCG64 seeded with SeedSequence(seed
 spawn_key=(i,)), 8 normals per step (u; v, r channel; w, q channel; p) in blocks, so a
 vehicle's record depends only on (seed, i, its own inputs), never on how many other vehicles
 there are or in which order they are stepped.
+
+The module is over 400 lines because the spectra, the intensities and the exact discretisation
+are one model; each formula is written once for arrays and floats.
 """
 from __future__ import annotations
 

@@ -19,7 +19,7 @@ SPECIES = {"He": "He_m3", "O": "O_m3", "N2": "N2_m3", "O2": "O2_m3", "Ar": "Ar_m
            "N": "N_m3", "anomalous_O": "anomalous_O_m3"}
 
 # Tolerances. pymsis runs NRL's Fortran in single precision (float32 in and out), the C reference
-# is double: measured differences are <= 0.005 K and <= 6e-5 relative, so the issue's bounds hold:
+# is double: measured differences are <= 0.005 K and <= 6e-5 relative, so the required bounds hold:
 T_TOL_K = 0.01
 REL_TOL = 1e-4
 # A number density below one particle per cubic metre is physically zero (anomalous O below

@@ -1,7 +1,7 @@
 """US76 against the published 1976 tables, continuity, hydrostatics, domain and shapes.
 
-Published values: tests/reference/us76_table.csv (NOAA-S/T 76-1562 tables, verbatim from
-shared/reference, with its provenance lines).
+Published values: tests/reference/us76_table.csv (NOAA-S/T 76-1562 tables, verbatim, with
+its provenance lines).
 """
 from pathlib import Path
 
@@ -15,7 +15,7 @@ TABLE = Path(__file__).parents[1] / "reference" / "us76_table.csv"
 R0 = 6356766.0
 G0 = 9.80665
 
-# The issue's bound. The table has 5 significant figures (rounding <= 5e-5) and above 86 km the
+# The required bound. The table has 5 significant figures (rounding <= 5e-5) and above 86 km the
 # 1976 document's own numerical integration of the diffusion equations differs from a converged
 # one by up to ~1.5e-4 in density (independent implementations agree with it within 5e-4):
 # 1e-3 relative holds everywhere with margin.
@@ -139,7 +139,7 @@ def test_species_and_composition():
 def test_upper_table_converged():
     # the table (25 m trapezoidal integration, linear interpolation every 50 m) against a 5 m
     # integration at points between the nodes: 1.2e-5 at worst (n_O at 91 km, all species at
-    # 110 km where the elliptical temperature segment ends), so 2e-5; the issue asks < 1e-4
+    # 110 km where the elliptical temperature segment ends), so 2e-5; the requirement is < 1e-4
     z, t, n = us76.integrate_upper(step_m=5.0)
     sel = slice(0, None, 1237)
     zz = z[sel] + 37.0

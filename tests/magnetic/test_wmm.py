@@ -1,7 +1,7 @@
 """WMM against NOAA's official test values, plus frames, rates, shapes, model choice, errors.
 
 Published values: tests/reference/wmm2025_test_values.csv and wmm2015_test_values.csv (NOAA/NCEI
-WMM reports' test-value tables, verbatim from shared/reference with their provenance lines).
+WMM reports' test-value tables, verbatim with their provenance lines).
 """
 from pathlib import Path
 
@@ -15,7 +15,7 @@ from envcore.rotation import itrs_to_gcrs
 
 REF = Path(__file__).parents[1] / "reference"
 
-# The issue's bounds, which are the published rounding: components to 0.1 nT and angles to
+# The required bounds, which are the published rounding: components to 0.1 nT and angles to
 # 0.01 deg (a correct synthesis differs from the table by at most half of that).
 NT_TOL = 0.1
 DEG_TOL = 0.01

@@ -24,7 +24,7 @@ def test_two_body_returns_after_one_period_within_1_mm():
     r0, v0, period = _ellipse()
     tr = prop.propagate(r0, v0, T0, period, gravity="point", rtol=1e-12, atol_m=1e-6)
     r, v = tr.state(period)
-    assert np.linalg.norm(r - r0) < 1e-3          # the bound: 1 mm
+    assert np.linalg.norm(r - r0) < 1e-3          # the required bound: 1 mm
     assert np.linalg.norm(v - v0) < 1e-6
     # backwards works too
     tb = prop.propagate(r0, v0, T0, -period, gravity="point", rtol=1e-12, atol_m=1e-6)
