@@ -40,7 +40,6 @@ from __future__ import annotations
 
 import importlib
 
-from .. import geodesy
 from .config import DEFAULTS, NAME_RE, PLANETS, SECTION_KEYS, validate_config
 from .core import Environment, default_environment
 from .sample import FIELDS, EnvironmentSample
@@ -50,12 +49,8 @@ __all__ = ["Environment", "EnvironmentSample", "FlightValues", "VehicleSession",
            "FIELDS", "NAME_RE", "PLANETS", "SECTION_KEYS", "validate_config",
            "default_environment"]
 
-# Names other parts of the code base still import from here (kept until they have moved to
-# the public ones: SECTION_KEYS, envcore.geodesy's one-point functions).
+# Kept for the callers that still import it by this name (the public one is SECTION_KEYS).
 _SECTION_KEYS = SECTION_KEYS
-_geodetic_scalar = geodesy.ecef_to_geodetic_point
-_ned_rows_scalar = geodesy.ned_rows_point
-_rot3 = geodesy.rotate_point
 
 
 def domain(name: str):

@@ -43,9 +43,6 @@ class Environment:
         self.epoch = Epoch(self.config["epoch"])
         self.rotation_model = self.config["rotation"]
         self.ellipsoid = geodesy.ellipsoid(self.config["ellipsoid"])
-        # every domain ships with envcore: nothing is ever unavailable (kept, empty, for the
-        # callers that still read it)
-        self.unavailable: dict[str, str] = {}
         self._sessions: dict = {}     # vehicle id -> VehicleSession (at(..., vehicle=))
         self._lock = threading.Lock()
         self._setup_domains()

@@ -71,6 +71,16 @@ def test_table_atmosphere_above_its_top():
         strict.at(0.0, [R_EQ + 25000.0, 0.0, 0.0], include=["atmosphere"])
 
 
+def test_table_atmosphere_with_the_geoid_above_its_top():
+    """With the geoid no one-point kernel covers the table, but its top is still the
+    ceiling of the vacuum policy (on both paths)."""
+    env = Environment({"atmosphere": {"model": "table", "table": TABLE, "geoid": True}})
+    for r in ([R_EQ + 25000.0, 0.0, 0.0], np.array([[R_EQ + 25000.0, 0, 0], [R_EQ + 5e3, 0, 0]])):
+        atm = env.at(0.0, r, include=["atmosphere"]).atmosphere      # no error: the vacuum
+        assert np.asarray(atm.pressure_Pa).ravel()[0] == 0.0
+        assert np.asarray(atm.density_kg_m3).ravel()[0] == 0.0
+
+
 def test_magnetic_rotation_option_is_the_environments():
     a = Environment({"magnetic": {"model": "wmm2025", "rotation": "era"}})
     b = Environment()
