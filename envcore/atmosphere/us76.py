@@ -452,7 +452,7 @@ def _point_function() -> Callable[[float], dict]:
             else:
                 t, mm = tm, m0
             n = p / t * (1.0 / k_b)
-            dens = (n * f_n2, n * f_o2, 0.0, n * f_ar, n * f_he, 0.0)
+            dens: tuple[float, ...] = (n * f_n2, n * f_o2, 0.0, n * f_ar, n * f_he, 0.0)
         else:
             base, delta, last = upper_table()
             u = (z - z86) * (1.0 / step)

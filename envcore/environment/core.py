@@ -105,7 +105,7 @@ class Environment:
         """The turbulence stream of ``vehicle``: it depends only on (seed, vehicle id), not on
         the other vehicles."""
         seed = self.config["wind"]["seed"] * 2 ** 32 + zlib.crc32(str(vehicle).encode())
-        return self._turb(1, seed=seed, **self._turb_opts)
+        return wind.DrydenTurbulence(1, seed=seed, **self._turb_opts)
 
     # ------------------------------------------------------------------ sampling
     def epoch_at(self, t) -> Epoch:

@@ -43,7 +43,7 @@ class EnvironmentSample(ResultMixin):
 
     def to_dict(self) -> dict:
         """Plain JSON-able dict (lists and floats); nested results as dicts."""
-        out = {}
+        out: dict[str, Any] = {}
         for name, v in self.__dict__.items():
             if v is None or type(v) is float:
                 out[name] = v

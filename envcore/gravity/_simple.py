@@ -86,7 +86,7 @@ def point_function(gm: float, a: float, jn: dict, *, omega2_rad2_s2: float = 0.0
     nmax = max(jn) + 1 if jn else 0
     w2 = float(omega2_rad2_s2)
     check = outside is not None
-    a2, b2, min_alt = outside if check else (0.0, 0.0, 0.0)
+    a2, b2, min_alt = outside if outside is not None else (0.0, 0.0, 0.0)
     sqrt = math.sqrt
 
     def acceleration(r: Sequence[float]) -> np.ndarray | None:
