@@ -9,7 +9,7 @@ exception flags are never read, the results are the same bits); -ffp-contract=of
 a * b + c as two roundings in every target_clones version (AVX-512 and FMA targets would
 contract), so all versions and the numpy fallbacks compute the same operations.
 ``optional``: without a C compiler the install still succeeds and envcore runs its numpy
-fallbacks (tests/magnetic/test_backends.py and tests/test_gravity_kernels.py then fail,
+fallbacks (tests/magnetic/test_backends.py and tests/gravity/test_gravity_kernels.py then fail,
 saying so, unless ENVCORE_NO_CKERNELS=1).
 """
 import sys

@@ -206,7 +206,7 @@ TT -> TDB, checks and the span test inside the timing and nothing cached between
 shares it). envcore's DE405 evaluates two series per epoch (Sun - EMB formed once per kernel,
 and the Moon) with its own Chebyshev kernel; its results equal jplephem's within 4 cm (Sun)
 and 1.5 mm (Moon), the rounding of the one-part date inside jplephem (checked in this run to
-< 1 m; tests/test_ephemeris.py). Rows time in alternation, best of 15 rounds.
+< 1 m; tests/ephemeris/test_ephemeris.py). Rows time in alternation, best of 15 rounds.
 Analytic (van Flandern & Pulkkinen, ~1'): dense epochs are interpolated between series nodes
 every 1/16 day (error < 2 m; the kernel only evaluates the nodes, so both kernels run alike);
 random epochs evaluate the series at every epoch by angle addition (sin/cos of the fundamental

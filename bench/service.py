@@ -173,7 +173,6 @@ def _profile_at():
 def main() -> None:
     import httpx
 
-    from envcore.environment import domain
     from server.testing import LiveServer
     with tempfile.TemporaryDirectory() as tmp, LiveServer(
             tmp, app="bench._service_app:create_app") as srv, httpx.Client(
@@ -182,12 +181,10 @@ def main() -> None:
         hello = _latencies(http, "/hello", None, N_GET)
         rows.append(["hello (FastAPI floor)", hello[0] * 1e6, hello[1] * 1e6, hello[2], 1.0])
         cases = [("GET /healthz", "/healthz", None)]
-        if domain("atmosphere") is not None:
-            cases.append(("GET /v1/atmosphere us76", "/v1/atmosphere",
-                          {"model": "us76", "alt_m": 11000}))
-        if domain("gravity") is not None:
-            cases.append(("GET /v1/gravity j2", "/v1/gravity",
-                          {"model": "j2", "r_ecef_m": "7000000,0,0"}))
+        cases.append(("GET /v1/atmosphere us76", "/v1/atmosphere",
+                      {"model": "us76", "alt_m": 11000}))
+        cases.append(("GET /v1/gravity j2", "/v1/gravity",
+                      {"model": "j2", "r_ecef_m": "7000000,0,0"}))
         cases.append(("GET /v1/geodesy/ecef-to-geodetic", "/v1/geodesy/ecef-to-geodetic",
                       {"r_ecef_m": "7000000,0,0"}))
         for name, url, params in cases:
@@ -199,15 +196,11 @@ def main() -> None:
 
         rows = []
         rng = np.random.default_rng(0)
-        batches = []
-        if domain("atmosphere") is not None:
-            batches.append(("POST /v1/atmosphere us76", "/v1/atmosphere", {
-                "model": "us76", "alt_m": rng.uniform(0, 80e3, N_BATCH)}))
-        if domain("gravity") is not None:
-            r = rng.normal(size=(N_BATCH, 3))
-            r *= (7e6 / np.linalg.norm(r, axis=1))[:, None]
-            batches.append(("POST /v1/gravity j2", "/v1/gravity", {"model": "j2",
-                                                                   "r_ecef_m": r}))
+        batches = [("POST /v1/atmosphere us76", "/v1/atmosphere", {
+            "model": "us76", "alt_m": rng.uniform(0, 80e3, N_BATCH)})]
+        r = rng.normal(size=(N_BATCH, 3))
+        r *= (7e6 / np.linalg.norm(r, axis=1))[:, None]
+        batches.append(("POST /v1/gravity j2", "/v1/gravity", {"model": "j2", "r_ecef_m": r}))
         r = rng.normal(size=(N_BATCH, 3)) * 7e6
         batches.append(("POST /v1/geodesy/ecef-to-geodetic", "/v1/geodesy/ecef-to-geodetic",
                         {"r_ecef_m": r}))

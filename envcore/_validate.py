@@ -89,21 +89,17 @@ def is_vector3(x) -> bool:
 def vector3(name: str, value, *, max_norm: float | None = None) -> tuple[float, float, float]:
     """One finite 3-vector as three plain floats: the one-point form of :func:`as_vectors`
     (a flight loop's hot path: no array is built for a valid tuple, list or (3,) array).
-    Anything else gets the InputError of :func:`as_vectors` (or one saying it is not a single
-    vector)."""
-    try:
-        ok = len(value) == 3
-    except TypeError:
-        ok = False
-    if ok:
-        try:
-            a, b, c = float(value[0]), float(value[1]), float(value[2])
-        except (TypeError, ValueError):
-            pass
-        else:
-            if (math.isfinite(a) and math.isfinite(b) and math.isfinite(c)
-                    and (max_norm is None or math.sqrt(a * a + b * b + c * c) <= max_norm)):
-                return a, b, c
+    Components must be numbers (a bool or a string is refused, naming its index); anything
+    else gets the InputError of :func:`as_vectors` (or one saying it is not a single vector)."""
+    if isinstance(value, (list, tuple)) and len(value) == 3:
+        for i, q in enumerate(value):
+            if type(q) is not float and (isinstance(q, bool) or not isinstance(q, _NUMBER)):
+                raise InputError(f"{name} must hold 3 finite numbers; got {_short(q)} at "
+                                 f"index {i}", field=name, index=i)
+        a, b, c = float(value[0]), float(value[1]), float(value[2])
+        if (math.isfinite(a) and math.isfinite(b) and math.isfinite(c)
+                and (max_norm is None or math.sqrt(a * a + b * b + c * c) <= max_norm)):
+            return a, b, c
     arr = as_vectors(name, value, max_norm=max_norm)       # raises, naming the index
     if arr.shape != (3,):
         raise InputError(f"{name} must be one 3-vector (x, y, z); got shape {arr.shape}",

@@ -38,7 +38,6 @@ Wind options are the mean model's and the turbulence model's registry parameters
 """
 from __future__ import annotations
 
-import importlib
 
 from .config import DEFAULTS, NAME_RE, PLANETS, SECTION_KEYS, validate_config
 from .core import Environment, default_environment
@@ -48,17 +47,3 @@ from .session import FlightValues, VehicleSession
 __all__ = ["Environment", "EnvironmentSample", "FlightValues", "VehicleSession", "DEFAULTS",
            "FIELDS", "NAME_RE", "PLANETS", "SECTION_KEYS", "validate_config",
            "default_environment"]
-
-# Kept for the callers that still import it by this name (the public one is SECTION_KEYS).
-_SECTION_KEYS = SECTION_KEYS
-
-
-def domain(name: str):
-    """The envcore package ``name``, or None when there is none of that name (every domain
-    ships with envcore; kept for the callers that still ask)."""
-    try:
-        return importlib.import_module(f"envcore.{name}")
-    except ModuleNotFoundError as exc:
-        if exc.name == f"envcore.{name}":
-            return None
-        raise

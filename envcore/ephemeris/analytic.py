@@ -7,7 +7,7 @@ geocentric ecliptic longitude, latitude and distance of the Moon (terms to ~1") 
 The authors give their accuracy as about 1 arcminute over several centuries around 2000.
 Measured here against JPL DE405 over 1900-2100 (2000 random epochs): Sun direction <= 0.25
 arcmin (RMS 0.07'), Moon direction <= 0.47 arcmin (RMS 0.16'), distances <= 1.4e-4 relative;
-tests/test_ephemeris.py asserts 1 arcmin and 1e-3.
+tests/ephemeris/test_ephemeris.py asserts 1 arcmin and 1e-3.
 
 Frame: the series refer to the true ecliptic and equinox of date (they carry the principal
 nutation term, -17.2" sin(Omega), and the obliquity carries +9.2" cos(Omega)). Here the
@@ -24,7 +24,7 @@ fundamental arguments, see ``_Plan``), so the ~130 terms of the Sun and Moon cos
 cosine per fundamental argument and ~1 complex multiplication per term. The program runs in
 ``vfp_position`` of ``envcore._ckernels`` when it is built (``BACKEND = "c"``), else (or with
 ``ENVCORE_NO_CKERNELS=1``) in numpy (``"numpy"``); the two agree to ~2e-15 relative
-(tests/test_ephemeris_kernels.py).
+(tests/ephemeris/test_ephemeris_kernels.py).
 
 Speed: for many epochs within a short span (the usual case: a trajectory), the series are
 evaluated on a grid of nodes every 1/16 day and interpolated with 4-point (cubic) Lagrange

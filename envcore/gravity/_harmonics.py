@@ -37,7 +37,7 @@ Two backends evaluate these sums (``evaluate(..., backend=)``; ``BACKEND`` is th
   column recursion on arrays of points and the sums over degree as matrix products.
 
 Both compute the same sums from the same coefficients (:func:`_recursion`) and agree to a
-few ulp (tests/test_gravity.py runs every test on both).
+few ulp (tests/gravity/test_gravity.py runs every test on both).
 """
 from __future__ import annotations
 

@@ -10,7 +10,7 @@ interpolated; only the fast part is computed per call:
   for the interpolated UT1 (IERS 2010 eq. 5.15, ERFA ``era00``'s two-part arithmetic). Over
   30 min the largest second derivatives (13.7-d nutation, ~0.5") give < 3e-11 rad of
   interpolation error, plus the kinks of the daily EOP table (UT1, pole): measured < 1.5e-10
-  rad; tests/environment/test_rotation_cache.py checks < 3e-10 rad (0.06 mas) against
+  rad; tests/rotation/test_rotation_cache.py checks < 3e-10 rad (0.06 mas) against
   ``rotation.gcrs_to_itrs_matrix`` over a year of random epochs.
 - Sun and Moon (GCRS) from ``envcore.ephemeris.position`` at nodes every ``BODY_GRID_S``
   seconds, 4-point Lagrange interpolation (error < 1 mm for the Moon at 10-min spacing, far below

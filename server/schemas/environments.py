@@ -42,7 +42,7 @@ from ._base import (
 )
 
 _D = _environment.DEFAULTS
-_SK = _environment._SECTION_KEYS
+_SK = _environment.SECTION_KEYS
 
 
 def _section(title: str, keys: set, *registries, **fields):

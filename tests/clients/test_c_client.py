@@ -16,7 +16,7 @@ def _skip(reason: str):
         pytest.fail(reason)
     pytest.skip(reason)
 
-from envcore.environment import domain
+from envcore import atmosphere, gravity
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 CDIR = os.path.join(ROOT, "clients", "c")
@@ -66,22 +66,13 @@ def test_c_client_against_live_service(envquery, live):
     assert float(geo["lat_deg"]) == pytest.approx(45.0, abs=1e-9)
     assert float(geo["alt_m"]) == pytest.approx(11000.0, abs=1e-6)
     # the unknown model is the documented 404 with the valid names
-    assert lines["unknown-model"].startswith("error=404") or lines["unknown-model"].startswith(
-        "error=503")
-    atm = domain("atmosphere")
-    if atm is not None:
-        kv = _kv(lines["atmosphere"])
-        state = atm.evaluate("us76", 11000.0, 45.0, 7.0)
-        for k in ("temperature_K", "pressure_Pa", "density_kg_m3", "speed_of_sound_m_s"):
-            # %.17g round-trips a double exactly
-            assert float(kv[k]) == float(getattr(state, k)), k
-    else:
-        assert lines["atmosphere"].startswith("error=503")
-    grav = domain("gravity")
-    if grav is not None:
-        kv = _kv(lines["gravity"])
-        r = np.array([float(x) for x in kv["r_ecef_m"].split(",")])
-        g = [float(x) for x in kv["acceleration_m_s2"].split(",")]
-        assert g == list(np.asarray(grav.acceleration("j2", r)))
-    else:
-        assert lines["gravity"].startswith("error=503")
+    assert lines["unknown-model"].startswith("error=404")
+    kv = _kv(lines["atmosphere"])
+    state = atmosphere.evaluate("us76", 11000.0, 45.0, 7.0)
+    for k in ("temperature_K", "pressure_Pa", "density_kg_m3", "speed_of_sound_m_s"):
+        # %.17g round-trips a double exactly
+        assert float(kv[k]) == float(getattr(state, k)), k
+    kv = _kv(lines["gravity"])
+    r = np.array([float(x) for x in kv["r_ecef_m"].split(",")])
+    g = [float(x) for x in kv["acceleration_m_s2"].split(",")]
+    assert g == list(np.asarray(gravity.acceleration("j2", r)))

@@ -1,7 +1,7 @@
 """Environment.at for one point: the single-point path (the domains' one-point kernels) equals
 the array one, Environment.flight_values equals the samples, and vehicle sessions keep their
 turbulence apart (the domain kernels themselves: tests/atmosphere/test_point_kernel.py,
-tests/test_gravity_point.py)."""
+tests/gravity/test_gravity_point.py)."""
 from __future__ import annotations
 
 import numpy as np

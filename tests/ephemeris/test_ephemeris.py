@@ -1,7 +1,7 @@
 """Ephemerides: analytic Sun and Moon against DE405 over 1900-2100, the DE405 path against the
 independent ERFA routines epv00 (Sun) and moon98 (Moon) and against jplephem's own evaluation,
 velocities, frames, the registry and bad input. Every test runs on both kernels (the compiled
-envcore._ckernels and the numpy fallback); tests/test_ephemeris_kernels.py compares them.
+envcore._ckernels and the numpy fallback); tests/ephemeris/test_ephemeris_kernels.py compares them.
 
 Published statements: tests/reference/gravity_ephemeris_reference.md.
 """

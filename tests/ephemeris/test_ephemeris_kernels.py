@@ -3,7 +3,7 @@
 against the term-by-term series, the C kernels' input checks, blocks and GIL release.
 
 The published accuracy (analytic against DE405, DE405 against ERFA and jplephem) is checked on
-both kernels by tests/test_ephemeris.py.
+both kernels by tests/ephemeris/test_ephemeris.py.
 """
 
 import numpy as np

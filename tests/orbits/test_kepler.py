@@ -12,7 +12,7 @@ import pytest
 from envcore import InputError, OutOfDomainError
 from envcore.orbits import KeplerElements, elements_to_state, kepler, state_to_elements
 
-EXAMPLES = Path(__file__).parent / "reference" / "kepler_examples.csv"
+EXAMPLES = Path(__file__).parents[1] / "reference" / "kepler_examples.csv"
 GM = 3.986004418e14
 RNG = np.random.default_rng(77)
 

@@ -3,7 +3,7 @@ gradient, WGS84 normal gravity (Somigliana), poles and axis, third bodies, the r
 ICGEM reader and bad input.
 
 Every test runs on both spherical-harmonic kernels, the compiled one (``envcore._ckernels``)
-and the numpy fallback (the ``sh_backend`` fixture); tests/test_gravity_kernels.py compares
+and the numpy fallback (the ``sh_backend`` fixture); tests/gravity/test_gravity_kernels.py compares
 the two directly.
 
 Published values: tests/reference/gravity_ephemeris_reference.md.

@@ -3,7 +3,7 @@ the numpy fallback in ``envcore.gravity._harmonics``) against each other, on the
 the poles, and the C kernel's input checks, GIL release and selection.
 
 The published values (J2, zonal6, Somigliana normal gravity, gradient of the potential) are
-checked on both kernels by tests/test_gravity.py.
+checked on both kernels by tests/gravity/test_gravity.py.
 """
 import importlib
 

@@ -13,7 +13,7 @@ import pytest
 from envcore import Epoch, InputError, UnknownModelError, rotation
 from envcore.constants import ARCSEC_RAD, EARTH_ROTATION_RATE_RAD_S
 
-REFERENCE = (Path(__file__).parent / "reference" / "frames_examples.md").read_text()
+REFERENCE = (Path(__file__).parents[1] / "reference" / "frames_examples.md").read_text()
 MAS = ARCSEC_RAD / 1000.0
 
 
