@@ -27,6 +27,7 @@ test: $(STAMP)
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/mypy
+	$(PY) tools/check_public_hints.py
 
 serve: $(STAMP)
 	$(VENV)/bin/envcore dashboard
