@@ -39,7 +39,7 @@ from .. import constants as K
 from .. import rotation as rot
 from .._validate import as_vectors, first_index
 from ..errors import InputError, OutOfDomainError
-from ..registry import ModelInfo, Parameter, lookup
+from ..registry import ModelInfo, Parameter, lookup, resolve
 from . import _simple, third_body
 from ._fields import SphericalHarmonicField, field_names, get_field, load_gfc, register_field
 from ._harmonics import evaluate as _sh_evaluate
@@ -235,11 +235,8 @@ def _evaluate(model, r_ecef_m, epoch, want_potential, options):
         bodies = (bodies,)
     ephemeris = options.pop("ephemeris", "analytic")
     rotation_model = options.pop("rotation", "iau2006")
-    known = {p.name for p in MODELS[model].parameters}
-    unknown = sorted(set(options) - known)
-    if unknown:
-        raise InputError(f"unknown option(s) {', '.join(unknown)} for gravity model {model}; "
-                         f"valid: {', '.join(sorted(known))}", field=unknown[0])
+    # names only: the models check their own values, with messages of their own
+    resolve(MODELS[model], options, domain="gravity", check_ranges=False)
     r = _positions(r_ecef_m)
     out = _EARTH[model](r, want_potential, **options)
     acc, pot = out if want_potential else (out, None)
