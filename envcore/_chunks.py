@@ -41,6 +41,6 @@ def map_chunks(kernel, *arrays: np.ndarray, chunk: int = CHUNK):
         if outs is None:
             outs = tuple(np.empty((n,) + np.shape(p)[1:], dtype=np.result_type(p))
                          for p in part)
-        for o, p in zip(outs, part):
+        for o, p in zip(outs, part, strict=True):
             o[start:stop] = p
     return outs

@@ -40,7 +40,8 @@ ERA_AT_J2000_TURNS = 0.7790572732640
 ERA_RATE_TURNS_PER_UT1_DAY = 1.00273781191135448
 # the rate's fractional part, kept apart as ERFA era00 does (the whole turn per day drops out)
 ERA_RATE_MINUS_ONE_TURNS_PER_UT1_DAY = 0.00273781191135448
-EARTH_ROTATION_RATE_RAD_S = 2.0 * math.pi * ERA_RATE_TURNS_PER_UT1_DAY / 86400.0  # 7.292115146706979e-5
+# 7.292115146706979e-5
+EARTH_ROTATION_RATE_RAD_S = 2.0 * math.pi * ERA_RATE_TURNS_PER_UT1_DAY / 86400.0
 
 # --- Astronomical (IAU 2012 Resolution B2; IAU 2015 Resolution B3; DE405 header) -------------
 AU_M = 149597870700.0                       # astronomical unit, exact (IAU 2012 B2)

@@ -30,8 +30,8 @@ from .constants import ARCSEC_RAD, MJD_OFFSET, SECONDS_PER_DAY
 from .errors import DataUnavailableError
 
 _LOCK = threading.Lock()
-_LEAP: "LeapSeconds | None" = None
-_FINALS: "Finals | None" = None
+_LEAP: LeapSeconds | None = None
+_FINALS: Finals | None = None
 
 
 def _iers_data_path(name: str) -> str:
@@ -135,7 +135,7 @@ def _install_in_erfa(table: LeapSeconds) -> None:
     """Give ERFA's utctai/taiutc the IERS table (its built-in one is frozen at release)."""
     import erfa
     rows = []
-    for mjd, dat in zip(table.mjd_utc, table.tai_utc_s):
+    for mjd, dat in zip(table.mjd_utc, table.tai_utc_s, strict=True):
         y, m, _, _ = erfa.jd2cal(MJD_OFFSET, mjd)
         rows.append((int(y), int(m), float(dat)))
     arr = np.array(rows, dtype=[("year", "i4"), ("month", "i4"), ("tai_utc", "f8")])

@@ -5,8 +5,9 @@ Public angles are geodetic latitude and longitude in degrees; everything else SI
 geodetic -> ECEF is the closed form (e.g. Hofmann-Wellenhof et al., GNSS, eq. 5.9).
 ECEF -> geodetic uses Bowring's iteration on the parametric (reduced) latitude
 (Bowring 1976, Survey Review 23(181); the iteration of Bowring 1985), started from the
-geocentric-scaled guess and run ``_BOWRING_ITERATIONS`` times (each pass gains about three orders of magnitude): from -10 km to lunar
-distance its error is far below 0.1 mm (tests/test_geodesy.py). The height uses the form
+geocentric-scaled guess and run ``_BOWRING_ITERATIONS`` times (each pass gains about three
+orders of magnitude): from -10 km to lunar distance its error is far below 0.1 mm
+(tests/test_geodesy.py). The height uses the form
 h = p cos(phi) + z sin(phi) - a sqrt(1 - e^2 sin^2 phi), well conditioned at the poles.
 Points deeper than about half-way to the centre are solved exactly instead (the nearest point of
 the meridian ellipse, by bisection): there Bowring's iteration converges slowly and, inside the

@@ -80,7 +80,7 @@ class Epoch:
         self._set_overrides(tai_utc_s, dut1_s, polar_motion_rad)
         self._cache = {}
         if value is None:
-            value = _dt.datetime.now(_dt.timezone.utc)
+            value = _dt.datetime.now(_dt.UTC)
         if isinstance(value, Epoch):
             self._tt1, self._tt2 = value._tt1, value._tt2
             if tai_utc_s is None:
@@ -108,7 +108,7 @@ class Epoch:
 
     # ------------------------------------------------------------------ constructors
     @classmethod
-    def _from_tt(cls, tt1, tt2, like: "Epoch | None" = None) -> "Epoch":
+    def _from_tt(cls, tt1, tt2, like: Epoch | None = None) -> Epoch:
         obj = cls.__new__(cls)
         obj._tt1, obj._tt2 = _normalise(np.asarray(tt1, float), np.asarray(tt2, float))
         obj._cache = {}
@@ -118,12 +118,12 @@ class Epoch:
         return obj
 
     @classmethod
-    def from_tt(cls, tt1, tt2, *, like: "Epoch | None" = None) -> "Epoch":
+    def from_tt(cls, tt1, tt2, *, like: Epoch | None = None) -> Epoch:
         """Epoch from a two-part TT Julian date (whole days moved into the first part), with
         the time-scale overrides of ``like`` (none by default)."""
         return cls._from_tt(tt1, tt2, like)
 
-    def plus_seconds(self, seconds: float) -> "Epoch":
+    def plus_seconds(self, seconds: float) -> Epoch:
         """``self + seconds`` for one epoch and one number, in plain floats (the same
         normalisation as ``+``: whole days into the first part, halves to even), without the
         array machinery of ``+`` (a flight loop makes one epoch per step). Arrays: ``+``."""
@@ -144,7 +144,7 @@ class Epoch:
 
     @classmethod
     def from_jd(cls, jd, jd2=0.0, scale: str = "utc", *, tai_utc_s=None, dut1_s=None,
-                polar_motion_rad=None) -> "Epoch":
+                polar_motion_rad=None) -> Epoch:
         """Epoch from a Julian date (one- or two-part) in ``scale`` (utc, tai, tt, ut1, tdb)."""
         scale = _check_scale(scale)
         jd = as_float_array("jd", jd)
@@ -160,12 +160,12 @@ class Epoch:
         return obj
 
     @classmethod
-    def from_mjd(cls, mjd, scale: str = "utc", **overrides) -> "Epoch":
+    def from_mjd(cls, mjd, scale: str = "utc", **overrides) -> Epoch:
         return cls.from_jd(MJD_OFFSET, mjd, scale=scale, **overrides)
 
     @classmethod
     def from_calendar(cls, year, month, day, hour=0, minute=0, second=0.0,
-                      **overrides) -> "Epoch":
+                      **overrides) -> Epoch:
         """Epoch from UTC calendar fields (arrays broadcast; ``second`` may carry a fraction
         and reach 60.x during a leap second)."""
         fields = {"year": year, "month": month, "day": day, "hour": hour, "minute": minute,
@@ -186,8 +186,8 @@ class Epoch:
         return obj
 
     @classmethod
-    def now(cls, **overrides) -> "Epoch":
-        return cls(_dt.datetime.now(_dt.timezone.utc), **overrides)
+    def now(cls, **overrides) -> Epoch:
+        return cls(_dt.datetime.now(_dt.UTC), **overrides)
 
     # ------------------------------------------------------------------ scale conversions
     def _tai_from_utc(self, u1, u2):
@@ -376,7 +376,7 @@ class Epoch:
     def datetime(self):
         """UTC as timezone-aware datetime(s) (microsecond resolution)."""
         d64 = np.atleast_1d(self.datetime64()).astype("datetime64[us]")
-        out = [_dt.datetime(1970, 1, 1, tzinfo=_dt.timezone.utc)
+        out = [_dt.datetime(1970, 1, 1, tzinfo=_dt.UTC)
                + _dt.timedelta(microseconds=int(x)) for x in d64.astype("int64").ravel()]
         return out[0] if self.shape == () else np.array(out, dtype=object).reshape(self.shape)
 
@@ -417,7 +417,7 @@ class Epoch:
             return v
         return np.broadcast_to(v, self.shape)[key]
 
-    def __getitem__(self, key) -> "Epoch":
+    def __getitem__(self, key) -> Epoch:
         out = Epoch._from_tt(np.asarray(self._tt1)[key], np.asarray(self._tt2)[key], self)
         out.tai_utc_override = self._sliced_override(self.tai_utc_override, key)
         out.dut1_override = self._sliced_override(self.dut1_override, key)
@@ -430,7 +430,7 @@ class Epoch:
         for i in range(len(self)):
             yield self[i]
 
-    def reshape(self, *shape) -> "Epoch":
+    def reshape(self, *shape) -> Epoch:
         if len(shape) == 1 and isinstance(shape[0], (tuple, list)):
             shape = tuple(shape[0])
         out = Epoch._from_tt(np.reshape(self._tt1, shape), np.reshape(self._tt2, shape), self)
@@ -445,11 +445,11 @@ class Epoch:
             out.pm_override = tuple(reshaped(v) for v in self.pm_override)
         return out
 
-    def ravel(self) -> "Epoch":
+    def ravel(self) -> Epoch:
         return self.reshape(-1)
 
     # ------------------------------------------------------------------ arithmetic
-    def __add__(self, seconds) -> "Epoch":
+    def __add__(self, seconds) -> Epoch:
         if isinstance(seconds, Epoch):
             return NotImplemented
         s = as_float_array("seconds", seconds)
@@ -692,7 +692,7 @@ def _parse_objects(flat):
     for i, x in enumerate(flat):
         if isinstance(x, _dt.datetime):
             if x.tzinfo is not None:
-                x = x.astimezone(_dt.timezone.utc).replace(tzinfo=None)
+                x = x.astimezone(_dt.UTC).replace(tzinfo=None)
             d64 = np.datetime64(x, "us")
         elif isinstance(x, _dt.date):
             d64 = np.datetime64(x, "D")

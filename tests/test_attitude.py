@@ -8,7 +8,8 @@ Tolerances: double-precision rounding of a few operations, 1e-12 (rad or unit ve
 import numpy as np
 import pytest
 
-from envcore import Epoch, InputError, attitude as att, geodesy, rotation
+from envcore import Epoch, InputError, geodesy, rotation
+from envcore import attitude as att
 
 TOL = 1e-12
 RNG = np.random.default_rng(2026)

@@ -150,8 +150,8 @@ def test_local_frames():
     lat = rng.uniform(-90, 90, 200)
     lon = rng.uniform(-180, 180, 200)
     ned = geodesy.ned_basis(lat, lon)
-    np.testing.assert_allclose(ned @ np.swapaxes(ned, -1, -2), np.broadcast_to(np.eye(3), ned.shape),
-                               atol=1e-15)
+    np.testing.assert_allclose(ned @ np.swapaxes(ned, -1, -2),
+                               np.broadcast_to(np.eye(3), ned.shape), atol=1e-15)
     np.testing.assert_allclose(np.linalg.det(ned), 1.0, atol=1e-15)
     # Down is the negative ellipsoid normal: the direction from (lat, lon, 1 km) to (lat, lon, 0).
     down = geodesy.geodetic_to_ecef(lat, lon, 0.0) - geodesy.geodetic_to_ecef(lat, lon, 1000.0)

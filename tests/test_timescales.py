@@ -77,7 +77,7 @@ def test_datetime_datetime64_and_arrays():
     assert Epoch(list(strings.ravel())).shape == (4,)
     assert Epoch(arr[0, 1]).iso(0) == "2010-06-30T12:00:00Z"
     out = Epoch(naive).datetime()
-    assert out == naive.replace(tzinfo=dt.timezone.utc)
+    assert out == naive.replace(tzinfo=dt.UTC)
     assert Epoch(naive).datetime64() == np.datetime64("2024-02-29T18:30:15.250", "ns")
 
 

@@ -119,9 +119,12 @@ def compute_isa2(alt_m):
 def compute_isa3(alt_m):
     """NASA Glenn Research Center "Earth Atmosphere Model" (metric units), three curve fits:
 
-    - troposphere (h < 11 000 m):     T = 15.04 - 0.00649 h (deg C), p = 101.29 [(T+273.1)/288.08]^5.256
-    - lower stratosphere (< 25 000 m): T = -56.46,                   p = 22.65 exp(1.73 - 0.000157 h)
-    - upper stratosphere:             T = -131.21 + 0.00299 h,      p = 2.488 [(T+273.1)/216.6]^-11.388
+    - troposphere (h < 11 000 m):      T = 15.04 - 0.00649 h (deg C),
+                                       p = 101.29 [(T+273.1)/288.08]^5.256
+    - lower stratosphere (< 25 000 m): T = -56.46,
+                                       p = 22.65 exp(1.73 - 0.000157 h)
+    - upper stratosphere:              T = -131.21 + 0.00299 h,
+                                       p = 2.488 [(T+273.1)/216.6]^-11.388
 
     p in kPa, rho = p / (0.2869 (T + 273.1)); h in metres. Returned in SI (K, Pa, kg/m^3) with
     T(K) = T(deg C) + 273.15; the fits reproduce the standard atmosphere to ~0.1 %."""

@@ -20,13 +20,13 @@ altitude, so instead of integrating per point (as ``ussa1976`` does, on a coarse
 costs it 3-7 % at 200-500 km) they are integrated once, at first use, on a 25 m grid split at
 every breakpoint (86, 91, 95, 97, 100, 110, 115, 120, 150, 500 km) by the trapezoidal rule
 (within 5e-7 of a 5 m integration), and tabulated every 50 m as T, ln P, ln rho and ln n_i
-(18 281 nodes, 2.6 MB with the per-cell differences). A query is a linear interpolation in that table: its error is at
-most 1.2e-5 relative (n_O near 91 km, every species near the end of the elliptical temperature
-segment at 110 km; 3e-6 elsewhere, measured against the 5 m integration), far inside the
-document's own 5 significant figures. P = sum(n_i) k T and rho = sum(n_i m_i) / N_A
-(eqs. 33c, 42c); the document gives no speed of sound or viscosity above 86 km: the same
-formulas are applied with the kinetic temperature and the local mean molar mass (continuum
-quantities lose meaning there).
+(18 281 nodes, 2.6 MB with the per-cell differences). A query is a linear interpolation in
+that table: its error is at most 1.2e-5 relative (n_O near 91 km, every species near the end
+of the elliptical temperature segment at 110 km; 3e-6 elsewhere, measured against the 5 m
+integration), far inside the document's own 5 significant figures. P = sum(n_i) k T and
+rho = sum(n_i m_i) / N_A (eqs. 33c, 42c); the document gives no speed of sound or viscosity
+above 86 km: the same formulas are applied with the kinetic temperature and the local mean
+molar mass (continuum quantities lose meaning there).
 
 The mean molar mass in the eddy-diffusion term is M0 below 100 km and the mean of the
 background gases above (N2 for O and O2; N2+O+O2 for Ar and He), and the molecular diffusion
@@ -253,7 +253,7 @@ def integrate_upper(step_m: float = _INT_STEP_M):
     zs, ts, ns = [], [], {s: [] for s in ("N2", "O", "O2", "Ar", "He")}
     acc = {s: 0.0 for s in ns}
     nseg = len(_BREAKS) - 1
-    for iseg, (za, zb) in enumerate(zip(_BREAKS[:-1], _BREAKS[1:])):
+    for iseg, (za, zb) in enumerate(zip(_BREAKS[:-1], _BREAKS[1:], strict=True)):
         z = np.linspace(za, zb, int(round((zb - za) / step_m)) + 1)
         mid = 0.5 * (za + zb)
         t, dt = upper_temperature(z)        # T and dT/dz are continuous at every breakpoint
@@ -399,7 +399,7 @@ def compute(alt_m: np.ndarray) -> dict:
     for start in range(0, n, CHUNK):
         stop = min(start + CHUNK, n)
         _kernel(alt_m[start:stop], out[:, start:stop])
-    res = dict(zip(ROWS, out))
+    res = dict(zip(ROWS, out, strict=True))
     res["exospheric_temperature_K"] = np.full(n, _TINF)
     return res
 

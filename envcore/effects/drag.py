@@ -107,8 +107,9 @@ def drag(r_m, v_m_s, epoch=None, *, cd=2.2, area_m2=1.0, density_kg_m3=None,
     Density: ``density_kg_m3`` if given, else ``envcore.atmosphere.evaluate(atmosphere,
     alt_m, lat_deg, lon_deg, epoch, **atmosphere_options)`` at the geodetic point (which needs
     ``epoch`` in ECI); ``atmosphere`` may also be a callable ``(r_ecef_m, epoch) -> density``
-    (e.g. an Environment's air, with its policies). ``wind_ned_m_s``: the wind (air velocity over the rotating Earth) in the
-    local NED frame. ``cop_offset_m``: centre of pressure minus centre of mass, in ``frame``.
+    (e.g. an Environment's air, with its policies). ``wind_ned_m_s``: the wind (air velocity
+    over the rotating Earth) in the local NED frame. ``cop_offset_m``: centre of pressure minus
+    centre of mass, in ``frame``.
     """
     r = as_vectors("r_m", r_m)
     batch_shape(r_m=(r, 1), v_m_s=(as_vectors("v_m_s", v_m_s), 1),

@@ -3,8 +3,8 @@
 Two models (``MODELS``):
 
 - ``cylindrical``: the model of Briese, Klöckner, Reiner 2017 (Montenbruck & Gill 2000,
-  sec. 3.4.2, first part): the shadow is a cylinder of the occulter's radius behind it along the Sun direction; chi is 0
-  inside it and 1 outside. No penumbra.
+  sec. 3.4.2, first part): the shadow is a cylinder of the occulter's radius behind it along
+  the Sun direction; chi is 0 inside it and 1 outside. No penumbra.
 - ``conical``: the umbra/penumbra model of Montenbruck & Gill sec. 3.4.2 (eqs. 3.85-3.89): the
   apparent radii of the Sun, a = asin(R_sun / |r_sun - r|), and of the occulter,
   b = asin(R_B / |r_B - r|), and their apparent separation c as seen from the satellite give

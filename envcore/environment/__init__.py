@@ -38,7 +38,6 @@ Wind options are the mean model's and the turbulence model's registry parameters
 """
 from __future__ import annotations
 
-
 from .config import DEFAULTS, NAME_RE, PLANETS, SECTION_KEYS, validate_config
 from .core import Environment, default_environment
 from .sample import FIELDS, EnvironmentSample

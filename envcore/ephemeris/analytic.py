@@ -235,7 +235,7 @@ class _Plan:
         if m in self._slot:
             return self._slot[m]
         for u, iu in list(self._slot.items()):
-            w = tuple(x - y for x, y in zip(m, u))
+            w = tuple(x - y for x, y in zip(m, u, strict=True))
             if w in self._slot:
                 return self._op(m, iu, self._slot[w], False)
             nw = tuple(-x for x in w)

@@ -23,7 +23,7 @@ and the registry entries share the coefficient handling.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache, partial
+from functools import cache, partial
 
 import numpy as np
 
@@ -95,7 +95,7 @@ def model_for_year(decimal_year, allow_extrapolation: bool = False) -> np.ndarra
     return np.asarray(names, dtype=object)[np.asarray(idx).ravel()].reshape(np.shape(years))
 
 
-@lru_cache(maxsize=None)
+@cache
 def _unit_kernels(model: str, backend: str):
     """Kernels of the main field at t0 and of the secular variation of one model."""
     c = load(model)
@@ -260,7 +260,7 @@ class PointField:
         return names[0] if allow else None
 
     @staticmethod
-    @lru_cache(maxsize=None)
+    @cache
     def _base(name: str, rates: bool):
         """(g0, h0 sets) and (dg, dh sets), (2, nsets, 13, 13), so that base + dt * rate
         stacks the sets of ``_kernel``: [g(t)] or [g(t), dg/dt] (dg + dt * 0 = dg exactly),
@@ -319,9 +319,9 @@ class PointField:
         ck.wmm_elements(b, None, sp, cp, sl, cl, la, lo_, WGS84_E2, self.rates, 0, scal,
                         vec[0], vec[1], rot, vec[2] if rot is not None else None)
         vals = scal.tolist()
-        fields = dict(zip(_ELEMENTS, vals))
+        fields = dict(zip(_ELEMENTS, vals, strict=False))   # vals: elements, then rates
         if self.rates:
-            fields.update(zip(_RATES, vals[len(_ELEMENTS):]))
+            fields.update(zip(_RATES, vals[len(_ELEMENTS):], strict=True))
         else:
             fields.update(dict.fromkeys(_RATES))
         return MagneticField(b_ned_nT=vec[0, 0], b_ecef_nT=vec[1, 0],
@@ -356,7 +356,7 @@ def _evaluate(names, lat, lon, alt, years, scalar_year: bool, with_rates: bool,
     nvec = 2 if rot is None else 3
     buf = np.empty((len(keys) + 3 * nvec) * n)
     block = buf[:len(keys) * n].reshape(len(keys), n)   # one contiguous row per scalar
-    res = dict(zip(keys, block))
+    res = dict(zip(keys, block, strict=True))
     vec = buf[len(keys) * n:].reshape(nvec, n, 3)
     res["b_ned_nT"], res["b_ecef_nT"] = vec[0], vec[1]
     if rot is not None:
@@ -417,7 +417,7 @@ def _evaluate_split(names, flat, **kw) -> dict:
         _pool = ThreadPoolExecutor(_SPLIT_THREADS, thread_name_prefix="envcore-wmm")
     cuts = np.linspace(0, n, threads + 1).astype(int)
     shares = [(names if isinstance(names, str) else names[a:b], *(x[a:b] for x in flat))
-              for a, b in zip(cuts[:-1], cuts[1:])]
+              for a, b in zip(cuts[:-1], cuts[1:], strict=True)]
     parts = list(_pool.map(lambda share: _evaluate(*share, **kw), shares))
     return {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
 
@@ -456,12 +456,13 @@ def _elements(b, db, sphi, cphi, slam, clam, lat, lon, res, where):
         dh = (x * dx + y * dy) / hor
         out.update(zip(_RATES, (dx, dy, dz, dh, (x * dx + y * dy + z * dz) / tot,
                                 np.degrees((hor * dz - z * dh) / (tot * tot)),
-                                np.degrees((x * dy - y * dx) / h2))))
+                                np.degrees((x * dy - y * dx) / h2)), strict=True))
     for k, v in out.items():
         res[k][where] = v
     ned = res["b_ned_nT"]
     ned[where, 0], ned[where, 1], ned[where, 2] = x, y, z
-    # ECEF = N x + E y + D z with N = (-sp cl, -sp sl, cp), E = (-sl, cl, 0), D = (-cp cl, -cp sl, -sp)
+    # ECEF = N x + E y + D z with N = (-sp cl, -sp sl, cp), E = (-sl, cl, 0),
+    # D = (-cp cl, -cp sl, -sp)
     u = sphi * x + cphi * z
     ecef = res["b_ecef_nT"]
     ecef[where, 0] = -u * clam - slam * y

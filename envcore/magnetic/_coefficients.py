@@ -66,7 +66,7 @@ def read_cof(path, name: str | None = None) -> WMMCoefficients:
                            head[2] if len(head) > 2 else "", g, h, gd, hd)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def load(name: str) -> WMMCoefficients:
     """The coefficient set of model ``name`` (one of FILES), read on first use."""
     path = DATA_DIR / FILES[name]

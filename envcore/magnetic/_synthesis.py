@@ -174,7 +174,7 @@ class NumpySynthesis:
         self.nsets = self.weights[0].shape[0] // (3 * _NJ)
 
     @classmethod
-    def linear(cls, terms) -> "NumpySynthesis":
+    def linear(cls, terms) -> NumpySynthesis:
         """The kernel whose sets are linear combinations: ``terms`` is a list (one per output
         set) of lists of (factor, Synthesis of one set)."""
         weights = []
@@ -241,7 +241,7 @@ class NumpySynthesis:
         trig = tau.view(np.float64).reshape(NMAX, n, 2).transpose(0, 2, 1)   # (m-1, cos|sin, n)
         s2 = s * s
         S, o = ws["S"], ws["o"]
-        for ci, (cls, W, F) in enumerate(zip(self.classes, self.weights, ws["F"])):
+        for ci, (cls, W, F) in enumerate(zip(self.classes, self.weights, ws["F"], strict=True)):
             nz = cls.nz
             F[:nz] = rho[cls.zonal]
             np.multiply(rho[cls.zonal], s2, out=F[nz:2 * nz])
@@ -287,7 +287,7 @@ class CSynthesis:
         self.nsets = self.g.shape[0]
 
     @classmethod
-    def linear(cls, terms) -> "CSynthesis":
+    def linear(cls, terms) -> CSynthesis:
         """As :meth:`NumpySynthesis.linear`: the sets are linear in (g, h), so the combined
         coefficients are the same combinations (e.g. g(t) = g(t0) + (t - t0) dg/dt)."""
         g = np.vstack([sum(f * k.g for f, k in combo) for combo in terms])

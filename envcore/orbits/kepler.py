@@ -127,12 +127,12 @@ def elements_to_state(a_m, e, i_rad, raan_rad, argp_rad, nu_rad,
     Ellipses need a_m > 0 and 0 <= e < 1, hyperbolas a_m < 0, e > 1 and 1 + e cos(nu) > 0."""
     gm = _gm(gm_m3_s2)
     names = ("a_m", "e", "i_rad", "raan_rad", "argp_rad", "nu_rad")
-    arrs = [as_float_array(n, x) for n, x in zip(names, (a_m, e, i_rad, raan_rad, argp_rad,
-                                                          nu_rad))]
+    values = (a_m, e, i_rad, raan_rad, argp_rad, nu_rad)
+    arrs = [as_float_array(n, x) for n, x in zip(names, values, strict=True)]
     try:
         a, ecc, inc, raan, argp, nu = np.broadcast_arrays(*arrs)
     except ValueError:
-        shapes = ", ".join(f"{n} {x.shape}" for n, x in zip(names, arrs))
+        shapes = ", ".join(f"{n} {x.shape}" for n, x in zip(names, arrs, strict=True))
         raise InputError(f"shapes do not broadcast together: {shapes}", field="a_m") from None
     check_range("e", ecc, 0.0, None)
     parabolic = ecc == 1.0

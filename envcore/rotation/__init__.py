@@ -16,8 +16,8 @@ fastest sizeable terms have periods of 5.6-13.7 days), so they are evaluated on 
 ``_GRID_DAYS`` (1 day) in TT and interpolated with ``_ORDER``-point (6) Lagrange polynomials;
 ERA and polar motion stay exact per epoch. Measured over a year of random epochs the
 interpolated X, Y differ from direct ``xys06a`` by < 0.03 mas (a 0.5-day grid with 4 points
-gives 0.02 mas at twice the series evaluations); tests/rotation/test_rotation.py checks the whole matrix
-against direct ``c2t06a`` to < 0.1 mas. bench/frames.py measures the speed.
+gives 0.02 mas at twice the series evaluations); tests/rotation/test_rotation.py checks the
+whole matrix against direct ``c2t06a`` to < 0.1 mas. bench/frames.py measures the speed.
 
 Velocities: v_itrs = R v_gcrs - omega x r_itrs with omega = (0, 0, dERA/dt) in ITRS
 (the polar-motion and precession rates, < 1e-7 relative, are neglected).

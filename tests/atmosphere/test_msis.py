@@ -99,7 +99,8 @@ def test_nrlmsis21_against_distribution_test_output():
     year = iyd // 1000
     year = np.where(year > 60, 1900 + year, 2000 + year)
     dates = [np.datetime64(f"{y}-01-01") + np.timedelta64(d - 1, "D")
-             + np.timedelta64(int(sec), "s") for y, d, sec in zip(year, iyd % 1000, rows[:, 1])]
+             + np.timedelta64(int(sec), "s") for y, d, sec in zip(year, iyd % 1000, rows[:, 1],
+                                                               strict=True)]
     s = atmosphere.evaluate("nrlmsis21", rows[:, 2] * 1000.0, rows[:, 3], rows[:, 4], dates,
                             f107=rows[:, 7], f107a=rows[:, 6], ap=rows[:, 8])
     # the file prints 4 significant figures (rounding <= 5e-4 relative) and 2 decimals of T

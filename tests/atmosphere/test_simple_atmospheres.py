@@ -9,7 +9,6 @@ import pytest
 from envcore import InputError, OutOfDomainError, UnknownModelError, atmosphere
 from envcore.atmosphere import table as table_mod
 
-
 # ICAO Doc 7488 table 1 (5-6 significant figures): H (m'), T (K), p (Pa), rho (kg/m^3)
 ICAO = [(0.0, 288.15, 101325.0, 1.22500),
         (11000.0, 216.65, 22632.0, 0.363918),

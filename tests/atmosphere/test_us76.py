@@ -123,7 +123,8 @@ def test_species_and_composition():
     np.testing.assert_allclose(total[1:], s.number_density_m3[1:], rtol=1e-9)
     # below 86 km the four carried gases are 0.99966124 of the total (table 3: CO2, Ne, Kr, ...
     # make up the rest)
-    assert total[0] / s.number_density_m3[0] == pytest.approx(0.78084 + 0.209476 + 0.00934 + 0.00000524, rel=1e-12)
+    assert total[0] / s.number_density_m3[0] == pytest.approx(
+        0.78084 + 0.209476 + 0.00934 + 0.00000524, rel=1e-12)
     # p = n k T (document eq. 33c) and the mean molar mass from the species
     np.testing.assert_allclose(s.pressure_Pa[1:], total[1:] * 1.380622e-23
                                * s.temperature_K[1:], rtol=2e-5)
@@ -144,7 +145,7 @@ def test_upper_table_converged():
     sel = slice(0, None, 1237)
     zz = z[sel] + 37.0
     zz = zz[zz < 1e6]
-    zf, tf, nf = z, t, n
+    zf, nf = z, n
     s = atmosphere.evaluate("us76", zz)
     for name in ("N2", "O", "O2", "Ar", "He"):
         want = np.exp(np.interp(zz, zf, np.log(nf[name])))

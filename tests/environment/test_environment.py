@@ -141,7 +141,7 @@ def test_sunlit_shortcut_equals_the_shadow_model():
     dirs = rng.normal(size=(300, 3))
     dirs /= np.linalg.norm(dirs, axis=1)[:, None]
     radii = rng.uniform(6.38e6, 4.3e7, 300)
-    for k, (d, rad) in enumerate(zip(dirs, radii)):
+    for k, (d, rad) in enumerate(zip(dirs, radii, strict=True)):
         r = d * rad
         s = env.at(float(k) * 60.0, r, include=["shadow", "ephemeris"])
         want = shadow.factor(r, model="conical", r_sun_m=s.sun_ecef_m, r_moon_m=s.moon_ecef_m)

@@ -366,7 +366,8 @@ def test_bad_input_messages():
         gravity.acceleration("egm84", [7e6, 0, 0])
     with pytest.raises(UnknownModelError, match=r"unknown gravity coefficient set 'jgm3'"):
         gravity.acceleration("spherical_harmonics", [7e6, 0, 0], coefficients="jgm3")
-    with pytest.raises(InputError, match=r"unknown option 'degree' for gravity model 'j2'; valid: "):
+    with pytest.raises(InputError,
+                       match=r"unknown option 'degree' for gravity model 'j2'; valid: "):
         gravity.acceleration("j2", [7e6, 0, 0], degree=4)
     with pytest.raises(InputError, match=r"third_bodies need the epoch"):
         gravity.acceleration("j2", [7e6, 0, 0], third_bodies=("sun",))

@@ -82,7 +82,7 @@ def test_c_and_numpy_agree(monkeypatch, ckernels):
                                  secular_variation=False, rotation="era"),
                   magnetic.field("wmm", lat, lon, alt, decimal_year=t, rotation=None),
                   magnetic.field("wmm", lat[:50], lon[:50], alt[:50], decimal_year=2021.5))
-    for fc, fn in zip(out["c"], out["numpy"]):
+    for fc, fn in zip(out["c"], out["numpy"], strict=True):
         for name in _NT + _DEG:
             vc, vn = getattr(fc, name), getattr(fn, name)
             if vn is None:

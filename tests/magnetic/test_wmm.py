@@ -8,8 +8,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from envcore import DataUnavailableError, Epoch, InputError, OutOfDomainError, UnknownModelError
-from envcore import magnetic
+from envcore import (
+    DataUnavailableError,
+    Epoch,
+    InputError,
+    OutOfDomainError,
+    UnknownModelError,
+    magnetic,
+)
 from envcore.geodesy import ned_basis
 from envcore.rotation import itrs_to_gcrs
 

@@ -59,7 +59,7 @@ def _record(alt, v, dt, n, seed, b=10.0, intensity="moderate"):
 def _analytic_variance(v, prm, b):
     out = {}
     for k in "uvwpqr":
-        out[k] = integrate.quad(lambda w: dryden_psd(w, v, prm, b)[k], 0, np.inf,
+        out[k] = integrate.quad(lambda w, k=k: dryden_psd(w, v, prm, b)[k], 0, np.inf,
                                 limit=400)[0]
     return out
 
@@ -82,7 +82,7 @@ def test_variance_within_5_percent(high_record):
     assert an["u"] == pytest.approx(prm.sigma_u_m_s ** 2, rel=1e-6)
     assert an["w"] == pytest.approx(prm.sigma_w_m_s ** 2, rel=1e-6)
     assert an["p"] == pytest.approx(sigma_p(prm, b) ** 2, rel=1e-6)
-    for k, name in zip("uvwpqr", NAMES):
+    for k, name in zip("uvwpqr", NAMES, strict=True):
         x = getattr(rec, name)
         assert np.var(x) == pytest.approx(an[k], rel=0.05), k
         assert abs(np.mean(x)) < 0.05 * math.sqrt(an[k]), k
@@ -92,7 +92,7 @@ def _band_ratios(x, dt, k, lo, v, prm, b, nperseg):
     f, pxx = signal.welch(x, fs=1.0 / dt, nperseg=nperseg)
     edges = np.geomspace(lo, 10 * lo, 6)
     out = []
-    for a, c in zip(edges[:-1], edges[1:]):
+    for a, c in zip(edges[:-1], edges[1:], strict=True):
         m = (f >= a) & (f < c)
         assert m.sum() >= 4
         ref = (2 * np.pi * dryden_psd(2 * np.pi * f[m], v, prm, b)[k]).mean()
@@ -229,7 +229,8 @@ def test_single_vehicle_fast_path_matches_vectorised_path():
     # in the last bit; q and r are small differences of larger terms: 1e-9 relative)
     a = DrydenTurbulence(2, dt_s=0.01, seed=4, intensity="severe")
     b = DrydenTurbulence(2, dt_s=0.01, seed=4, intensity="severe")
-    for alt, v in zip(np.linspace(0.0, 25000.0, 600), np.linspace(0.0, 700.0, 600)):
+    for alt, v in zip(np.linspace(0.0, 25000.0, 600), np.linspace(0.0, 700.0, 600),
+                    strict=True):
         x = a.step(alt, v, vehicles=1)
         y = b.step([alt], [v], vehicles=[1])
         assert isinstance(x.u_m_s, float)
