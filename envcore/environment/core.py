@@ -23,6 +23,7 @@ from .. import atmosphere, ephemeris, geodesy, gravity, magnetic, rotation, wind
 from .._validate import as_float_array, as_vectors, check_range, is_vector3, vector3
 from ..effects import shadow
 from ..errors import InputError
+from ..ephemeris.cache import BodyCache
 from ..rotation.cache import FrameCache
 from ..timescales import Epoch
 from . import policies
@@ -46,7 +47,8 @@ class Environment:
         self._sessions: dict = {}     # vehicle id -> VehicleSession (at(..., vehicle=))
         self._lock = threading.Lock()
         self._setup_domains()
-        self._frames = FrameCache(self.rotation_model, self.config["ephemeris"]["source"])
+        self._frames = FrameCache(self.rotation_model)
+        self._bodies_cache = BodyCache(self.config["ephemeris"]["source"])
 
     def __repr__(self) -> str:
         return f"Environment({self.name!r})"
@@ -363,13 +365,13 @@ class Environment:
     def _bodies(self, out, epoch, fast=False, m=None):
         mod, source = self._eph
         if fast:
-            sun, moon = self._frames.sun_moon_gcrs(epoch)
+            sun, moon = self._bodies_cache.sun_moon_gcrs(epoch)
             if m is None:
                 m = self._frames.gcrs_to_itrs(epoch)
             out["sun_eci_m"], out["moon_eci_m"] = sun, moon
             out["sun_ecef_m"], out["moon_ecef_m"] = m @ sun, m @ moon
             return
-        cached = self._frames.sun_moon_gcrs_many(epoch)
+        cached = self._bodies_cache.sun_moon_gcrs_many(epoch)
         m = self._frames.gcrs_to_itrs_many(epoch)
         if cached is not None and m is not None:   # epochs within a short span: the caches
             sun, moon = cached

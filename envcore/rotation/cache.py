@@ -1,5 +1,6 @@
-"""Cached Earth rotation and Sun/Moon positions for one epoch at a time (the Environment's fast
-path: a flight loop asks for one state per step, microseconds apart in time).
+"""Cached Earth rotation for one epoch at a time (the Environment's fast path: a flight loop
+asks for one state per step, microseconds apart in time). The Sun and Moon have their own
+cache beside their models, ``envcore.ephemeris.cache``.
 
 The slowly varying parts are evaluated with the envcore functions on a time grid, cached, and
 interpolated; only the fast part is computed per call:
@@ -12,9 +13,6 @@ interpolated; only the fast part is computed per call:
   interpolation error, plus the kinks of the daily EOP table (UT1, pole): measured < 1.5e-10
   rad; tests/rotation/test_rotation_cache.py checks < 3e-10 rad (0.06 mas) against
   ``rotation.gcrs_to_itrs_matrix`` over a year of random epochs.
-- Sun and Moon (GCRS) from ``envcore.ephemeris.position`` at nodes every ``BODY_GRID_S``
-  seconds, 4-point Lagrange interpolation (error < 1 mm for the Moon at 10-min spacing, far below
-  the ephemerides' own accuracy); the test checks < 1 m.
 """
 from __future__ import annotations
 
@@ -23,7 +21,7 @@ import threading
 
 import numpy as np
 
-from .. import ephemeris, rotation
+from .. import rotation
 from ..constants import ERA_AT_J2000_TURNS
 from ..constants import ERA_RATE_MINUS_ONE_TURNS_PER_UT1_DAY as ERA_RATE_FRAC
 from ..constants import J2000_JD as _J2000
@@ -31,7 +29,6 @@ from ..constants import SECONDS_PER_DAY as _DAY
 from ..timescales import Epoch
 
 ROT_GRID_S = 1800.0
-BODY_GRID_S = 600.0
 _MAX_NODES = 256
 
 
@@ -44,15 +41,13 @@ def _era(u1: float, u2: float) -> float:
 
 
 class FrameCache:
-    """Rotation matrices and Sun/Moon positions at scalar epochs, from cached grid nodes."""
+    """GCRS -> ITRS matrices (and the UTC decimal year) at scalar epochs, from cached grid
+    nodes."""
 
-    def __init__(self, model: str, ephemeris_source: str | None = None):
+    def __init__(self, model: str):
         self.model = model
-        self.source = ephemeris_source
         self._rot: dict[int, tuple] = {}
-        self._bodies: dict[int, np.ndarray] = {}
         self._pairs: dict[int, tuple] = {}       # k -> nodes k, k+1 as floats (one epoch)
-        self._blocks: dict[int, list] = {}       # k -> Sun/Moon nodes k-1..k+2 as floats
         self._lock = threading.Lock()
 
     # ------------------------------------------------------------------ rotation
@@ -91,8 +86,8 @@ class FrameCache:
             q1, w1, d1 = self._rot_node(k + 1)
             fq0, fq1 = q0.ravel().tolist(), q1.ravel().tolist()
             fw0, fw1 = w0.ravel().tolist(), w1.ravel().tolist()
-            pair = (fq0, [b - a for a, b in zip(fq0, fq1)], fw0,
-                    [b - a for a, b in zip(fw0, fw1)], d0, d1 - d0)
+            pair = (fq0, [b - a for a, b in zip(fq0, fq1, strict=True)], fw0,
+                    [b - a for a, b in zip(fw0, fw1, strict=True)], d0, d1 - d0)
             with self._lock:
                 if len(self._pairs) >= _MAX_NODES:
                     self._pairs.clear()
@@ -112,8 +107,8 @@ class FrameCache:
         c, s = math.cos(era), math.sin(era)
         if self.model == "era":
             return np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
-        q = [a + u * d for a, d in zip(q0, dq)]
-        w = [a + u * d for a, d in zip(w0, dw)]
+        q = [a + u * d for a, d in zip(q0, dq, strict=True)]
+        w = [a + u * d for a, d in zip(w0, dw, strict=True)]
         # A = R3(era) Q: rows c q0 + s q1, -s q0 + c q1, q2
         a = (c * q[0] + s * q[3], c * q[1] + s * q[4], c * q[2] + s * q[5],
              c * q[3] - s * q[0], c * q[4] - s * q[1], c * q[5] - s * q[2],
@@ -160,28 +155,6 @@ class FrameCache:
         w = w + uu * (np.array([lut[i + 1][1] for i in ki]).reshape(w.shape) - w)
         return w @ r3 @ q
 
-    def sun_moon_gcrs_many(self, t: Epoch):
-        """(sun (..., 3), moon (..., 3)) from the cached nodes, or None (too many nodes)."""
-        tt1, tt2 = t.jd2("tt")
-        sec = ((np.asarray(tt1, float) - _J2000) + tt2) * _DAY
-        k = np.floor(sec / BODY_GRID_S)
-        u = (sec / BODY_GRID_S - k)[..., None]
-        nodes = np.unique(k)
-        if nodes.size > 16:
-            return None
-        lut = {int(n): self._body_nodes(int(n)) for n in nodes}
-        ki = k.astype(np.int64).ravel()
-        nd = np.array([lut[i] for i in ki]).reshape(k.shape + (2, 4, 3))
-        wm = -u * (u - 1.0) * (u - 2.0) / 6.0
-        w0 = (u + 1.0) * (u - 1.0) * (u - 2.0) / 2.0
-        w1 = -(u + 1.0) * u * (u - 2.0) / 2.0
-        w2 = (u + 1.0) * u * (u - 1.0) / 6.0
-        sun = wm * nd[..., 0, 0, :] + w0 * nd[..., 0, 1, :] + w1 * nd[..., 0, 2, :] \
-            + w2 * nd[..., 0, 3, :]
-        moon = wm * nd[..., 1, 0, :] + w0 * nd[..., 1, 1, :] + w1 * nd[..., 1, 2, :] \
-            + w2 * nd[..., 1, 3, :]
-        return sun, moon
-
     # ------------------------------------------------------------------ decimal year
     def decimal_year(self, t: Epoch) -> float:
         """UTC decimal year as ``Epoch.decimal_year`` (year + elapsed / length of the year),
@@ -197,55 +170,6 @@ class FrameCache:
             s0 = ((float(s1) - _J2000) + float(s2)) * _DAY
             self._year = year = (y, s0, float(end - start))
         return year[0] + (sec - year[1]) / year[2]
-
-    # ------------------------------------------------------------------ Sun and Moon
-    def _body_nodes(self, k0: int) -> np.ndarray:
-        """(2, 4, 3): Sun and Moon GCRS positions at nodes k0-1 .. k0+2."""
-        out = np.empty((2, 4, 3))
-        missing = [j for j in range(4) if (k0 - 1 + j) not in self._bodies]
-        if missing:
-            ks = np.array([k0 - 1 + j for j in missing], dtype=float)
-            days = ks * BODY_GRID_S / _DAY
-            whole = np.floor(days)
-            t = Epoch.from_tt(_J2000 + whole, days - whole)
-            sun = np.asarray(ephemeris.position("sun", t, source=self.source, frame="eci"))
-            moon = np.asarray(ephemeris.position("moon", t, source=self.source, frame="eci"))
-            with self._lock:
-                if len(self._bodies) >= _MAX_NODES:
-                    self._bodies.clear()
-                for i, j in enumerate(missing):
-                    self._bodies[k0 - 1 + j] = np.stack([sun[i], moon[i]])
-        for j in range(4):
-            out[:, j] = self._bodies[k0 - 1 + j]
-        return out
-
-    def _body_block(self, k: int):
-        """Nodes k-1 .. k+2 of the Sun and the Moon as one flat list of floats (node-major:
-        node j, then Sun x, y, z, Moon x, y, z), kept per k."""
-        block = self._blocks.get(k)
-        if block is None:
-            block = self._body_nodes(k).transpose(1, 0, 2).ravel().tolist()
-            with self._lock:
-                if len(self._blocks) >= _MAX_NODES:
-                    self._blocks.clear()
-                self._blocks[k] = block
-        return block
-
-    def sun_moon_gcrs(self, t: Epoch):
-        """(sun (3,), moon (3,)) geocentric GCRS positions (m) at the scalar epoch ``t``."""
-        tt1, tt2 = (float(a) for a in t.jd2("tt"))
-        sec = ((tt1 - _J2000) + tt2) * _DAY
-        k = math.floor(sec / BODY_GRID_S)
-        u = sec / BODY_GRID_S - k
-        n = self._body_block(k)
-        # Lagrange weights on the nodes -1, 0, 1, 2 at u in [0, 1)
-        wm = -u * (u - 1.0) * (u - 2.0) / 6.0
-        w0 = (u + 1.0) * (u - 1.0) * (u - 2.0) / 2.0
-        w1 = -(u + 1.0) * u * (u - 2.0) / 2.0
-        w2 = (u + 1.0) * u * (u - 1.0) / 6.0
-        pos = [wm * n[i] + w0 * n[6 + i] + w1 * n[12 + i] + w2 * n[18 + i] for i in range(6)]
-        return np.array(pos[:3]), np.array(pos[3:])
-
 
 def _r3(a: float) -> np.ndarray:
     c, s = math.cos(a), math.sin(a)

@@ -1,11 +1,11 @@
-"""The fast path's cached rotation and Sun/Moon equal the direct envcore functions within the
-stated interpolation tolerances (envcore.rotation.cache)."""
+"""The fast path's cached rotation equals the direct envcore functions within the stated
+interpolation tolerances (envcore.rotation.cache; the Sun and Moon: envcore.ephemeris.cache)."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from envcore import Environment, Epoch, ephemeris, rotation
+from envcore import Environment, Epoch, rotation
 from envcore.rotation.cache import FrameCache
 
 T0 = Epoch("2026-01-01T00:00:00Z")
@@ -20,16 +20,6 @@ def test_rotation_within_3e_10_rad(model):
         # interpolation of Q, W and UT1-TT over 30 min (< 3e-11 rad) plus the kinks of the daily
         # EOP table (measured < 1.5e-10 rad): 3e-10 rad = 0.06 mas allowed
         assert np.abs(fc.gcrs_to_itrs(t) - rotation.gcrs_to_itrs_matrix(t, model)).max() < 3e-10
-
-
-def test_sun_and_moon_within_1_m():
-    fc = FrameCache("iau2006", "analytic")
-    for s in SECONDS[:30]:
-        t = T0 + float(s)
-        sun, moon = fc.sun_moon_gcrs(t)
-        # 4-point Lagrange on 10-min nodes: ~1e-2 m for the Sun at 1.5e11 m, < 1e-3 m Moon
-        assert np.linalg.norm(sun - ephemeris.position("sun", t)) < 1.0
-        assert np.linalg.norm(moon - ephemeris.position("moon", t)) < 1.0
 
 
 @pytest.mark.parametrize("iso", ["2026-01-01T00:00:00Z", "2026-07-01T12:00:00Z",
@@ -51,12 +41,9 @@ def test_fast_path_sample_equals_vectorised_within_tolerance():
         np.testing.assert_allclose(one.magnetic.b_eci_nT, batch.magnetic.b_eci_nT, atol=1e-6)
 
 
-def test_many_epochs_from_the_caches():
-    fc = FrameCache("iau2006", "analytic")
+def test_many_epochs_from_the_cache():
+    fc = FrameCache("iau2006")
     t = T0 + np.linspace(0.0, 7200.0, 40)
     assert np.abs(fc.gcrs_to_itrs_many(t) - rotation.gcrs_to_itrs_matrix(t)).max() < 3e-10
-    sun, moon = fc.sun_moon_gcrs_many(t)
-    assert np.linalg.norm(sun - ephemeris.position("sun", t), axis=-1).max() < 1.0
-    assert np.linalg.norm(moon - ephemeris.position("moon", t), axis=-1).max() < 1.0
     # a year of epochs spans too many nodes: the caller goes to envcore.rotation directly
     assert fc.gcrs_to_itrs_many(T0 + SECONDS) is None
