@@ -26,7 +26,6 @@ from __future__ import annotations
 import asyncio
 import json
 import os
-import statistics
 import tempfile
 import time
 from ipaddress import ip_address
@@ -143,7 +142,7 @@ async def _scene_client(ws_url, stats, deadline):
                     json.loads(await asyncio.wait_for(ws.recv(), 1.0))
                     stats.scene_messages += 1
                     last = time.monotonic()
-                except asyncio.TimeoutError:
+                except TimeoutError:
                     if time.monotonic() - last > 10:
                         stats.error("scene subscriber: nothing for 10 s")
                         return

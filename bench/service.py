@@ -14,7 +14,6 @@ WebSocket >= 2000 samples/s. The machine has 2 cores shared with others: figures
 from __future__ import annotations
 
 import json
-import statistics
 import tempfile
 import time
 

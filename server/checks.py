@@ -7,18 +7,25 @@ Numbers and vectors are checked by envcore's own checkers (``envcore._validate``
 """
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING, Any
+
 import erfa
 import numpy as np
+from numpy.typing import ArrayLike
 
-from envcore.environment import NAME_RE
+from envcore.environment import NAME_RE, Environment
 from envcore.errors import InputError
 from envcore.registry import ModelInfo, lookup, resolve
 from envcore.timescales import SCALES, Epoch
 
+if TYPE_CHECKING:
+    from .codec import Codec
+
 _SCALE_NAMES = frozenset(SCALES)
 
 
-def check_scale(scale, where: str = "", required: bool = False) -> None:
+def check_scale(scale: object, where: str = "", required: bool = False) -> None:
     """A time scale's name (any case) is one of SCALES; None is no scale (the default) unless
     ``required``."""
     if (scale is not None or required) and (
@@ -27,7 +34,7 @@ def check_scale(scale, where: str = "", required: bool = False) -> None:
                          field="scale", valid_range=list(SCALES))
 
 
-def check_names(values, where: str = "") -> None:
+def check_names(values: Mapping[str, Any], where: str = "") -> None:
     """The environment name and the time scale of a request, checked even where the request
     does not use them (an explicit ellipsoid needs no environment, seconds ``t`` no scale): a
     malformed one is an error, never silently ignored."""
@@ -39,8 +46,9 @@ def check_names(values, where: str = "") -> None:
     check_scale(values.get("scale"), where)
 
 
-def model_options(models: dict, domain: str, model: str | None, options: dict,
-                  section: dict, model_key: str = "model") -> tuple[ModelInfo, dict]:
+def model_options(models: dict[str, ModelInfo], domain: str, model: str | None,
+                  options: dict[str, Any], section: Mapping[str, Any],
+                  model_key: str = "model") -> tuple[ModelInfo, dict[str, Any]]:
     """The model of a request (explicit, else the environment ``section``'s) and its options
     (the section's for its own model, overridden by explicit ones): one look-up
     (``registry.lookup``, 404 listing the valid names) and one check (``registry.resolve``:
@@ -55,14 +63,15 @@ def model_options(models: dict, domain: str, model: str | None, options: dict,
     return info, options
 
 
-def one_of(name: str, value, valid) -> None:
+def one_of(name: str, value: object, valid: Sequence[object]) -> None:
     """InputError unless ``value`` is one of ``valid`` (a frame, a body)."""
     if value not in valid:
         raise InputError(f"{name} must be {' or '.join(repr(v) for v in valid)}; got {value!r}",
                          field=name, valid_range=list(valid))
 
 
-def parse_epoch(value, scale: str = "utc", env=None, field: str = "epoch") -> Epoch:
+def parse_epoch(value: Any, scale: str = "utc", env: Environment | None = None,
+                field: str = "epoch") -> Epoch:
     """An Epoch from an ISO string, a Julian date (number, in ``scale``: checked by
     ``check_scale`` first), arrays of these, or None (the environment's epoch)."""
     if value is None:
@@ -95,7 +104,7 @@ def parse_epoch(value, scale: str = "utc", env=None, field: str = "epoch") -> Ep
                          f"({exc})", field=field) from None
 
 
-def match_length(**named) -> int | None:
+def match_length(**named: Any) -> int | None:
     """Check that batch arrays have equal lengths (scalars broadcast). The values are the
     request's own (lists, arrays, numbers: the models check them); a list of rows of unequal
     lengths is an InputError naming the first row that differs."""
@@ -117,7 +126,7 @@ def match_length(**named) -> int | None:
     return n
 
 
-def _list_shape(name: str, value) -> tuple:
+def _list_shape(name: str, value: Any) -> tuple[int, ...]:
     if isinstance(value, list) and value and isinstance(value[0], list):
         lens = {len(x) if isinstance(x, list) else -1 for x in value}
         if len(lens) != 1:
@@ -132,7 +141,7 @@ def _list_shape(name: str, value) -> tuple:
 
 
 # ------------------------------------------------------------------------ query strings
-def query_vector(text: str | None, field: str, required: bool = True) -> list | None:
+def query_vector(text: str | None, field: str, required: bool = True) -> list[float] | None:
     """'x,y,z' -> three floats (checked then as any vector: ``as_vectors``/``vector3``);
     None stays None unless required."""
     if text is None:
@@ -152,13 +161,13 @@ def query_vector(text: str | None, field: str, required: bool = True) -> list | 
     return vals
 
 
-def query_list(text: str | None) -> list | None:
+def query_list(text: str | None) -> list[str] | None:
     if text is None:
         return None
     return [p.strip() for p in text.split(",") if p.strip()]
 
 
-def _coerce(text: str):
+def _coerce(text: str) -> bool | int | float | str:
     low = text.strip().lower()
     if low in ("true", "false"):
         return low == "true"
@@ -169,14 +178,14 @@ def _coerce(text: str):
         return text
 
 
-def query_options(query_params, declared: frozenset) -> dict:
+def query_options(query_params: Mapping[str, str], declared: frozenset[str]) -> dict[str, Any]:
     """The query parameters an endpoint does not declare: model options (``f107=150``),
     numbers and flags as such, anything else as text (checked by ``registry.resolve``)."""
     return {k: _coerce(v) for k, v in query_params.items() if k not in declared}
 
 
 # --------------------------------------------------------------------------------- outputs
-def check_finite(name: str, value) -> None:
+def check_finite(name: str, value: ArrayLike) -> None:
     """InputError when an output overflowed: inputs that are each allowed (an area, Cd, a
     density, an inertia: no upper bound is physical law) can still multiply beyond the
     largest double, and inf/NaN is no answer (JSON has no number for it)."""
@@ -194,7 +203,7 @@ def check_finite(name: str, value) -> None:
                      index=list(idx) if isinstance(idx, tuple) else idx)
 
 
-def finite_result(codec, model: str | None, res) -> dict:
+def finite_result(codec: Codec, model: str | None, res: Any) -> dict[str, Any]:
     """A result dataclass as the answer's fields (``codec.fields``), every field checked by
     ``check_finite``; with ``model`` first when given."""
     import dataclasses

@@ -1,8 +1,10 @@
 """``envcore serve``: run the service with uvicorn (127.0.0.1:8000 by default)."""
 from __future__ import annotations
 
+import argparse
 
-def register(subparsers) -> None:
+
+def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = subparsers.add_parser("serve", help="run the environment service (uvicorn)")
     p.add_argument("--host", default=None, help="bind address (ENVCORE_HOST, 127.0.0.1)")
     p.add_argument("--port", type=int, default=None, help="port (ENVCORE_PORT, 8000)")
@@ -12,7 +14,7 @@ def register(subparsers) -> None:
     p.set_defaults(func=serve)
 
 
-def serve(args) -> int:
+def serve(args: argparse.Namespace) -> int:
     import os
 
     import uvicorn

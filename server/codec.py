@@ -16,18 +16,22 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import msgpack
 import msgspec
 import numpy as np
 from fastapi.responses import Response
+from pydantic import BaseModel
 
 from envcore.errors import InputError
 from envcore.results import to_jsonable
 
 from .errors import ServiceError, from_validation
 from .limits import check_points, check_table_sizes
+
+if TYPE_CHECKING:
+    from .settings import Settings
 
 MSGPACK = "application/msgpack"
 JSON = "application/json"
@@ -44,7 +48,7 @@ def wants_msgpack(accept: str | None) -> bool:
     return any(is_msgpack(part) for part in (accept or "").split(","))
 
 
-def _decode_array(obj, name: str):
+def _decode_array(obj: dict[str, Any], name: str) -> np.ndarray:
     dtype = obj.get("dtype")
     shape = obj.get("shape")
     data = obj.get("data")
@@ -60,13 +64,13 @@ def _decode_array(obj, name: str):
     return np.frombuffer(data, dtype=dt).reshape(shape)
 
 
-def _unpack_hook(obj):
+def _unpack_hook(obj: Any) -> Any:
     if isinstance(obj, dict) and set(obj) == {"dtype", "shape", "data"}:
         return _decode_array(obj, "array")
     return obj
 
 
-def unpack(raw: bytes, max_bytes: int | None = None):
+def unpack(raw: bytes, max_bytes: int | None = None) -> Any:
     """msgpack bytes -> Python/numpy objects; InputError on garbage."""
     try:
         return msgpack.unpackb(raw, object_hook=_unpack_hook, raw=False, strict_map_key=True,
@@ -79,7 +83,7 @@ def unpack(raw: bytes, max_bytes: int | None = None):
                          field="body") from None
 
 
-def loads_json(raw: bytes):
+def loads_json(raw: bytes) -> Any:
     try:
         return json.loads(raw)
     except (ValueError, UnicodeDecodeError) as exc:
@@ -88,7 +92,7 @@ def loads_json(raw: bytes):
         raise InputError("body is nested too deeply", field="body") from None
 
 
-def _binary(value):
+def _binary(value: Any) -> Any:
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
         if hasattr(value, "to_dict") and not any(
                 isinstance(getattr(value, f.name), np.ndarray)
@@ -112,10 +116,10 @@ def _binary(value):
     return value
 
 
-def flat_dict(result) -> dict:
+def flat_dict(result: Any) -> dict[str, Any]:
     """A result dataclass as a JSON-able dict, fast for flat results (arrays and scalars);
     fields that are None (not provided by the model) are left out."""
-    out = {}
+    out: dict[str, Any] = {}
     for k, v in vars(result).items():
         if v is None:
             continue
@@ -130,15 +134,15 @@ def flat_dict(result) -> dict:
     return out
 
 
-def pack(value) -> bytes:
+def pack(value: Any) -> bytes:
     return msgpack.packb(_binary(value), use_bin_type=True)
 
 
-def encode_array(a: np.ndarray) -> dict:
+def encode_array(a: np.ndarray) -> dict[str, Any]:
     return _binary(np.asarray(a))
 
 
-def _json_safe(value):
+def _json_safe(value: Any) -> Any:
     """Replace non-finite floats by None (JSON has no NaN)."""
     if isinstance(value, float):
         return value if math.isfinite(value) else None
@@ -149,7 +153,7 @@ def _json_safe(value):
     return value
 
 
-def _enc_hook(value):
+def _enc_hook(value: Any) -> Any:
     """What msgspec cannot encode itself: numpy arrays and scalars (as ``to_jsonable``)."""
     if isinstance(value, np.ndarray):
         return value.tolist()
@@ -158,7 +162,7 @@ def _enc_hook(value):
     raise TypeError(f"cannot encode {type(value).__name__} as JSON")
 
 
-def dumps_json(value) -> bytes:
+def dumps_json(value: Any) -> bytes:
     """Compact JSON (msgspec: shortest round-trip floats, as Python's repr; NaN/inf -> null).
 
     The same text as ``msgspec.json.encode(to_jsonable(value))``: msgspec walks dicts, lists,
@@ -179,10 +183,10 @@ class Codec:
     """The encoding of one request's answer, from its ``Accept`` header (parsed once)."""
     __slots__ = ("binary",)
 
-    def __init__(self, binary: bool):
+    def __init__(self, binary: bool) -> None:
         self.binary = binary
 
-    def fields(self, result) -> dict:
+    def fields(self, result: Any) -> dict[str, Any]:
         """A result dataclass as the answer's fields: every field as it is for msgpack (arrays
         stay arrays, encoded as binary), ``flat_dict`` for JSON (fields that are None left
         out)."""
@@ -206,8 +210,8 @@ def negotiate(accept: str | None) -> Codec:
 
 
 # ----------------------------------------------------------------------------- request bodies
-def parse_body(content_type: str | None, raw: bytes, model, array_fields: tuple, settings
-               ) -> dict:
+def parse_body(content_type: str | None, raw: bytes, model: type[BaseModel],
+               array_fields: tuple[str, ...], settings: Settings) -> dict[str, Any]:
     """A POST body as a dict of its fields: JSON validated by ``model`` (pydantic), or msgpack
     (arrays as numpy) with the same fields; the names checked (``check_names``), the point
     limit on ``array_fields`` and the table limit on ``options``. Synchronous: runs in a
@@ -261,7 +265,7 @@ def parse_body(content_type: str | None, raw: bytes, model, array_fields: tuple,
     return out
 
 
-def _points(v, name) -> int:
+def _points(v: Any, name: str) -> int:
     if isinstance(v, np.ndarray):
         return int(v.size // 3) if name.startswith(("r_", "v_")) and v.ndim >= 1 else int(v.size)
     if isinstance(v, list):
@@ -269,16 +273,18 @@ def _points(v, name) -> int:
     return 1
 
 
-_BINARY_MODELS: dict = {}
+_BINARY_MODELS: dict[tuple[type[BaseModel], tuple[str, ...]], type[BaseModel]] = {}
 
 
-def _binary_model(model, array_fields):
+def _binary_model(model: type[BaseModel], array_fields: tuple[str, ...]) -> type[BaseModel]:
     """``model`` with its array fields typed Any (they arrive as numpy arrays)."""
     key = (model, array_fields)
     if key not in _BINARY_MODELS:
         from pydantic import create_model
-        fields = {k: (Any, model.model_fields[k].default if not
-                      model.model_fields[k].is_required() else ...)
-                  for k in array_fields if k in model.model_fields}
+        # (type, default) per field; typed Any as a whole: create_model's other keywords
+        # (__config__, ...) share the ** with the field definitions
+        fields: dict[str, Any] = {k: (Any, model.model_fields[k].default if not
+                                      model.model_fields[k].is_required() else ...)
+                                  for k in array_fields if k in model.model_fields}
         _BINARY_MODELS[key] = create_model(model.__name__ + "Binary", __base__=model, **fields)
     return _BINARY_MODELS[key]

@@ -15,8 +15,10 @@ from typing import Annotated, Any
 
 from fastapi import APIRouter, Depends, Query, Request
 from fastapi.responses import Response
+from pydantic import BaseModel
 from starlette._utils import get_route_path
 from starlette.routing import Match
+from starlette.types import Scope
 
 from envcore.environment import Environment
 from envcore.errors import InputError
@@ -35,7 +37,7 @@ class Ctx:
     """One request's view of the service."""
     __slots__ = ("request", "settings", "store", "offload", "codec")
 
-    def __init__(self, request: Request):
+    def __init__(self, request: Request) -> None:
         state = request.app.state
         self.request = request
         self.settings: Settings = state.settings
@@ -50,8 +52,9 @@ class Ctx:
     def answer(self, value: Any, status_code: int = 200) -> Response:
         return self.codec.answer(value, status_code)
 
-    async def batch(self, model, array_fields: tuple, compute: Callable[[dict], Any],
-                    status_code: int = 200) -> Response:
+    async def batch(self, model: type[BaseModel], array_fields: tuple[str, ...],
+                    compute: Callable[[dict[str, Any]], Any], status_code: int = 200
+                    ) -> Response:
         """A POST endpoint's whole answer: read the body (on the loop), then decode and
         validate it (``codec.parse_body``), ``compute(body_dict)`` and encode the answer - in a
         compute thread when the body is large (server/offload.py), right here when small."""
@@ -101,27 +104,28 @@ MATRIX_PATTERN = rf"^\s*{_NUM}(\s*,\s*{_NUM}){{8}}\s*$"
 MATRIX_DOC: dict[str, Any] = {"pattern": MATRIX_PATTERN, "examples": ["100,0,0,0,200,0,0,0,300"]}
 
 
-def q(default=None, *, description: str | None = None, alias: str | None = None, **schema):
+def q(default: Any = None, *, description: str | None = None, alias: str | None = None,
+      **schema: Any) -> Any:
     """A query parameter whose schema documents ``schema`` (enum, minimum, maximum, pattern,
     examples: see server/schemas on what is enforced where)."""
     return Query(default, description=description, alias=alias,
                  json_schema_extra=schema or None)
 
 
-def scale_q():
+def scale_q() -> Any:
     return q("utc", description="time scale of numeric epochs", enum=list(SCALES))
 
 
-def env_q(description: str | None = None):
+def env_q(description: str | None = None) -> Any:
     return q(None, alias="environment", description=description, pattern=S.ENV_NAME_PATTERN,
              examples=["default"])
 
 
-def epoch_q(description: str | None = None):
+def epoch_q(description: str | None = None) -> Any:
     return q(None, description=description or S.EPOCH_DOC, examples=[S.EPOCH_EXAMPLE])
 
 
-def lat_q(default=...):
+def lat_q(default: Any = ...) -> Any:
     return q(default, description="geodetic latitude, deg", minimum=-90.0, maximum=90.0)
 
 
@@ -130,7 +134,7 @@ class Router(APIRouter):
     tries its routers in turn for every request, and without this each router would match the
     path against every one of its routes first (~3 us each)."""
 
-    def matches(self, scope):
+    def matches(self, scope: Scope) -> tuple[Match, Scope]:
         if self.prefix and not get_route_path(scope).startswith(self.prefix):
             return Match.NONE, {}
         return super().matches(scope)

@@ -6,10 +6,13 @@ from __future__ import annotations
 
 import copy
 from pathlib import Path
+from typing import Any
 
 from fastapi import FastAPI
 from fastapi.openapi.docs import get_swagger_ui_html
+from fastapi.responses import HTMLResponse
 from fastapi.staticfiles import StaticFiles
+from pydantic import BaseModel
 
 STATIC_URL = "/docs-static"
 
@@ -22,10 +25,10 @@ BINARY_RESPONSE = {"content": {"application/msgpack": {
 
 # The batch endpoints read their bodies themselves (JSON or msgpack, server.codec.parse_body),
 # so FastAPI does not see their pydantic models: ``body_doc`` records them for ``install``.
-REQUEST_MODELS: dict = {}
+REQUEST_MODELS: dict[str, type[BaseModel]] = {}
 
 
-def body_doc(model) -> dict:
+def body_doc(model: type[BaseModel]) -> dict[str, Any]:
     """The ``openapi_extra`` of a batch endpoint whose body ``model`` describes."""
     REQUEST_MODELS[model.__name__] = model
     ref = {"$ref": f"#/components/schemas/{model.__name__}"}
@@ -42,13 +45,13 @@ def body_doc(model) -> dict:
 _FOLD = ("enum", "pattern", "minimum", "maximum", "minLength", "maxLength", "examples")
 
 
-def _tidy(doc: dict, max_points: int) -> dict:
+def _tidy(doc: dict[str, Any], max_points: int) -> dict[str, Any]:
     """The document as the clients should read it: batch sizes (``maxItems`` marked with
     ``schemas.LIMIT_KEY``) are this service's ENVCORE_MAX_POINTS; an optional query parameter's
     documented constraints sit on its string/number schema, not beside ``anyOf [.., null]``."""
     from .schemas import LIMIT_KEY
 
-    def walk(node):
+    def walk(node: Any) -> None:
         if isinstance(node, dict):
             if LIMIT_KEY in node and "maxItems" in node:
                 node["maxItems"] = max_points
@@ -78,7 +81,7 @@ def install_openapi(app: FastAPI) -> None:
     tidied (``_tidy``)."""
     from fastapi.openapi.utils import get_openapi
 
-    def openapi():
+    def openapi() -> dict[str, Any]:
         if app.openapi_schema:
             return app.openapi_schema
         doc = get_openapi(title=app.title, version=app.version, description=app.description,
@@ -92,7 +95,8 @@ def install_openapi(app: FastAPI) -> None:
         app.openapi_schema = _tidy(doc, app.state.settings.max_points)
         return app.openapi_schema
 
-    app.openapi = openapi
+    # FastAPI's documented way to extend the document: replace the app's openapi method
+    app.openapi = openapi  # type: ignore[method-assign]
 
 
 
@@ -107,13 +111,14 @@ def _assets() -> Path | None:
 
 def install(app: FastAPI) -> None:
     assets = _assets()
-    if assets is None:
+    openapi_url = app.openapi_url
+    if assets is None or openapi_url is None:      # no assets, or no document to show
         return
     app.mount(STATIC_URL, StaticFiles(directory=str(assets)), name="docs-static")
 
     @app.get("/docs", include_in_schema=False)
-    async def docs():
-        return get_swagger_ui_html(openapi_url=app.openapi_url, title=f"{app.title} - docs",
+    async def docs() -> HTMLResponse:
+        return get_swagger_ui_html(openapi_url=openapi_url, title=f"{app.title} - docs",
                                    swagger_js_url=f"{STATIC_URL}/swagger-ui-bundle.js",
                                    swagger_css_url=f"{STATIC_URL}/swagger-ui.css",
                                    swagger_favicon_url=f"{STATIC_URL}/favicon.png",

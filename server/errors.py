@@ -10,11 +10,14 @@ from __future__ import annotations
 import json
 import logging
 import uuid
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from starlette.exceptions import HTTPException as StarletteHTTPException
+from starlette.routing import BaseRoute
 
 from envcore.errors import DataUnavailableError, EnvcoreError, UnknownModelError
 
@@ -24,27 +27,32 @@ log = logging.getLogger("envcore.server")
 class ServiceError(Exception):
     """An error of the service itself (not of envcore): status code plus the error body."""
 
-    def __init__(self, status: int, type_: str, detail: str, *, field=None, index=None,
-                 valid_range=None, headers=None):
+    def __init__(self, status: int, type_: str, detail: str, *, field: str | None = None,
+                 index: int | list[int] | None = None, valid_range: list[Any] | None = None,
+                 headers: Mapping[str, str] | None = None) -> None:
         super().__init__(detail)
         self.status = status
-        self.body = {"type": type_, "detail": detail, "field": field, "index": index,
-                     "valid_range": valid_range}
+        self.body: dict[str, Any] = {"type": type_, "detail": detail, "field": field,
+                                     "index": index, "valid_range": valid_range}
         self.headers = headers
 
 
 class NotFound(ServiceError):
-    def __init__(self, detail, *, field=None, valid=None):
+    def __init__(self, detail: str, *, field: str | None = None,
+                 valid: list[Any] | None = None) -> None:
         super().__init__(404, "NotFound", detail, field=field, valid_range=valid)
 
 
 class PayloadTooLarge(ServiceError):
-    def __init__(self, detail, *, field=None, limit=None):
+    def __init__(self, detail: str, *, field: str | None = None,
+                 limit: int | None = None) -> None:
         super().__init__(413, "PayloadTooLarge", detail, field=field,
                          valid_range=[0, limit] if limit is not None else None)
 
 
-def body(type_: str, detail: str, field=None, index=None, valid_range=None) -> dict:
+def body(type_: str, detail: str, field: str | None = None,
+         index: int | list[int] | None = None, valid_range: list[Any] | None = None
+         ) -> dict[str, Any]:
     return {"type": type_, "detail": detail, "field": field, "index": index,
             "valid_range": valid_range}
 
@@ -57,12 +65,12 @@ def status_of(exc: EnvcoreError) -> int:
     return 422  # InputError, OutOfDomainError
 
 
-def envcore_body(exc: EnvcoreError) -> dict:
+def envcore_body(exc: EnvcoreError) -> dict[str, Any]:
     d = exc.to_dict()
     return {k: _plain(d.get(k)) for k in ("type", "detail", "field", "index", "valid_range")}
 
 
-def _plain(v):
+def _plain(v: Any) -> Any:
     """Make a value JSON-safe (valid_range may hold None, numbers, strings; inf -> None)."""
     import math
     if isinstance(v, (list, tuple)):
@@ -74,7 +82,7 @@ def _plain(v):
     return v
 
 
-def from_validation(errors: list) -> dict:
+def from_validation(errors: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
     """Reshape a pydantic error list into the error body (first error; the count in detail)."""
     if not errors:
         return body("InputError", "invalid request")
@@ -90,7 +98,7 @@ def from_validation(errors: list) -> dict:
     more = f" ({len(errors) - 1} more problem(s))" if len(errors) > 1 else ""
     detail = f"{field or 'request'}: {msg}{where}{more}"
     index = None if not idx else (idx[0] if len(idx) == 1 else idx)
-    valid = None
+    valid: list[int | None] | None = None
     ctx = e.get("ctx") or {}
     if e.get("type") in ("too_short", "too_long") and 3 in (ctx.get("min_length"),
                                                             ctx.get("max_length")):
@@ -125,7 +133,7 @@ def internal_error(exc: Exception, where: str = "a stream message") -> ServiceEr
                         "the server log")
 
 
-def error_body(exc: Exception) -> dict:
+def error_body(exc: Exception) -> dict[str, Any]:
     """The error body of any exception (a stream's error message carries it)."""
     if isinstance(exc, EnvcoreError):
         return envcore_body(exc)
@@ -138,37 +146,37 @@ def error_body(exc: Exception) -> dict:
 def _allowed_methods(request: Request) -> list[str]:
     """Every method of every route on this path (FastAPI makes one route per method, and
     Starlette's own Allow header names only the first route's)."""
-    methods: set = set()
+    methods: set[str] = set()
 
-    def walk(routes):
+    def walk(routes: Sequence[BaseRoute]) -> None:
         for route in routes:
             inner = getattr(route, "original_router", None)    # an included router
             if inner is not None:
                 walk(inner.routes)
                 continue
             regex = getattr(route, "path_regex", None)
-            if regex is not None and getattr(route, "methods", None) and \
-                    regex.match(request.url.path):
-                methods.update(route.methods)
+            route_methods = getattr(route, "methods", None)
+            if regex is not None and route_methods and regex.match(request.url.path):
+                methods.update(route_methods)
     walk(request.app.routes)
     return sorted(methods)
 
 
 def install(app: FastAPI) -> None:
     @app.exception_handler(EnvcoreError)
-    async def _envcore(request: Request, exc: EnvcoreError):
+    async def _envcore(request: Request, exc: EnvcoreError) -> JSONResponse:
         return JSONResponse(envcore_body(exc), status_code=status_of(exc))
 
     @app.exception_handler(ServiceError)
-    async def _service(request: Request, exc: ServiceError):
+    async def _service(request: Request, exc: ServiceError) -> JSONResponse:
         return JSONResponse(exc.body, status_code=exc.status, headers=exc.headers)
 
     @app.exception_handler(RequestValidationError)
-    async def _validation(request: Request, exc: RequestValidationError):
+    async def _validation(request: Request, exc: RequestValidationError) -> JSONResponse:
         return JSONResponse(from_validation(list(exc.errors())), status_code=422)
 
     @app.exception_handler(StarletteHTTPException)
-    async def _http(request: Request, exc: StarletteHTTPException):
+    async def _http(request: Request, exc: StarletteHTTPException) -> JSONResponse:
         if exc.status_code == 404:
             b = body("NotFound", f"no such path {request.url.path}; the API is under /v1 "
                      "(see /docs or /openapi.json)", field="path")
@@ -192,14 +200,14 @@ def install(app: FastAPI) -> None:
         ErfaError = None
     if ErfaError is not None:
         @app.exception_handler(ErfaError)
-        async def _erfa(request: Request, exc):
+        async def _erfa(request: Request, exc: Exception) -> JSONResponse:
             # ERFA refuses dates outside its calendar: input out of range, never a 500
             return JSONResponse(body("OutOfDomainError", f"the epoch is outside the range the "
                                      f"time-scale library accepts ({exc})", field="epoch"),
                                 status_code=422)
 
     @app.exception_handler(Exception)
-    async def _unexpected(request: Request, exc: Exception):
+    async def _unexpected(request: Request, exc: Exception) -> JSONResponse:
         err_id = uuid.uuid4().hex[:12]
         log.exception("unexpected error %s on %s %s", err_id, request.method, request.url.path)
         return JSONResponse(body("InternalError", f"internal error {err_id}; the details are "

@@ -14,9 +14,12 @@
 from __future__ import annotations
 
 import json
+from typing import Any, TypeVar
 
 import numpy as np
+from numpy.typing import ArrayLike
 from starlette.exceptions import HTTPException
+from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from envcore.errors import InputError
 
@@ -27,6 +30,8 @@ SPEED_LIMIT_M_S = 299792458.0       # the speed of light (SI definition of the m
 TIME_OFFSET_LIMIT_S = 1e11
 MAX_TLES = 1000                     # TLEs per request
 
+A = TypeVar("A", bound=ArrayLike)
+
 
 def max_norm(name: str) -> float | None:
     """The bound on the length of vector ``name``: positions ``r_*``, velocities ``v_*``;
@@ -35,7 +40,7 @@ def max_norm(name: str) -> float | None:
             SPEED_LIMIT_M_S if name.startswith("v_") else None)
 
 
-def check_time_offset(name: str, arr):
+def check_time_offset(name: str, arr: A) -> A:
     """InputError when a time offset (s from an environment's epoch) is beyond the bounds."""
     lim = TIME_OFFSET_LIMIT_S
     if np.size(arr) == 0:
@@ -44,8 +49,9 @@ def check_time_offset(name: str, arr):
     if a.max() > lim:
         from envcore._validate import first_index
         idx = first_index(a > lim)
+        given = np.asarray(arr)
         raise InputError(f"{name} components must be within [-{lim:g}, {lim:g}]; got "
-                         f"{float(np.asarray(arr)[idx] if idx is not None else arr):g}"
+                         f"{float(given[idx] if idx is not None else given):g}"
                          + (f" at index {idx}" if idx is not None else ""), field=name,
                          index=list(idx) if isinstance(idx, tuple) else idx,
                          valid_range=[-lim, lim])
@@ -59,10 +65,10 @@ def check_points(n: int, limit: int, field: str) -> None:
                               "(ENVCORE_MAX_POINTS); split the batch", field=field, limit=limit)
 
 
-def check_table_sizes(value, limit: int, field: str = "body") -> None:
+def check_table_sizes(value: Any, limit: int, field: str = "body") -> None:
     """413 when any list inside ``value`` (a configuration, model options) has more than
     ``limit`` entries (ENVCORE_MAX_TABLE_ROWS)."""
-    stack = [(value, field)]
+    stack: list[tuple[Any, str]] = [(value, field)]
     while stack:
         v, where = stack.pop()
         if isinstance(v, dict):
@@ -80,7 +86,7 @@ class BodyTooLarge(HTTPException):
     """Raised from ``receive`` once a body passes the limit (FastAPI re-raises HTTPExceptions,
     so body parsing cannot turn it into a 400)."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         super().__init__(413, "request body too large")
 
 
@@ -93,11 +99,11 @@ def body_413(limit: int) -> bytes:
 
 
 class BodyLimitMiddleware:
-    def __init__(self, app, max_body_bytes: int):
+    def __init__(self, app: ASGIApp, max_body_bytes: int) -> None:
         self.app = app
         self.limit = max_body_bytes
 
-    async def __call__(self, scope, receive, send):
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] != "http" or scope["method"] in ("GET", "HEAD", "OPTIONS", "DELETE"):
             return await self.app(scope, receive, send)
         for k, v in scope["headers"]:
@@ -111,7 +117,7 @@ class BodyLimitMiddleware:
         seen = 0
         started = False
 
-        async def counting_receive():
+        async def counting_receive() -> Message:
             nonlocal seen
             msg = await receive()
             if msg["type"] == "http.request":
@@ -120,7 +126,7 @@ class BodyLimitMiddleware:
                     raise BodyTooLarge()
             return msg
 
-        async def tracking_send(msg):
+        async def tracking_send(msg: Message) -> None:
             nonlocal started
             if msg["type"] == "http.response.start":
                 started = True
@@ -132,7 +138,7 @@ class BodyLimitMiddleware:
             if not started:
                 await self._refuse(send)
 
-    async def _refuse(self, send):
+    async def _refuse(self, send: Send) -> None:
         payload = body_413(self.limit)
         await send({"type": "http.response.start", "status": 413,
                     "headers": [(b"content-type", b"application/json"),

@@ -21,10 +21,13 @@ are touched on the loop only.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import TypeVar
+from typing import TYPE_CHECKING, TypeVar
 
 import anyio.to_thread
 from anyio import CapacityLimiter
+
+if TYPE_CHECKING:
+    from starlette.applications import Starlette
 
 T = TypeVar("T")
 
@@ -41,7 +44,7 @@ def default_threads() -> int:
 class Offloader:
     """One per app: the limiter of its compute threads (created on first use, in the loop)."""
 
-    def __init__(self, threads: int):
+    def __init__(self, threads: int) -> None:
         self.threads = threads
         self._limiter: CapacityLimiter | None = None
 
@@ -58,5 +61,5 @@ class Offloader:
         return await anyio.to_thread.run_sync(func, limiter=self.limiter)
 
 
-def of(app) -> Offloader:
+def of(app: Starlette) -> Offloader:
     return app.state.offload

@@ -9,11 +9,12 @@ import json
 import sys
 import tempfile
 from pathlib import Path
+from typing import Any
 
 PATH = Path(__file__).resolve().parent.parent / "clients" / "openapi.json"
 
 
-def document() -> dict:
+def document() -> dict[str, Any]:
     from .app import create_app
     from .settings import Settings
     with tempfile.TemporaryDirectory() as tmp:
@@ -24,7 +25,7 @@ def text() -> str:
     return json.dumps(document(), indent=1, sort_keys=True) + "\n"
 
 
-def main(argv=None) -> int:
+def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     out = Path(argv[0]) if argv else PATH
     out.write_text(text())

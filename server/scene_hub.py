@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import asyncio
 import time
+from collections.abc import Iterable
+from typing import Any
 
 import msgspec
 from fastapi import WebSocket
@@ -25,7 +27,7 @@ class Subscriber:
     """One scene subscriber's mailbox: the newest serialised state per vehicle (bounded by the
     number of vehicles), the vehicles gone, and those reported stale."""
 
-    def __init__(self, ws: WebSocket):
+    def __init__(self, ws: WebSocket) -> None:
         self.ws = ws
         self.pending: dict[str, bytes] = {}
         self.gone: dict[str, None] = {}      # ordered set: sent after the pending states
@@ -54,11 +56,11 @@ class SceneHub:
     """Latest state of every vehicle per environment, fanned out to subscribers. Each state is
     kept with its JSON serialisation, made once at publication."""
 
-    def __init__(self):
-        self.vehicles: dict[str, dict[str, tuple[dict, bytes]]] = {}
+    def __init__(self) -> None:
+        self.vehicles: dict[str, dict[str, tuple[dict[str, Any], bytes]]] = {}
         self.subscribers: dict[str, set[Subscriber]] = {}
 
-    def publish(self, env: str, state: dict, frag: bytes | None = None) -> None:
+    def publish(self, env: str, state: dict[str, Any], frag: bytes | None = None) -> None:
         """Publish one state (``frag``: its serialisation, when already made)."""
         vehicles = self.vehicles.setdefault(env, {})
         vid = state["id"]
@@ -77,7 +79,7 @@ class SceneHub:
             for sub in self.subscribers.get(env, ()):
                 sub.offer_gone(vid)
 
-    def snapshot(self, env: str) -> list[dict]:
+    def snapshot(self, env: str) -> list[dict[str, Any]]:
         return [st for st, _ in self.vehicles.get(env, {}).values()]
 
     def snapshot_fragments(self, env: str) -> list[bytes]:
@@ -98,7 +100,7 @@ class SceneHub:
 
 
 
-def encode_state(state: dict) -> bytes:
+def encode_state(state: dict[str, Any]) -> bytes:
     """A scene state as JSON (its values are plain: validated numbers, strings, ``extra``)."""
     try:
         return _msgspec_json.encode(state)
@@ -106,6 +108,6 @@ def encode_state(state: dict) -> bytes:
         return codec.dumps_json(state)
 
 
-def states_message(frags) -> bytes:
+def states_message(frags: Iterable[bytes]) -> bytes:
     """One ``{"type": "states"}`` message of serialised states."""
     return b'{"type":"states","states":[' + b",".join(frags) + b"]}"

@@ -20,10 +20,12 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping
 from dataclasses import dataclass, field, fields, replace
+from typing import Any
 
 
-def _csv(text: str) -> tuple:
+def _csv(text: str) -> tuple[str, ...]:
     return tuple(p.strip() for p in text.split(",") if p.strip())
 
 
@@ -33,7 +35,7 @@ class Settings:
     port: int = 8000
     data_dir: str = "var/envcore"
     api_key: str | None = None
-    cors_origins: tuple = ()
+    cors_origins: tuple[str, ...] = ()
     max_points: int = 1_000_000
     max_body_bytes: int = 64 * 1024 * 1024
     max_ws_message_bytes: int = 1024 * 1024
@@ -43,14 +45,14 @@ class Settings:
     max_table_rows: int = 10000
     scene_stale_s: float = 10.0
     compute_threads: int = 0
-    extra: dict = field(default_factory=dict)
+    extra: dict[str, Any] = field(default_factory=dict)
 
     @classmethod
-    def from_env(cls, environ=None, **overrides) -> Settings:
+    def from_env(cls, environ: Mapping[str, str] | None = None, **overrides: Any) -> Settings:
         """Settings from ``ENVCORE_*`` variables; ``overrides`` win. Bad values raise
         ValueError naming the variable."""
         environ = os.environ if environ is None else environ
-        values = {}
+        values: dict[str, Any] = {}
         for f in fields(cls):
             if f.name == "extra":
                 continue
@@ -80,7 +82,7 @@ class Settings:
             raise ValueError("ENVCORE_COMPUTE_THREADS must be 0 (one per core) or positive")
         return s
 
-    def with_(self, **changes) -> Settings:
+    def with_(self, **changes: Any) -> Settings:
         return replace(self, **changes)
 
     @property

@@ -15,9 +15,12 @@ import hmac
 import json
 import math
 import time
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from fastapi import WebSocket, WebSocketDisconnect
+from starlette.applications import Starlette
 
 from envcore._validate import as_float_array
 from envcore.environment import Environment
@@ -33,14 +36,14 @@ from .limits import TIME_OFFSET_LIMIT_S, check_time_offset
 class Connection:
     """Counts open sockets against ENVCORE_MAX_WS_CONNECTIONS."""
 
-    def __init__(self, app):
+    def __init__(self, app: Starlette) -> None:
         self.app = app
 
-    def __enter__(self):
+    def __enter__(self) -> Connection:
         self.app.state.ws_open += 1
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: object) -> None:
         self.app.state.ws_open -= 1
 
 
@@ -70,22 +73,22 @@ async def open_socket(ws: WebSocket, name: str) -> Environment | None:
         return None
 
 
-def dumps(msg) -> str:
+def dumps(msg: Any) -> str:
     return codec.dumps_json(msg).decode()
 
 
-async def send(ws: WebSocket, msg: dict, binary: bool) -> None:
+async def send(ws: WebSocket, msg: dict[str, Any], binary: bool) -> None:
     if binary:
         await ws.send_bytes(codec.pack(msg))
     else:
         await ws.send_text(dumps(msg))
 
 
-async def send_error(ws, seq, exc, binary: bool) -> None:
+async def send_error(ws: WebSocket, seq: int | None, exc: Exception, binary: bool) -> None:
     await send(ws, {"type": "error", "seq": seq, "error": error_body(exc)}, binary)
 
 
-async def receive(ws: WebSocket):
+async def receive(ws: WebSocket) -> tuple[str | bytes, bool]:
     """(payload, binary) or raises WebSocketDisconnect."""
     msg = await ws.receive()
     if msg["type"] == "websocket.disconnect":
@@ -95,7 +98,7 @@ async def receive(ws: WebSocket):
     return msg.get("bytes") or b"", True
 
 
-def decode(ws: WebSocket, payload, binary: bool) -> dict:
+def decode(ws: WebSocket, payload: str | bytes, binary: bool) -> dict[str, Any]:
     """One message as a dict: JSON text or msgpack bytes, within the message size limit."""
     limit = ws.app.state.settings.max_ws_message_bytes
     if len(payload) > limit:
@@ -103,7 +106,8 @@ def decode(ws: WebSocket, payload, binary: bool) -> dict:
                            f"{limit} (ENVCORE_MAX_WS_MESSAGE_BYTES)", field="message",
                            valid_range=[0, limit])
     if binary:
-        msg = codec.unpack(payload, limit)
+        # a binary frame's payload is bytes (``receive``)
+        msg = codec.unpack(payload, limit)  # type: ignore[arg-type]
     else:
         try:
             msg = json.loads(payload)
@@ -117,25 +121,25 @@ def decode(ws: WebSocket, payload, binary: bool) -> dict:
     return msg
 
 
-def short(x) -> str:
+def short(x: object) -> str:
     """A value for an error message, cut short (messages may be up to 1 MiB)."""
     text = repr(x)
     return text if len(text) <= 80 else text[:77] + "..."
 
 
-def check_seq(msg: dict):
+def check_seq(msg: dict[str, Any]) -> int | None:
     seq = msg.get("seq")
     if seq is None or (isinstance(seq, int) and not isinstance(seq, bool)):
         return seq
     raise InputError(f"seq must be an integer; got {short(seq)}", field="seq")
 
 
-def check_id(vid) -> None:
+def check_id(vid: object) -> None:
     if vid is not None and (not isinstance(vid, str) or not 0 < len(vid) <= 128):
         raise InputError("id must be a string of 1-128 characters", field="id")
 
 
-def check_t(t) -> None:
+def check_t(t: object) -> None:
     """A time offset ``t`` (s since the environment's epoch): a finite number within the
     bounds (plain Python: every step of a flight)."""
     if isinstance(t, bool) or not isinstance(t, (int, float)) or not math.isfinite(t):
@@ -144,7 +148,7 @@ def check_t(t) -> None:
         check_time_offset("t", t)               # raises
 
 
-def time_of(msg: dict) -> tuple:
+def time_of(msg: dict[str, Any]) -> tuple[Any, Any]:
     """A state's ``(t, epoch)``: one of them given, not both."""
     t, epoch = msg.get("t"), msg.get("epoch")
     if t is not None and epoch is not None:
@@ -155,7 +159,7 @@ def time_of(msg: dict) -> tuple:
     return t, epoch
 
 
-def when(env: Environment, msg: dict) -> Epoch:
+def when(env: Environment, msg: dict[str, Any]) -> Epoch:
     """The epoch of a state: ``t`` (seconds since the environment's epoch, one or many) or
     ``epoch`` (with ``scale``)."""
     t, epoch = time_of(msg)
@@ -177,7 +181,8 @@ def when(env: Environment, msg: dict) -> Epoch:
     return parse_epoch(epoch, scale, env)
 
 
-def state(msg: dict, seq, r, v) -> dict:
+def state(msg: dict[str, Any], seq: int | None, r: np.ndarray | Sequence[float] | None,
+          v: np.ndarray | Sequence[float] | None) -> dict[str, Any]:
     """A vehicle state as the scene publishes it (``r``, ``v`` checked)."""
     vid = msg.get("id")
     out = {"id": vid, "seq": seq, "r_ecef_m": _plain_vec(r), "v_ecef_m_s": _plain_vec(v),
@@ -194,7 +199,7 @@ def state(msg: dict, seq, r, v) -> dict:
     return out
 
 
-def _plain_vec(v):
+def _plain_vec(v: np.ndarray | Sequence[float] | None) -> list[float] | None:
     if v is None:
         return None
     return v.tolist() if isinstance(v, np.ndarray) else list(v)

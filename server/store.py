@@ -17,7 +17,9 @@ import json
 import os
 import tempfile
 import threading
+from collections.abc import Iterator
 from contextlib import contextmanager
+from typing import Any
 
 from envcore.environment import Environment, validate_config
 
@@ -42,15 +44,15 @@ def _probe(env: Environment) -> None:
 
 
 class EnvironmentStore:
-    def __init__(self, data_dir: str, max_environments: int = 1000):
+    def __init__(self, data_dir: str, max_environments: int = 1000) -> None:
         self.dir = os.path.abspath(data_dir)
         os.makedirs(self.dir, exist_ok=True)
         self.path = os.path.join(self.dir, _FILE)
         self.lock_path = os.path.join(self.dir, "environments.lock")
         self.max_environments = max_environments
         self._mutex = threading.Lock()
-        self._stamp = None
-        self._configs: dict[str, dict] = {}
+        self._stamp: tuple[int, int, int] | None = None
+        self._configs: dict[str, dict[str, Any]] = {}
         self._envs: dict[str, tuple[str, Environment]] = {}
         self._default = Environment()
         self._remove_leftovers()
@@ -58,7 +60,7 @@ class EnvironmentStore:
 
     # ------------------------------------------------------------------ file handling
     @contextmanager
-    def _flock(self):
+    def _flock(self) -> Iterator[None]:
         with open(self.lock_path, "a+") as fh:
             fcntl.flock(fh, fcntl.LOCK_EX)
             try:
@@ -77,7 +79,7 @@ class EnvironmentStore:
                     except FileNotFoundError:
                         pass
 
-    def _file_stamp(self):
+    def _file_stamp(self) -> tuple[int, int, int] | None:
         try:
             st = os.stat(self.path)
         except FileNotFoundError:
@@ -88,7 +90,7 @@ class EnvironmentStore:
         stamp = self._file_stamp()
         if not force and stamp == self._stamp:
             return
-        configs = {}
+        configs: dict[str, dict[str, Any]] = {}
         if stamp is not None:
             with open(self.path, encoding="utf-8") as fh:
                 doc = json.load(fh)
@@ -96,7 +98,7 @@ class EnvironmentStore:
         self._configs = configs
         self._stamp = stamp
 
-    def _write(self, configs: dict) -> None:
+    def _write(self, configs: dict[str, dict[str, Any]]) -> None:
         doc = {"format": "envcore-environments", "version": 1, "environments": configs}
         fd, tmp = tempfile.mkstemp(prefix=".environments.", suffix=".tmp", dir=self.dir)
         try:
@@ -123,7 +125,7 @@ class EnvironmentStore:
             self._reload()
             return [DEFAULT] + sorted(self._configs)
 
-    def config(self, name: str) -> dict:
+    def config(self, name: str) -> dict[str, Any]:
         if name == DEFAULT:
             return self._default.to_dict()
         with self._mutex:
@@ -151,7 +153,8 @@ class EnvironmentStore:
             self._envs[name] = (key, env)
         return env
 
-    def put(self, config: dict, *, replace: bool = True) -> tuple[dict, bool]:
+    def put(self, config: dict[str, Any], *, replace: bool = True
+            ) -> tuple[dict[str, Any], bool]:
         """Validate and store; returns (stored config, created?)."""
         full = validate_config(config)
         _probe(Environment(full))  # what construction checks, and what only evaluation does

@@ -11,7 +11,13 @@ import subprocess
 import sys
 import threading
 import time
+from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import uvicorn
+    from starlette.types import ASGIApp
 
 
 def free_port() -> int:
@@ -20,7 +26,8 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
-def wait_until_up(url: str, timeout_s: float, proc=None, ready=None) -> bool:
+def wait_until_up(url: str, timeout_s: float, proc: subprocess.Popen[bytes] | None = None,
+                  ready: Callable[[], bool] | None = None) -> bool:
     """Poll ``GET url`` until it answers 200 (and ``ready()``, when given, is true): True;
     False when ``timeout_s`` passes; RuntimeError when ``proc`` (a Popen) exits first."""
     import httpx
@@ -38,7 +45,8 @@ def wait_until_up(url: str, timeout_s: float, proc=None, ready=None) -> bool:
 
 
 @contextmanager
-def serve_in_thread(app, port: int, ready=None, timeout_s: float = 30.0):
+def serve_in_thread(app: ASGIApp, port: int, ready: Callable[[], bool] | None = None,
+                    timeout_s: float = 30.0) -> Iterator[uvicorn.Server]:
     """``app`` on uvicorn in a daemon thread on 127.0.0.1:``port`` until the block ends, once
     /healthz answers (and ``ready()``)."""
     import uvicorn
@@ -56,9 +64,10 @@ def serve_in_thread(app, port: int, ready=None, timeout_s: float = 30.0):
 
 
 class LiveServer:
-    def __init__(self, data_dir: str, port: int | None = None, env: dict | None = None,
-                 app: str = "server.app:create_app", timeout_s: float = 30.0,
-                 access_log: bool = False, args: tuple = ()):
+    def __init__(self, data_dir: str | os.PathLike[str], port: int | None = None,
+                 env: dict[str, str] | None = None, app: str = "server.app:create_app",
+                 timeout_s: float = 30.0, access_log: bool = False,
+                 args: Iterable[str] = ()) -> None:
         self.data_dir = str(data_dir)
         self.port = port or free_port()
         self.url = f"http://127.0.0.1:{self.port}"
@@ -68,7 +77,7 @@ class LiveServer:
         self.timeout_s = timeout_s
         self.access_log = access_log          # uvicorn's access log into log() (fuzz counts)
         self.args = tuple(args)               # more uvicorn options (e.g. --ws-max-size)
-        self.proc: subprocess.Popen | None = None
+        self.proc: subprocess.Popen[bytes] | None = None
 
     def start(self) -> LiveServer:
         env = dict(os.environ)
@@ -114,8 +123,8 @@ class LiveServer:
             self.proc.kill()
             self.proc.wait(5)
 
-    def __enter__(self):
+    def __enter__(self) -> LiveServer:
         return self.start()
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: object) -> None:
         self.stop()

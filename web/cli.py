@@ -10,10 +10,11 @@ service every ``--flight-every`` seconds. Prints the URLs.
 """
 from __future__ import annotations
 
+import argparse
 import os
 
 
-def register(subparsers) -> None:
+def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = subparsers.add_parser("dashboard", help="the service with the 3D dashboard and the "
                               "plots page (make serve)", description=__doc__.split("\n\n")[0])
     p.add_argument("--host", default=None, help="bind address (ENVCORE_HOST, 127.0.0.1)")
@@ -39,7 +40,7 @@ def register(subparsers) -> None:
     p.set_defaults(func=cmd_dashboard)
 
 
-def cmd_dashboard(args) -> int:
+def cmd_dashboard(args: argparse.Namespace) -> int:
     import uvicorn
 
     from server.settings import Settings

@@ -9,6 +9,8 @@ range), equal batch lengths here.
 """
 from __future__ import annotations
 
+from fastapi import Response
+
 import envcore.atmosphere as atmosphere
 
 from .. import schemas as S
@@ -37,7 +39,7 @@ async def atmosphere_get(ctx: Context, alt_m: float,
                                                   enum=S.ATMOSPHERE_MODELS),
                          lat_deg: float = lat_q(0.0), lon_deg: float = 0.0,
                          epoch: str | None = epoch_q(), scale: str = scale_q(),
-                         environment_: str | None = env_q()):
+                         environment_: str | None = env_q()) -> Response:
     """Atmosphere at one point; model options (f107, f107a, ap, ...) as further parameters."""
     return ctx.answer(_atmosphere(ctx, model, alt_m, lat_deg, lon_deg, epoch, scale,
                                   environment_, query_options(ctx.request.query_params,
@@ -46,7 +48,7 @@ async def atmosphere_get(ctx: Context, alt_m: float,
 
 @router.post("", response_model=S.AtmosphereResponse, responses=S.ERRORS,
              openapi_extra=body_doc(S.AtmosphereRequest))
-async def atmosphere_post(ctx: Context):
+async def atmosphere_post(ctx: Context) -> Response:
     """Atmosphere at many points (arrays broadcast; JSON or msgpack)."""
     return await ctx.batch(S.AtmosphereRequest, ("alt_m", "lat_deg", "lon_deg", "epoch"),
                            lambda b: _atmosphere(ctx, b.get("model"), b["alt_m"],

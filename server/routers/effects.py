@@ -6,13 +6,17 @@ row), POST for batches. Results are envcore's own (``envcore.effects.shadow.fact
 """
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
 import numpy as np
-from fastapi import Query
+from fastapi import Query, Response
 
 import envcore.atmosphere
 from envcore._validate import as_float_array, as_vectors, check_range, first_index
 from envcore.effects import drag, gravity_gradient, shadow, srp
 from envcore.errors import InputError, OutOfDomainError
+from envcore.timescales import Epoch
 
 from .. import schemas as S
 from ..checks import (
@@ -85,7 +89,7 @@ async def shadow_get(ctx: Context,
                                     enum=S.SHADOW_MODELS),
                      occulters: str = Query("earth,moon", description="comma-separated: "
                                             "earth, moon"),
-                     environment_: str | None = env_q()):
+                     environment_: str | None = env_q()) -> Response:
     """Shadow factor (1 = full sunlight, 0 = umbra) with the Earth and the Moon occulting."""
     return ctx.answer(_shadow(ctx, query_vector(r_eci_m, "r_eci_m"), epoch, scale, model,
                               query_list(occulters), environment_))
@@ -93,7 +97,7 @@ async def shadow_get(ctx: Context,
 
 @router.post("/shadow", response_model=S.ShadowResponse, responses=S.ERRORS,
              openapi_extra=body_doc(S.ShadowRequest))
-async def shadow_post(ctx: Context):
+async def shadow_post(ctx: Context) -> Response:
     return await ctx.batch(S.ShadowRequest, ("r_eci_m", "epoch"),
                            lambda b: _shadow(ctx, b["r_eci_m"], b.get("epoch"),
                                              b.get("scale", "utc"), b.get("model", "conical"),
@@ -145,7 +149,7 @@ async def srp_get(ctx: Context,
                   shadow: str | None = q("conical", description="conical, cylindrical or "
                                             "none (always lit)",
                                             enum=[*S.SHADOW_MODELS, "none", "null"]),
-                  environment_: str | None = env_q()):
+                  environment_: str | None = env_q()) -> Response:
     """Solar radiation pressure force (N, ECI), with the shadow factor; acceleration with
     mass_kg. ``shadow=none`` for always lit."""
     return ctx.answer(_srp(ctx, {
@@ -159,7 +163,7 @@ async def srp_get(ctx: Context,
 
 @router.post("/srp", response_model=S.SrpResponse, responses=S.ERRORS,
              openapi_extra=body_doc(S.SrpRequest))
-async def srp_post(ctx: Context):
+async def srp_post(ctx: Context) -> Response:
     return await ctx.batch(S.SrpRequest, ("r_eci_m", "epoch", "normal"),
                            lambda b: _srp(ctx, b))
 
@@ -175,7 +179,9 @@ def _drag(ctx: Ctx, b: dict) -> dict:
     frame = b.get("frame", "eci")
     one_of("frame", frame, ("eci", "ecef"))
     atm = b.get("atmosphere")
-    atm_model, atm_opts, air = None, {}, None
+    atm_model: str | None = None
+    atm_opts: dict[str, Any] = {}
+    air: Callable[[np.ndarray, Epoch], np.ndarray] | None = None
     rho = b.get("density_kg_m3")
     if rho is None:
         info, atm_opts = model_options(envcore.atmosphere.MODELS, "atmosphere", atm, {},
@@ -184,12 +190,14 @@ def _drag(ctx: Ctx, b: dict) -> dict:
         if atm is None:
             # the environment's own air, with its policies (geoid heights, vacuum above the
             # model's ceiling): what every vehicle sharing this environment feels
-            def env_air(r_ecef, t):
+            def env_air(r_ecef: np.ndarray, t: Epoch) -> np.ndarray:
                 return env.at(t, r_ecef, include=("atmosphere",)).atmosphere.density_kg_m3
             air = env_air
     res = drag.drag(r, v, ep, cd=b.get("cd", 2.2), area_m2=b.get("area_m2", 1.0),
                     density_kg_m3=None if rho is None else as_float_array("density_kg_m3", rho),
-                    atmosphere=air or atm_model or "us76", atmosphere_options=atm_opts,
+                    # drag takes the air as a callable too (its docstring; its annotation: str)
+                    atmosphere=air or atm_model or "us76",  # type: ignore[arg-type]
+                    atmosphere_options=atm_opts,
                     mass_kg=b.get("mass_kg"), frame=frame, rotation=env.rotation_model)
     return {"atmosphere": atm_model, **finite_result(ctx.codec, None, res)}
 
@@ -207,7 +215,7 @@ async def drag_get(ctx: Context,
                    atmosphere: str | None = q(None, description="atmosphere model (default: "
                                                  "the environment's)",
                                                  enum=S.ATMOSPHERE_MODELS),
-                   environment_: str | None = env_q()):
+                   environment_: str | None = env_q()) -> Response:
     """Aerodynamic drag force (N, in ``frame``) with the velocity relative to the rotating
     atmosphere. Density: ``density_kg_m3`` if given, else the ``atmosphere`` model if named,
     else the environment's air with its policies (geoid heights, and above the model's
@@ -221,7 +229,7 @@ async def drag_get(ctx: Context,
 
 @router.post("/drag", response_model=S.DragResponse, responses=S.ERRORS,
              openapi_extra=body_doc(S.DragRequest))
-async def drag_post(ctx: Context):
+async def drag_post(ctx: Context) -> Response:
     return await ctx.batch(S.DragRequest, ("r_m", "v_m_s", "epoch", "density_kg_m3"),
                            lambda b: _drag(ctx, b))
 
@@ -250,7 +258,7 @@ async def gg_get(ctx: Context,
                  model: str = q("point", description="point, or any gravity model (r in "
                                 "ECEF)", enum=S.GRAVITY_MODELS),
                  epoch: str | None = epoch_q(), scale: str = scale_q(),
-                 environment_: str | None = env_q()):
+                 environment_: str | None = env_q()) -> Response:
     """Gravity-gradient torque (N m, body axes) on a rigid body."""
     return ctx.answer(_gg(ctx, {
         "inertia_kg_m2": _matrix(inertia_kg_m2, "inertia_kg_m2"),
@@ -261,7 +269,7 @@ async def gg_get(ctx: Context,
 
 @router.post("/gravity-gradient", response_model=S.GravityGradientResponse,
              responses=S.ERRORS, openapi_extra=body_doc(S.GravityGradientRequest))
-async def gg_post(ctx: Context):
+async def gg_post(ctx: Context) -> Response:
     return await ctx.batch(S.GravityGradientRequest,
                            ("inertia_kg_m2", "r_m", "dcm_body_from_frame", "epoch"),
                            lambda b: _gg(ctx, b))

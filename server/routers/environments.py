@@ -2,9 +2,10 @@
 from __future__ import annotations
 
 import dataclasses
+from typing import Any
 
 import numpy as np
-from fastapi import Depends, Path, Query
+from fastapi import Depends, Path, Query, Response
 
 from envcore import geodesy
 from envcore._validate import as_float_array, as_vectors
@@ -30,7 +31,7 @@ NAME = Path(description="environment name (letters, digits, '-', '_', '.')", exa
 
 
 @router.get("", response_model=S.EnvironmentList)
-async def list_environments(ctx: Context):
+async def list_environments(ctx: Context) -> dict[str, list[dict[str, Any]]]:
     """Every stored environment (``default`` always first)."""
     out = []
     for n in ctx.store.names():
@@ -46,7 +47,7 @@ async def list_environments(ctx: Context):
                                           "description": "replaced an existing environment"},
                         409: {"model": S.ErrorBody}},
              dependencies=[Depends(require_key)], openapi_extra=body_doc(S.EnvironmentConfig))
-async def create_environment(ctx: Context):
+async def create_environment(ctx: Context) -> Response:
     """Create (201) or replace (200) a named environment from a configuration; answers the
     complete configuration with every default filled in."""
     raw = await ctx.request.body()
@@ -71,7 +72,7 @@ async def create_environment(ctx: Context):
 
 
 @router.get("/{name}", response_model=S.EnvironmentConfig, responses=S.ERRORS)
-async def get_environment(ctx: Context, name: str = NAME):
+async def get_environment(ctx: Context, name: str = NAME) -> Response:
     """The complete configuration of one environment."""
     return ctx.answer(ctx.store.config(name))
 
@@ -79,7 +80,7 @@ async def get_environment(ctx: Context, name: str = NAME):
 @router.delete("/{name}", response_model=S.Deleted,
                responses={**S.ERRORS, 409: {"model": S.ErrorBody}},
                dependencies=[Depends(require_key)])
-async def delete_environment(ctx: Context, name: str = NAME):
+async def delete_environment(ctx: Context, name: str = NAME) -> dict[str, str]:
     await ctx.offload.run(lambda: ctx.store.delete(name))  # fsynced write
     return {"deleted": name}
 
@@ -141,7 +142,7 @@ async def sample_get(ctx: Context, name: str = NAME,
                                                     "fields (default all)"),
                      vehicle: str | None = q(None, minLength=1, maxLength=128,
                                                 description="vehicle id: steps its "
-                                                "turbulence (stateful per vehicle)")):
+                                                "turbulence (stateful per vehicle)")) -> Response:
     """Everything a vehicle needs at one state: geodetic position, atmosphere, wind, gravity
     (ECEF, NED), magnetic field, Sun and Moon, shadow."""
     return ctx.answer(_sample(ctx, name, t, epoch, scale,
@@ -152,7 +153,7 @@ async def sample_get(ctx: Context, name: str = NAME,
 
 @router.post("/{name}/sample", response_model=S.SampleResponse, responses=S.ERRORS,
              openapi_extra=body_doc(S.SampleRequest))
-async def sample_post(ctx: Context, name: str = NAME):
+async def sample_post(ctx: Context, name: str = NAME) -> Response:
     return await ctx.batch(S.SampleRequest, ("t", "epoch", "r_ecef_m", "v_ecef_m_s",
                                              "lat_deg", "lon_deg", "alt_m"),
                            lambda b: _sample(ctx, name, b.get("t"), b.get("epoch"),

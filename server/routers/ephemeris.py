@@ -3,6 +3,7 @@ with the environment's rotation model), at one epoch (GET) or many (POST)."""
 from __future__ import annotations
 
 import numpy as np
+from fastapi import Response
 
 import envcore.ephemeris as ephemeris
 from envcore.registry import lookup
@@ -37,7 +38,7 @@ async def ephemeris_get(ctx: Context,
                                                   enum=S.EPHEMERIS_SOURCES),
                         frame: str = q("eci", description="eci (GCRS) or ecef (ITRS)",
                                        enum=["eci", "ecef"]),
-                        environment_: str | None = env_q()):
+                        environment_: str | None = env_q()) -> Response:
     """Geocentric position of the Sun or the Moon (m), in ECI (GCRS) or ECEF (ITRS, with the
     environment's rotation model)."""
     return ctx.answer(_ephemeris(ctx, body, epoch, scale, source, frame, environment_))
@@ -45,7 +46,7 @@ async def ephemeris_get(ctx: Context,
 
 @router.post("", response_model=S.EphemerisResponse, responses=S.ERRORS,
              openapi_extra=body_doc(S.EphemerisRequest))
-async def ephemeris_post(ctx: Context):
+async def ephemeris_post(ctx: Context) -> Response:
     return await ctx.batch(S.EphemerisRequest, ("epoch",),
                            lambda b: _ephemeris(ctx, b["body"], b.get("epoch"),
                                                 b.get("scale", "utc"), b.get("source"),

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import numpy as np
+from fastapi import Response
 
 from envcore import rotation
 from envcore._validate import as_vectors
@@ -65,7 +66,7 @@ async def transform_get(ctx: Context,
                         epoch: str | None = epoch_q(), scale: str = scale_q(),
                         model: str | None = q(None, description="rotation model",
                                                  enum=S.ROTATION_MODELS),
-                        environment_: str | None = env_q()):
+                        environment_: str | None = env_q()) -> Response:
     """Position (and velocity) between GCRS (ECI) and ITRS (ECEF), with the rotation matrix."""
     return ctx.answer(_transform(ctx, from_frame, to_frame, query_vector(r_m, "r_m"),
                                  query_vector(v_m_s, "v_m_s", required=False), epoch, scale,
@@ -74,7 +75,7 @@ async def transform_get(ctx: Context,
 
 @router.post("/transform", response_model=S.TransformResponse, responses=S.ERRORS,
              openapi_extra=body_doc(S.TransformRequest))
-async def transform_post(ctx: Context):
+async def transform_post(ctx: Context) -> Response:
     return await ctx.batch(S.TransformRequest, ("r_m", "v_m_s", "epoch"),
                            lambda b: _transform(ctx, b["from_frame"], b["to_frame"], b["r_m"],
                                                 b.get("v_m_s"), b.get("epoch"),

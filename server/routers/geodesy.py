@@ -5,7 +5,7 @@ latitude within [-90, 90], under their own names); the service adds the equal ba
 """
 from __future__ import annotations
 
-from fastapi import Query
+from fastapi import Query, Response
 
 from envcore import geodesy
 from envcore._validate import as_vectors
@@ -36,7 +36,7 @@ _ELL_Q = q(None, description="wgs84 or grs80 (default: the environment's, else w
 @router.get("/geodetic-to-ecef", response_model=S.EcefResponse, responses=S.ERRORS)
 async def to_ecef_get(ctx: Context, lat_deg: float = lat_q(), lon_deg: float = Query(...),
                       alt_m: float = 0.0, ellipsoid: str | None = _ELL_Q,
-                      environment_: str | None = _ENV_Q):
+                      environment_: str | None = _ENV_Q) -> Response:
     """Geodetic latitude, longitude (deg) and ellipsoidal height (m) -> ECEF (m)."""
     return ctx.answer({"r_ecef_m": geodesy.geodetic_to_ecef(
         lat_deg, lon_deg, alt_m, _ell(ctx, ellipsoid, environment_))})
@@ -44,7 +44,7 @@ async def to_ecef_get(ctx: Context, lat_deg: float = lat_q(), lon_deg: float = Q
 
 @router.post("/geodetic-to-ecef", response_model=S.EcefResponse, responses=S.ERRORS,
              openapi_extra=body_doc(S.GeodeticRequest))
-async def to_ecef_post(ctx: Context):
+async def to_ecef_post(ctx: Context) -> Response:
     def compute(b):
         lat, lon, h = (b.get(k, 0.0) for k in ("lat_deg", "lon_deg", "alt_m"))
         match_length(lat_deg=lat, lon_deg=lon, alt_m=h)
@@ -57,7 +57,7 @@ async def to_ecef_post(ctx: Context):
 async def to_geodetic_get(ctx: Context,
                           r_ecef_m: str = q(..., description="x,y,z in metres", **VECTOR_DOC),
                           ellipsoid: str | None = _ELL_Q,
-                          environment_: str | None = _ENV_Q):
+                          environment_: str | None = _ENV_Q) -> Response:
     """ECEF (m) -> geodetic latitude, longitude (deg) and ellipsoidal height (m)."""
     return ctx.answer(_to_geodetic(ctx, query_vector(r_ecef_m, "r_ecef_m"), ellipsoid,
                                    environment_))
@@ -71,20 +71,20 @@ def _to_geodetic(ctx: Ctx, r, ellipsoid, env_name) -> dict:
 
 @router.post("/ecef-to-geodetic", response_model=S.GeodeticResponse, responses=S.ERRORS,
              openapi_extra=body_doc(S.EcefRequest))
-async def to_geodetic_post(ctx: Context):
+async def to_geodetic_post(ctx: Context) -> Response:
     return await ctx.batch(S.EcefRequest, ("r_ecef_m",), lambda b: _to_geodetic(
         ctx, b["r_ecef_m"], b.get("ellipsoid"), b.get("environment")))
 
 
 @router.get("/ned-basis", response_model=S.NedBasisResponse, responses=S.ERRORS)
-async def ned_get(ctx: Context, lat_deg: float = lat_q(), lon_deg: float = Query(...)):
+async def ned_get(ctx: Context, lat_deg: float = lat_q(), lon_deg: float = Query(...)) -> Response:
     """Rows North, East, Down in ECEF: v_ned = M v_ecef."""
     return ctx.answer({"ned_basis": geodesy.ned_basis(lat_deg, lon_deg)})
 
 
 @router.post("/ned-basis", response_model=S.NedBasisResponse, responses=S.ERRORS,
              openapi_extra=body_doc(S.LatLonRequest))
-async def ned_post(ctx: Context):
+async def ned_post(ctx: Context) -> Response:
     def compute(b):
         match_length(lat_deg=b["lat_deg"], lon_deg=b["lon_deg"])
         return {"ned_basis": geodesy.ned_basis(b["lat_deg"], b["lon_deg"])}
@@ -92,14 +92,15 @@ async def ned_post(ctx: Context):
 
 
 @router.get("/geoid", response_model=S.GeoidResponse, responses=S.ERRORS)
-async def geoid_get(ctx: Context, lat_deg: float = lat_q(), lon_deg: float = Query(...)):
+async def geoid_get(ctx: Context, lat_deg: float = lat_q(), lon_deg: float = Query(...)
+                    ) -> Response:
     """EGM96 geoid height above the WGS84 ellipsoid (m)."""
     return ctx.answer({"geoid_undulation_m": geodesy.geoid_undulation_m(lat_deg, lon_deg)})
 
 
 @router.post("/geoid", response_model=S.GeoidResponse, responses=S.ERRORS,
              openapi_extra=body_doc(S.LatLonRequest))
-async def geoid_post(ctx: Context):
+async def geoid_post(ctx: Context) -> Response:
     def compute(b):
         match_length(lat_deg=b["lat_deg"], lon_deg=b["lon_deg"])
         return {"geoid_undulation_m": geodesy.geoid_undulation_m(b["lat_deg"], b["lon_deg"])}

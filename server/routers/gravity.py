@@ -4,6 +4,7 @@ and its options from that environment; explicit values win."""
 from __future__ import annotations
 
 import numpy as np
+from fastapi import Response
 
 import envcore.gravity as gravity
 from envcore import geodesy
@@ -48,7 +49,7 @@ async def gravity_get(ctx: Context,
                                                "spherical_harmonics, ... (see /v1/models)",
                                                enum=S.GRAVITY_MODELS),
                       epoch: str | None = epoch_q(), scale: str = scale_q(),
-                      environment_: str | None = env_q()):
+                      environment_: str | None = env_q()) -> Response:
     """Gravitational acceleration (ECEF and NED, m/s^2) at one point; options (degree, ...) as
     further parameters."""
     return ctx.answer(_gravity(ctx, model, query_vector(r_ecef_m, "r_ecef_m"), epoch, scale,
@@ -58,7 +59,7 @@ async def gravity_get(ctx: Context,
 
 @router.post("", response_model=S.GravityResponse, responses=S.ERRORS,
              openapi_extra=body_doc(S.GravityRequest))
-async def gravity_post(ctx: Context):
+async def gravity_post(ctx: Context) -> Response:
     return await ctx.batch(S.GravityRequest, ("r_ecef_m", "epoch"),
                            lambda b: _gravity(ctx, b.get("model"), b["r_ecef_m"],
                                               b.get("epoch"), b.get("scale", "utc"),

@@ -4,7 +4,7 @@ epoch from that environment; explicit values win. The inputs are checked by
 ``envcore.magnetic.field`` itself."""
 from __future__ import annotations
 
-from fastapi import Query
+from fastapi import Query, Response
 
 import envcore.magnetic as magnetic
 
@@ -33,7 +33,7 @@ async def magnetic_get(ctx: Context, lat_deg: float = lat_q(), lon_deg: float = 
                        model: str | None = q(None, description="wmm2010, wmm2015, "
                                                 "wmm2020, wmm2025", enum=S.MAGNETIC_MODELS),
                        epoch: str | None = epoch_q(), scale: str = scale_q(),
-                       environment_: str | None = env_q()):
+                       environment_: str | None = env_q()) -> Response:
     """Geomagnetic field (NED components, intensity, inclination, declination) at one point."""
     return ctx.answer(_magnetic(ctx, model, lat_deg, lon_deg, alt_m, epoch, scale, environment_,
                                 query_options(ctx.request.query_params, _DECLARED)))
@@ -41,7 +41,7 @@ async def magnetic_get(ctx: Context, lat_deg: float = lat_q(), lon_deg: float = 
 
 @router.post("", response_model=S.MagneticResponse, responses=S.ERRORS,
              openapi_extra=body_doc(S.MagneticRequest))
-async def magnetic_post(ctx: Context):
+async def magnetic_post(ctx: Context) -> Response:
     return await ctx.batch(S.MagneticRequest, ("lat_deg", "lon_deg", "alt_m", "epoch"),
                            lambda b: _magnetic(ctx, b.get("model"), b["lat_deg"],
                                                b["lon_deg"], b.get("alt_m", 0.0),

@@ -14,20 +14,20 @@ router = Router(prefix="/v1/models", tags=["models"])
 
 
 @router.get("", response_model=S.Catalogue)
-async def models():
+async def models() -> dict[str, Any]:
     """The catalogue of every model of every domain this build has (from envcore's registries),
     and the domains it lacks."""
     return cat.catalogue()
 
 
 @router.get("/{domain}", response_model=dict[str, Any], responses=S.ERRORS)
-async def models_of(domain: str = Path(examples=["atmosphere"])):
+async def models_of(domain: str = Path(examples=["atmosphere"])) -> dict[str, Any]:
     return cat.domain_catalogue(domain)
 
 
 @router.get("/{domain}/{name}", response_model=dict[str, Any], responses=S.ERRORS)
 async def model_info(domain: str = Path(examples=["atmosphere"]),
-                     name: str = Path(examples=["us76"])):
+                     name: str = Path(examples=["us76"])) -> dict[str, Any]:
     models = cat.domain_catalogue(domain)
     if name not in models:
         raise NotFound(f"unknown {domain} model {name!r}; valid: {', '.join(models)}",

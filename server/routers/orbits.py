@@ -3,6 +3,7 @@ epochs, in TEME, ITRS (ECEF) or GCRS (ECI) (``envcore.orbits.tle.propagate``).""
 from __future__ import annotations
 
 import numpy as np
+from fastapi import Response
 
 from envcore.errors import InputError
 from envcore.orbits import tle
@@ -64,7 +65,7 @@ async def tle_get(ctx: Context,
                   epoch: str | None = epoch_q(), scale: str = scale_q(),
                   frame: str = q("gcrs", description="teme, itrs (ECEF) or gcrs (ECI)",
                                  enum=S.TLE_FRAMES),
-                  name: str | None = None, environment_: str | None = env_q()):
+                  name: str | None = None, environment_: str | None = env_q()) -> Response:
     """SGP4 state (m, m/s) of one TLE at one epoch, in TEME, ITRS (ECEF) or GCRS (ECI)."""
     return ctx.answer(_tle(ctx, {"line1": line1, "line2": line2, "name": name, "epoch": epoch,
                                  "scale": scale, "frame": frame, "environment": environment_}))
@@ -72,7 +73,7 @@ async def tle_get(ctx: Context,
 
 @router.post("/tle", response_model=S.TleResponse, responses=S.ERRORS,
              openapi_extra=body_doc(S.TleRequest))
-async def tle_post(ctx: Context):
+async def tle_post(ctx: Context) -> Response:
     """SGP4 states of one or several TLEs at one or many epochs."""
     def compute(b):
         n_t = 1 if not isinstance(b.get("epoch"), (list, np.ndarray)) else len(b["epoch"])

@@ -21,10 +21,12 @@ from __future__ import annotations
 import asyncio
 import time
 from functools import partial
+from typing import Any
 
 from fastapi import WebSocket, WebSocketDisconnect
 
 from envcore._validate import vector3
+from envcore.environment import Environment
 from envcore.errors import EnvcoreError, InputError
 
 from ..deps import Router
@@ -53,10 +55,14 @@ router = Router(prefix="/v1/scene")
 
 
 SCENE_MODES = ("both", "publish", "subscribe")
+# one checked state of a message: (index, state, its serialisation, None), or
+# (index, None, None, the error) for a bad entry of a batch
+Checked = (tuple[int, dict[str, Any], bytes, None]
+           | tuple[int, None, None, EnvcoreError | ServiceError])
 MAX_STATES_PER_MESSAGE = 10000
 
 
-def _scene_vec(name: str, value, required: bool):
+def _scene_vec(name: str, value: Any, required: bool) -> tuple[float, float, float] | None:
     """One 3-vector (``vector3``: three finite numbers within the service's bounds)."""
     if value is None:
         if required:
@@ -65,7 +71,7 @@ def _scene_vec(name: str, value, required: bool):
     return vector3(name, value, max_norm=max_norm(name))
 
 
-def _scene_state(env, msg) -> dict:
+def _scene_state(env: Environment, msg: Any) -> dict[str, Any]:
     """Check one published state (cheap: plain Python on plain values) and build it."""
     if not isinstance(msg, dict):
         raise InputError("a state is an object {id, t|epoch, r_ecef_m, v_ecef_m_s, extra}",
@@ -87,10 +93,11 @@ def _scene_state(env, msg) -> dict:
     return state(msg, seq, r, v)
 
 
-def _check_states(env, msg) -> tuple[list, bool]:
+def _check_states(env: Environment, msg: dict[str, Any]) -> tuple[list[Checked], bool]:
     """Check and serialise the state(s) of one scene message, publishing nothing (it may run
     in a compute thread): ([(index, state, fragment, error)], batch?)."""
     kind = msg.get("type", "state")
+    items: list[Any] | None
     if kind == "state":
         items, batch = [msg], False
     elif kind == "states":
@@ -105,7 +112,7 @@ def _check_states(env, msg) -> tuple[list, bool]:
         raise InputError("scene messages are {type: 'state', id, t|epoch, r_ecef_m, "
                          "v_ecef_m_s, extra} or {type: 'states', states: [...]}",
                          field="type", valid_range=["state", "states"])
-    out = []
+    out: list[Checked] = []
     for i, item in enumerate(items):
         try:
             st = _scene_state(env, item)
@@ -117,11 +124,14 @@ def _check_states(env, msg) -> tuple[list, bool]:
     return out, batch
 
 
-def _publish_checked(env, hub, checked, batch, published) -> list:
+def _publish_checked(env: Environment, hub: SceneHub, checked: list[Checked], batch: bool,
+                     published: set[str]) -> list[dict[str, Any]]:
     """Publish checked states on the hub (on the loop); the error bodies, by index."""
     errors = []
-    for i, st, frag, exc in checked:
-        if exc is None:
+    exc: EnvcoreError | ServiceError
+    for item in checked:
+        if item[3] is None:         # a checked state: publish it
+            i, st, frag, _ = item
             try:
                 hub.publish(env.name, st, frag)
                 published.add(st["id"])
@@ -130,6 +140,8 @@ def _publish_checked(env, hub, checked, batch, published) -> list:
                 if not batch:
                     raise
                 exc = err
+        else:                       # a bad entry of a batch
+            i, _, _, exc = item
         body = error_body(exc)
         body["detail"] = f"states[{i}]: {body['detail']}"
         body["index"] = i
@@ -137,7 +149,8 @@ def _publish_checked(env, hub, checked, batch, published) -> list:
     return errors
 
 
-def _scene_message(ws, env, payload, binary, mode, can_publish) -> tuple[list, bool]:
+def _scene_message(ws: WebSocket, env: Environment, payload: str | bytes, binary: bool, mode: str,
+                   can_publish: bool) -> tuple[list[Checked], bool]:
     """Decode and check one message of a scene socket (``_check_states``)."""
     msg = decode(ws, payload, binary)
     if mode == "subscribe":
@@ -150,7 +163,7 @@ def _scene_message(ws, env, payload, binary, mode, can_publish) -> tuple[list, b
 
 
 @router.websocket("/{environment}")
-async def scene_stream(ws: WebSocket, environment: str):
+async def scene_stream(ws: WebSocket, environment: str) -> None:
     mode = ws.query_params.get("mode", "both")
     env = await open_socket(ws, environment)
     if env is None:

@@ -211,7 +211,7 @@ async def _reader(ws, queue: asyncio.Queue) -> None:
 
 
 @router.websocket("/{environment}")
-async def vehicle_stream(ws: WebSocket, environment: str):
+async def vehicle_stream(ws: WebSocket, environment: str) -> None:
     env = await open_socket(ws, environment)
     if env is None:
         return

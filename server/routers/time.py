@@ -1,6 +1,8 @@
 """/v1/time: one epoch (GET) or many (POST) in every time scale, with ERA and GMST."""
 from __future__ import annotations
 
+from fastapi import Response
+
 from envcore import rotation
 from envcore.timescales import SCALES, Epoch
 
@@ -24,7 +26,7 @@ def _time(t: Epoch) -> dict:
 async def time_get(ctx: Context,
                    epoch: str | None = epoch_q(S.EPOCH_DOC + " (or now, when no "
                                                   "environment is named)"),
-                   scale: str = scale_q(), environment_: str | None = env_q()):
+                   scale: str = scale_q(), environment_: str | None = env_q()) -> Response:
     """One epoch in every time scale (UTC, TAI, TT, UT1, TDB), with ERA and GMST."""
     env = ctx.environment(environment_) if environment_ is not None else None
     return ctx.answer(_time(parse_epoch(epoch, scale, env)))
@@ -32,7 +34,7 @@ async def time_get(ctx: Context,
 
 @router.post("", response_model=S.TimeResponse, responses=S.ERRORS,
              openapi_extra=body_doc(S.TimeRequest))
-async def time_post(ctx: Context):
+async def time_post(ctx: Context) -> Response:
     """Many epochs at once (arrays of ISO strings or Julian dates)."""
     def compute(b):
         name = b.get("environment")

@@ -3,6 +3,8 @@ many (POST). Turbulence is stateful per vehicle: it comes with the vehicle strea
 environment samples."""
 from __future__ import annotations
 
+from fastapi import Response
+
 import envcore.wind as wind
 
 from .. import schemas as S
@@ -29,7 +31,7 @@ async def wind_get(ctx: Context, alt_m: float,
                                             "table", enum=S.WIND_MODELS),
                    lat_deg: float = lat_q(0.0), lon_deg: float = 0.0,
                    epoch: str | None = epoch_q(), scale: str = scale_q(),
-                   environment_: str | None = env_q()):
+                   environment_: str | None = env_q()) -> Response:
     """Mean wind (NED, m/s; speed; direction it blows from). Turbulence is stateful per
     vehicle: it comes with the vehicle stream and the environment samples."""
     return ctx.answer(_wind(ctx, model, alt_m, lat_deg, lon_deg, epoch, scale, environment_,
@@ -38,7 +40,7 @@ async def wind_get(ctx: Context, alt_m: float,
 
 @router.post("", response_model=S.WindResponse, responses=S.ERRORS,
              openapi_extra=body_doc(S.WindRequest))
-async def wind_post(ctx: Context):
+async def wind_post(ctx: Context) -> Response:
     return await ctx.batch(S.WindRequest, ("alt_m", "lat_deg", "lon_deg"),
                            lambda b: _wind(ctx, b.get("model"), b["alt_m"],
                                            b.get("lat_deg", 0.0), b.get("lon_deg", 0.0),

@@ -4,6 +4,7 @@ from __future__ import annotations
 from typing import Annotated, Any
 
 from pydantic import BaseModel, ConfigDict, Field
+from pydantic.config import JsonDict
 
 import envcore.atmosphere
 import envcore.ephemeris
@@ -43,12 +44,13 @@ from ._base import (
 
 _D = _environment.DEFAULTS
 _SK = _environment.SECTION_KEYS
+_BodyName = names(BODIES)       # built at import for pydantic, as the module's other types
 
 
 def _section(title: str, keys: set, *registries, **fields):
     """A section object of an environment configuration: its own keys and the options of its
     models (documented: ``envcore.environment.validate_config`` checks them)."""
-    extra = {"propertyNames": {"enum": sorted(set(keys) | set(_options(*registries)))}}
+    extra: JsonDict = {"propertyNames": {"enum": sorted(set(keys) | set(_options(*registries)))}}
     return type(title, (Open,), {"__annotations__": {k: v[0] for k, v in fields.items()},
                                  "model_config": ConfigDict(extra="allow",
                                                             json_schema_extra=extra),
@@ -58,7 +60,7 @@ def _section(title: str, keys: set, *registries, **fields):
 GravitySection = _section(
     "GravitySection", _SK["gravity"], envcore.gravity.MODELS,
     model=(names(GRAVITY_MODELS), Field(_D["gravity"]["model"])),
-    third_bodies=(list[names(BODIES)], Field(default_factory=list)),
+    third_bodies=(list[_BodyName], Field(default_factory=list)),
     ephemeris=(names(EPHEMERIS_SOURCES), Field(_D["gravity"]["ephemeris"])))
 AtmosphereSection = _section(
     "AtmosphereSection", _SK["atmosphere"], envcore.atmosphere.MODELS,

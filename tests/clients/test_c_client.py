@@ -9,6 +9,8 @@ import subprocess
 import numpy as np
 import pytest
 
+from envcore import atmosphere, gravity
+
 
 def _skip(reason: str):
     """Skip here; in CI (CI=true) a missing tool is a failure, never a silent skip."""
@@ -16,7 +18,6 @@ def _skip(reason: str):
         pytest.fail(reason)
     pytest.skip(reason)
 
-from envcore import atmosphere, gravity
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 CDIR = os.path.join(ROOT, "clients", "c")

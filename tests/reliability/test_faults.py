@@ -98,8 +98,9 @@ def _check_store(data_dir, writers) -> int:
 def test_sigkill_during_writes_never_corrupts_the_store(tmp_path, workers, capsys):
     """Three rounds: writers busy, the service SIGKILLed (with two workers: one worker, then
     the whole service) at a random moment, restarted on the same store, checked."""
-    from server.testing import LiveServer
     import random
+
+    from server.testing import LiveServer
     rng = random.Random(workers)
     data = str(tmp_path / "store")
     kills = writes = 0

@@ -116,7 +116,7 @@ def test_unknown_path_method_and_model(client, expect_error):
 def test_catalogue_lists_registries(client):
     cat = client.get("/v1/models").json()
     assert set(cat["domains"]["rotation"]) == set(rotation.MODELS)
-    for name, entry in cat["domains"].items():
+    for entry in cat["domains"].values():
         for model, info in entry.items():
             assert {"description", "reference", "validity", "parameters"} <= set(info), model
 

@@ -19,7 +19,8 @@ def test_gravity_get_and_post(client, expect_error):
     for model in grav.MODELS:
         if model in ("uniform",):
             continue
-        body = client.get("/v1/gravity", params={"model": model, "r_ecef_m": "7000000,100000,1200000",
+        body = client.get("/v1/gravity", params={"model": model,
+                                                 "r_ecef_m": "7000000,100000,1200000",
                                                  "epoch": EPOCH})
         assert body.status_code == 200, body.text
         np.testing.assert_array_equal(body.json()["acceleration_m_s2"],
@@ -57,7 +58,8 @@ def test_gravity_defaults_from_environment(client):
                        ).status_code == 201
     body = client.get("/v1/gravity", params={"environment": "zonal", "r_ecef_m": "7e6,0,0"}).json()
     assert body["model"] == "zonal6"
-    np.testing.assert_array_equal(body["acceleration_m_s2"], grav.acceleration("zonal6", [7e6, 0, 0]))
+    np.testing.assert_array_equal(body["acceleration_m_s2"],
+                                  grav.acceleration("zonal6", [7e6, 0, 0]))
 
 
 def test_ephemeris(client, expect_error):

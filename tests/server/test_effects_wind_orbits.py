@@ -27,8 +27,8 @@ def test_wind(client, expect_error):
     alts = [1.0, 10.0, 100.0, 1000.0]
     b = client.post("/v1/wind", json={"model": "log-profile", "alt_m": alts,
                                       "options": {"speed_ref_m_s": 8}}).json()
-    np.testing.assert_array_equal(b["wind_ned_m_s"],
-                                  wind.evaluate("log-profile", alts, speed_ref_m_s=8.0).wind_ned_m_s)
+    expected = wind.evaluate("log-profile", alts, speed_ref_m_s=8.0).wind_ned_m_s
+    np.testing.assert_array_equal(b["wind_ned_m_s"], expected)
     expect_error(client.get("/v1/wind", params={"model": "log-profile", "alt_m": 1, "x": 2}),
                  422, "InputError", "x")
     expect_error(client.get("/v1/wind", params={"model": "hurricane", "alt_m": 1}), 404,

@@ -141,6 +141,6 @@ def test_sample_steps_a_vehicles_turbulence(client):
         body = client.get("/v1/environments/gusty/sample", params={
             "t": t, "r_ecef_m": "6378637,0,0", "v_ecef_m_s": "0,50,0", "vehicle": "a",
             "include": "wind"}).json()
-        np.testing.assert_allclose(body["turbulence_ned_m_s"],
-                                   env.at(t, r, v, vehicle="a", include=["wind"]).turbulence_ned_m_s,
-                                   rtol=1e-12, atol=1e-12)
+        expected = env.at(t, r, v, vehicle="a", include=["wind"]).turbulence_ned_m_s
+        np.testing.assert_allclose(body["turbulence_ned_m_s"], expected, rtol=1e-12,
+                                   atol=1e-12)

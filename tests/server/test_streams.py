@@ -60,7 +60,7 @@ def test_malformed_messages_get_errors_and_the_stream_goes_on(live):
            json.dumps({"seq": 5, "t": 0, "epoch": "2026-01-01T00:00:00Z", "r_ecef_m": R}),
            json.dumps({"seq": 6, "t": 0, "r_ecef_m": R, "include": ["colour"]})]
     with _ws(live, "/v1/stream/default") as ws:
-        for i, text in enumerate(bad):
+        for text in bad:
             ws.send(text)
             m = json.loads(ws.recv())
             assert m["type"] == "error", (text, m)

@@ -13,23 +13,36 @@ import logging
 import threading
 import time
 import urllib.request
-from typing import Any
+from collections.abc import Iterable
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from envcore import Epoch
 from envcore.errors import EnvcoreError
+from envcore.orbits.tle import TLE
 
 from .. import sky as skymod
 from ..clock import SceneClock
 from ..feed import VehicleFeed
-from ..orbits import NumericalOrbit, SceneOrbit, TLEOrbit, read_tle_text, sample_tles
+from ..orbits import (
+    NumericalOrbit,
+    Reseed,
+    SceneOrbit,
+    TLEOrbit,
+    read_tle_text,
+    sample_tles,
+)
 from .bodies import BodiesLayer
 from .camera import CameraLayer
 from .controls import ControlsLayer
 from .layer import Cadence, Tick, initial_visibility
 from .orbits import OrbitsLayer
 from .vehicles import VehiclesLayer
+
+if TYPE_CHECKING:
+    from ..demo import DemoFlights
 
 log = logging.getLogger("envcore.web")
 
@@ -41,9 +54,9 @@ class Dashboard:
     def __init__(self, service_url: str | None = None, environment: str = "default", *,
                  config: dict | None = None, clock: SceneClock | None = None,
                  rate_hz: float = 10.0, label_hz: float = 2.0, trail_hz: float = 1.0,
-                 max_labels: int = 50, max_trails: int = 100, tles=None,
+                 max_labels: int = 50, max_trails: int = 100, tles: Iterable[TLE] | None = None,
                  numerical_demo: bool = True, viser_port: int = 0, feed: VehicleFeed | None = None,
-                 flights=None, plots_url: str = "/plots/"):
+                 flights: DemoFlights | None = None, plots_url: str = "/plots/") -> None:
         self.service_url = service_url.rstrip("/") if service_url else None
         self.environment = environment
         self.config = config
@@ -171,7 +184,7 @@ class Dashboard:
             "source", self.ephemeris_source)
 
     # ------------------------------------------------------------------ orbits
-    def add_tle(self, sat) -> TLEOrbit:
+    def add_tle(self, sat: TLE) -> TLEOrbit:
         with self._lock:
             orbit = self.orbit_layer.add_tle(sat)
             self._refresh_follow_options()
@@ -193,8 +206,10 @@ class Dashboard:
         return self.add_numerical(f"{orbit.name} (numerical)", r0, v0, t, gravity=gravity,
                                   color=orbit.color, reseed=reseed)
 
-    def add_numerical(self, name: str, r0_gcrs_m, v0_gcrs_m_s, t0, *, gravity: str = "j2",
-                      color: tuple | None = None, reseed=None) -> NumericalOrbit:
+    def add_numerical(self, name: str, r0_gcrs_m: ArrayLike, v0_gcrs_m_s: ArrayLike,
+                      t0: Epoch | str | float, *, gravity: str = "j2",
+                      color: tuple[int, int, int] | None = None, reseed: Reseed | None = None
+                      ) -> NumericalOrbit:
         t0 = t0 if isinstance(t0, Epoch) else Epoch(t0)
         with self._lock:
             orbit = self.orbit_layer.add_numerical(name, r0_gcrs_m, v0_gcrs_m_s, t0,

@@ -12,12 +12,14 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from envcore import Epoch, geodesy
 from envcore.errors import EnvcoreError
+from envcore.orbits.tle import TLE
 
 from ..meshes import SCALE_M
-from ..orbits import PALETTE, NumericalOrbit, SceneOrbit, TLEOrbit
+from ..orbits import PALETTE, NumericalOrbit, Reseed, SceneOrbit, TLEOrbit
 from .layer import Tick
 
 TLE_MARKER_RADIUS = 0.15          # scene units
@@ -47,14 +49,14 @@ class OrbitsLayer:
     def next_color(self) -> tuple:
         return PALETTE[len(self.orbits) % len(PALETTE)]
 
-    def add_tle(self, sat) -> TLEOrbit:
+    def add_tle(self, sat: TLE) -> TLEOrbit:
         orbit = TLEOrbit(sat, self.next_color())
         self.add(orbit)
         return orbit
 
-    def add_numerical(self, name: str, r0_gcrs_m, v0_gcrs_m_s, t0: Epoch, *,
-                      gravity: str = "j2", color: tuple | None = None,
-                      reseed=None) -> NumericalOrbit:
+    def add_numerical(self, name: str, r0_gcrs_m: ArrayLike, v0_gcrs_m_s: ArrayLike, t0: Epoch,
+                      *, gravity: str = "j2", color: tuple[int, int, int] | None = None,
+                      reseed: Reseed | None = None) -> NumericalOrbit:
         orbit = NumericalOrbit(name, r0_gcrs_m, v0_gcrs_m_s, t0, color or self.next_color(),
                                gravity=gravity, reseed=reseed)
         self.add(orbit)
