@@ -35,14 +35,20 @@ one set of conversions that call each other.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TypeAlias
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._validate import as_float_array, as_vectors, check_latitude, first_index, scalar_out
 from .errors import InputError
 from .geodesy import ned_basis
-from .results import ResultMixin
+from .results import FloatOrArray, ResultMixin
 from .rotation import gcrs_to_itrs_matrix
+from .timescales import EpochLike
+
+Euler321: TypeAlias = tuple[FloatOrArray, FloatOrArray, FloatOrArray]
+"""(yaw_rad, pitch_rad, roll_rad): floats for one attitude, arrays for many."""
 
 _TWO_PI = 2.0 * np.pi
 _ORTHONORMAL_TOL = 1e-6     # max |C C^T - I| accepted as a rotation matrix
@@ -98,7 +104,7 @@ def _wrap_pi(angle):
 
 
 # ----------------------------------------------------------------------- quaternion algebra
-def quat_multiply(p, q) -> np.ndarray:
+def quat_multiply(p: ArrayLike, q: ArrayLike) -> np.ndarray:
     """Hamilton product p (x) q (..., 4). With the convention above,
     ``quat_multiply(q_a_to_b, q_b_to_c) = q_a_to_c``."""
     p = as_float_array("p", p)
@@ -116,7 +122,7 @@ def quat_multiply(p, q) -> np.ndarray:
                      pw * qz + px * qy - py * qx + pz * qw], axis=-1)
 
 
-def quat_conjugate(q) -> np.ndarray:
+def quat_conjugate(q: ArrayLike) -> np.ndarray:
     """(w, -x, -y, -z): the inverse of a unit quaternion (q_a_to_b -> q_b_to_a)."""
     q = as_float_array("q", q)
     if q.ndim == 0 or q.shape[-1] != 4:
@@ -125,12 +131,12 @@ def quat_conjugate(q) -> np.ndarray:
     return q * np.array([1.0, -1.0, -1.0, -1.0])
 
 
-def quat_normalize(q) -> np.ndarray:
+def quat_normalize(q: ArrayLike) -> np.ndarray:
     """Unit quaternion(s) with w >= 0."""
     return _positive_w(_as_quats("q", q))
 
 
-def quat_to_dcm(q) -> np.ndarray:
+def quat_to_dcm(q: ArrayLike) -> np.ndarray:
     """DCM (..., 3, 3) of the quaternion(s) ``q`` (normalised first): C(q) above."""
     q = _as_quats("q", q)
     w, x, y, z = np.moveaxis(q, -1, 0)
@@ -148,7 +154,7 @@ def quat_to_dcm(q) -> np.ndarray:
     return c
 
 
-def dcm_to_quat(c) -> np.ndarray:
+def dcm_to_quat(c: ArrayLike) -> np.ndarray:
     """Quaternion(s) (..., 4), w >= 0, of the DCM(s) ``c`` (Shepperd, J. Guidance Control 1(3),
     1978: of the four forms 4 q_k q, the one with the largest |q_k| is used, so no division by
     a small number)."""
@@ -169,7 +175,7 @@ def dcm_to_quat(c) -> np.ndarray:
     return _positive_w(q)
 
 
-def quat_transform(q_a_to_b, v_a) -> np.ndarray:
+def quat_transform(q_a_to_b: ArrayLike, v_a: ArrayLike) -> np.ndarray:
     """Coordinates in b of the vector(s) with coordinates ``v_a`` in a: C(q) @ v."""
     q = _as_quats("q_a_to_b", q_a_to_b)
     v = as_vectors("v_a", v_a)
@@ -177,7 +183,7 @@ def quat_transform(q_a_to_b, v_a) -> np.ndarray:
     return np.einsum("...ij,...j->...i", quat_to_dcm(q), v)
 
 
-def quat_angle_rad(p, q):
+def quat_angle_rad(p: ArrayLike, q: ArrayLike) -> FloatOrArray:
     """Angle (rad, [0, pi]) of the rotation between attitudes p and q (sign-insensitive)."""
     p = _as_quats("p", p)
     q = _as_quats("q", q)
@@ -187,7 +193,7 @@ def quat_angle_rad(p, q):
                                                          d[..., 1:])), np.abs(d[..., 0])))
 
 
-def quat_from_axis_angle(axis, angle_rad) -> np.ndarray:
+def quat_from_axis_angle(axis: ArrayLike, angle_rad: ArrayLike) -> np.ndarray:
     """Quaternion of a frame rotation by ``angle_rad`` about ``axis`` (..., 3; any length > 0):
     (cos(angle/2), sin(angle/2) axis/|axis|), then w >= 0."""
     axis = as_vectors("axis", axis)
@@ -205,7 +211,7 @@ def quat_from_axis_angle(axis, angle_rad) -> np.ndarray:
     return _positive_w(q)
 
 
-def quat_to_axis_angle(q):
+def quat_to_axis_angle(q: ArrayLike) -> tuple[np.ndarray, FloatOrArray]:
     """(axis (..., 3) unit, angle_rad in [0, pi]) of the quaternion(s); axis x for no rotation."""
     q = _positive_w(_as_quats("q", q))
     s = np.sqrt(np.einsum("...i,...i->...", q[..., 1:], q[..., 1:]))
@@ -224,7 +230,7 @@ def _euler_arrays(yaw_rad, pitch_rad, roll_rad):
     return np.broadcast_arrays(y, p, r)
 
 
-def euler321_to_dcm(yaw_rad, pitch_rad, roll_rad) -> np.ndarray:
+def euler321_to_dcm(yaw_rad: ArrayLike, pitch_rad: ArrayLike, roll_rad: ArrayLike) -> np.ndarray:
     """C_a_to_b = R1(roll) R2(pitch) R3(yaw) (..., 3, 3) (Stevens & Lewis sec. 1.3)."""
     y, p, r = _euler_arrays(yaw_rad, pitch_rad, roll_rad)
     cy, sy, cp, sp, cr, sr = np.cos(y), np.sin(y), np.cos(p), np.sin(p), np.cos(r), np.sin(r)
@@ -241,7 +247,7 @@ def euler321_to_dcm(yaw_rad, pitch_rad, roll_rad) -> np.ndarray:
     return c
 
 
-def euler321_to_quat(yaw_rad, pitch_rad, roll_rad) -> np.ndarray:
+def euler321_to_quat(yaw_rad: ArrayLike, pitch_rad: ArrayLike, roll_rad: ArrayLike) -> np.ndarray:
     """q_a_to_b = qz(yaw) (x) qy(pitch) (x) qx(roll) (..., 4), w >= 0."""
     y, p, r = _euler_arrays(yaw_rad, pitch_rad, roll_rad)
     cy, sy = np.cos(0.5 * y), np.sin(0.5 * y)
@@ -254,7 +260,7 @@ def euler321_to_quat(yaw_rad, pitch_rad, roll_rad) -> np.ndarray:
     return _positive_w(q)
 
 
-def quat_to_euler321(q):
+def quat_to_euler321(q: ArrayLike) -> Euler321:
     """(yaw_rad, pitch_rad, roll_rad) of the quaternion(s) ``q``.
 
     Written on the half-angle sums, which stay accurate through gimbal lock: with
@@ -284,19 +290,19 @@ def quat_to_euler321(q):
     return scalar_out(_wrap_pi(yaw)), scalar_out(pitch), scalar_out(_wrap_pi(roll))
 
 
-def dcm_to_euler321(c):
+def dcm_to_euler321(c: ArrayLike) -> Euler321:
     """(yaw_rad, pitch_rad, roll_rad) of the DCM(s) ``c`` (through the quaternion, so that
     gimbal lock is handled once, accurately)."""
     return quat_to_euler321(dcm_to_quat(c))
 
 
 # ----------------------------------------------------------------------- frame chain
-def dcm_ecef_to_ned(lat_deg, lon_deg) -> np.ndarray:
+def dcm_ecef_to_ned(lat_deg: ArrayLike, lon_deg: ArrayLike) -> np.ndarray:
     """C_ecef_to_ned at geodetic (lat, lon): rows North, East, Down in ECEF."""
     return ned_basis(lat_deg, lon_deg)
 
 
-def quat_ecef_to_ned(lat_deg, lon_deg) -> np.ndarray:
+def quat_ecef_to_ned(lat_deg: ArrayLike, lon_deg: ArrayLike) -> np.ndarray:
     """q_ecef_to_ned = qz(lon) (x) qy(-(lat + 90 deg)): C = R2(-(lat + 90)) R3(lon), which is
     :func:`dcm_ecef_to_ned`."""
     lat = as_float_array("lat_deg", lat_deg)
@@ -312,21 +318,23 @@ def quat_ecef_to_ned(lat_deg, lon_deg) -> np.ndarray:
                                 axis=-1))
 
 
-def dcm_eci_to_ecef(t, model: str = "iau2006") -> np.ndarray:
+def dcm_eci_to_ecef(t: EpochLike, model: str = "iau2006") -> np.ndarray:
     """C_eci_to_ecef (GCRS -> ITRS) at the epoch(s) ``t`` (:mod:`envcore.rotation`)."""
     return gcrs_to_itrs_matrix(t, model)
 
 
-def quat_eci_to_ecef(t, model: str = "iau2006") -> np.ndarray:
+def quat_eci_to_ecef(t: EpochLike, model: str = "iau2006") -> np.ndarray:
     return dcm_to_quat(dcm_eci_to_ecef(t, model))
 
 
-def dcm_eci_to_ned(lat_deg, lon_deg, t, model: str = "iau2006") -> np.ndarray:
+def dcm_eci_to_ned(lat_deg: ArrayLike, lon_deg: ArrayLike, t: EpochLike,
+                   model: str = "iau2006") -> np.ndarray:
     """C_eci_to_ned = C_ecef_to_ned @ C_eci_to_ecef."""
     return dcm_ecef_to_ned(lat_deg, lon_deg) @ dcm_eci_to_ecef(t, model)
 
 
-def quat_eci_to_ned(lat_deg, lon_deg, t, model: str = "iau2006") -> np.ndarray:
+def quat_eci_to_ned(lat_deg: ArrayLike, lon_deg: ArrayLike, t: EpochLike,
+                    model: str = "iau2006") -> np.ndarray:
     return _positive_w(quat_multiply(quat_eci_to_ecef(t, model),
                                      quat_ecef_to_ned(lat_deg, lon_deg)))
 
@@ -337,47 +345,51 @@ def _rebase(q_frame_to_frame, q_attitude, name):
     return _positive_w(quat_multiply(q_frame_to_frame, q))
 
 
-def attitude_ned_to_ecef(q_ned_to_body, lat_deg, lon_deg) -> np.ndarray:
+def attitude_ned_to_ecef(q_ned_to_body: ArrayLike, lat_deg: ArrayLike,
+                         lon_deg: ArrayLike) -> np.ndarray:
     """q_ecef_to_body from the attitude relative to NED at (lat, lon)."""
     return _rebase(quat_ecef_to_ned(lat_deg, lon_deg), q_ned_to_body, "q_ned_to_body")
 
 
-def attitude_ecef_to_ned(q_ecef_to_body, lat_deg, lon_deg) -> np.ndarray:
+def attitude_ecef_to_ned(q_ecef_to_body: ArrayLike, lat_deg: ArrayLike,
+                         lon_deg: ArrayLike) -> np.ndarray:
     """q_ned_to_body from the attitude relative to ECEF at (lat, lon)."""
     return _rebase(quat_conjugate(quat_ecef_to_ned(lat_deg, lon_deg)), q_ecef_to_body,
                    "q_ecef_to_body")
 
 
-def attitude_ecef_to_eci(q_ecef_to_body, t, model: str = "iau2006") -> np.ndarray:
+def attitude_ecef_to_eci(q_ecef_to_body: ArrayLike, t: EpochLike,
+                         model: str = "iau2006") -> np.ndarray:
     """q_eci_to_body from the attitude relative to ECEF at the epoch(s) ``t``."""
     return _rebase(quat_eci_to_ecef(t, model), q_ecef_to_body, "q_ecef_to_body")
 
 
-def attitude_eci_to_ecef(q_eci_to_body, t, model: str = "iau2006") -> np.ndarray:
+def attitude_eci_to_ecef(q_eci_to_body: ArrayLike, t: EpochLike,
+                         model: str = "iau2006") -> np.ndarray:
     """q_ecef_to_body from the attitude relative to ECI at the epoch(s) ``t``."""
     return _rebase(quat_conjugate(quat_eci_to_ecef(t, model)), q_eci_to_body, "q_eci_to_body")
 
 
-def attitude_ned_to_eci(q_ned_to_body, lat_deg, lon_deg, t,
-                        model: str = "iau2006") -> np.ndarray:
+def attitude_ned_to_eci(q_ned_to_body: ArrayLike, lat_deg: ArrayLike, lon_deg: ArrayLike,
+                        t: EpochLike, model: str = "iau2006") -> np.ndarray:
     """q_eci_to_body from the attitude relative to NED at (lat, lon) and epoch(s) ``t``."""
     return _rebase(quat_eci_to_ned(lat_deg, lon_deg, t, model), q_ned_to_body,
                    "q_ned_to_body")
 
 
-def attitude_eci_to_ned(q_eci_to_body, lat_deg, lon_deg, t,
-                        model: str = "iau2006") -> np.ndarray:
+def attitude_eci_to_ned(q_eci_to_body: ArrayLike, lat_deg: ArrayLike, lon_deg: ArrayLike,
+                        t: EpochLike, model: str = "iau2006") -> np.ndarray:
     """q_ned_to_body from the attitude relative to ECI at (lat, lon) and epoch(s) ``t``."""
     return _rebase(quat_conjugate(quat_eci_to_ned(lat_deg, lon_deg, t, model)), q_eci_to_body,
                    "q_eci_to_body")
 
 
-def ned_to_body(v_ned, q_ned_to_body) -> np.ndarray:
+def ned_to_body(v_ned: ArrayLike, q_ned_to_body: ArrayLike) -> np.ndarray:
     """Body coordinates of NED vectors for the attitude ``q_ned_to_body``."""
     return quat_transform(q_ned_to_body, v_ned)
 
 
-def body_to_ned(v_body, q_ned_to_body) -> np.ndarray:
+def body_to_ned(v_body: ArrayLike, q_ned_to_body: ArrayLike) -> np.ndarray:
     """NED coordinates of body vectors for the attitude ``q_ned_to_body``."""
     return quat_transform(quat_conjugate(_as_quats("q_ned_to_body", q_ned_to_body)), v_body)
 
@@ -393,7 +405,7 @@ class AeroAngles(ResultMixin):
     v_air_body_m_s: np.ndarray
 
 
-def aero_angles_from_body(v_air_body_m_s) -> AeroAngles:
+def aero_angles_from_body(v_air_body_m_s: ArrayLike) -> AeroAngles:
     """Airspeed, angle of attack and sideslip from the air-relative velocity in body axes."""
     v = as_vectors("v_air_body_m_s", v_air_body_m_s)
     u, vy, w = v[..., 0], v[..., 1], v[..., 2]
@@ -402,7 +414,8 @@ def aero_angles_from_body(v_air_body_m_s) -> AeroAngles:
                       scalar_out(np.arctan2(vy, uw)), v)
 
 
-def aero_angles(v_ned_m_s, q_ned_to_body, wind_ned_m_s=None) -> AeroAngles:
+def aero_angles(v_ned_m_s: ArrayLike, q_ned_to_body: ArrayLike,
+                wind_ned_m_s: ArrayLike | None = None) -> AeroAngles:
     """Aerodynamic angles from the velocity over the ground (NED), the attitude and the wind
     (the velocity of the air mass over the ground, NED; None = calm): v_air = C(q) (v - wind)."""
     v = as_vectors("v_ned_m_s", v_ned_m_s)
@@ -413,7 +426,8 @@ def aero_angles(v_ned_m_s, q_ned_to_body, wind_ned_m_s=None) -> AeroAngles:
     return aero_angles_from_body(quat_transform(q_ned_to_body, v))
 
 
-def velocity_from_aero_angles(airspeed_m_s, alpha_rad, beta_rad) -> np.ndarray:
+def velocity_from_aero_angles(airspeed_m_s: ArrayLike, alpha_rad: ArrayLike,
+                              beta_rad: ArrayLike) -> np.ndarray:
     """Air-relative velocity in body axes: V (cos a cos b, sin b, sin a cos b)."""
     va = as_float_array("airspeed_m_s", airspeed_m_s)
     a = as_float_array("alpha_rad", alpha_rad)
@@ -438,7 +452,7 @@ class FlightPath(ResultMixin):
     heading_rad: np.ndarray
 
 
-def flight_path(v_ned_m_s) -> FlightPath:
+def flight_path(v_ned_m_s: ArrayLike) -> FlightPath:
     """Speed, ground speed, climb rate, flight-path angle and heading of NED velocities.
     (For an ECEF velocity at r_ecef: geodesy.ecef_to_ned(v, *ecef_to_geodetic(r)[:2]).)"""
     v = as_vectors("v_ned_m_s", v_ned_m_s)
@@ -450,7 +464,8 @@ def flight_path(v_ned_m_s) -> FlightPath:
                       scalar_out(np.arctan2(-vd, gs)), scalar_out(heading))
 
 
-def velocity_from_flight_path(speed_m_s, flight_path_angle_rad, heading_rad) -> np.ndarray:
+def velocity_from_flight_path(speed_m_s: ArrayLike, flight_path_angle_rad: ArrayLike,
+                              heading_rad: ArrayLike) -> np.ndarray:
     """NED velocity: V (cos g cos h, cos g sin h, -sin g)."""
     s = as_float_array("speed_m_s", speed_m_s)
     g = as_float_array("flight_path_angle_rad", flight_path_angle_rad)

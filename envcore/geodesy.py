@@ -17,15 +17,19 @@ lat = 90 deg, lon = 0, h = -b is returned.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any, TypeAlias
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._chunks import map_chunks
 from ._validate import as_float_array, as_vectors, broadcast, check_latitude, scalar_out
 from .constants import GRS80_A_M, GRS80_INV_F, WGS84_A_M, WGS84_E2, WGS84_F, WGS84_INV_F
 from .errors import InputError
 from .geoid import undulation_m
+from .results import FloatOrArray
 
 _BOWRING_ITERATIONS = 2
 _DEEP_Q2 = 0.25        # (p/a)^2 + (z/b)^2 below this: the exact interior solution instead
@@ -39,7 +43,7 @@ class Ellipsoid:
     a_m: float
     f: float
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if not (self.a_m > 0 and 0 <= self.f < 1):
             raise InputError(f"ellipsoid needs a_m > 0 and 0 <= f < 1; got a_m={self.a_m}, "
                              f"f={self.f}", field="ellipsoid")
@@ -62,8 +66,12 @@ WGS84 = Ellipsoid("wgs84", WGS84_A_M, 1.0 / WGS84_INV_F)
 GRS80 = Ellipsoid("grs80", GRS80_A_M, 1.0 / GRS80_INV_F)
 ELLIPSOIDS = {"wgs84": WGS84, "grs80": GRS80}
 
+EllipsoidLike: TypeAlias = "Ellipsoid | str | dict[str, Any]"
+"""What :func:`ellipsoid` accepts (besides None for WGS84): a name in ELLIPSOIDS, an Ellipsoid
+or a dict ``{"a_m": ..., "f": ...}`` (optionally ``"name"``)."""
 
-def ellipsoid(spec=None) -> Ellipsoid:
+
+def ellipsoid(spec: EllipsoidLike | None = None) -> Ellipsoid:
     """An Ellipsoid from None (WGS84), a name, an Ellipsoid, or a dict {a_m, f}."""
     if spec is None:
         return WGS84
@@ -89,7 +97,8 @@ def _sincos_deg(angle_deg):
     return 2.0 * t / d, (1.0 - t2) / d
 
 
-def geodetic_to_ecef(lat_deg, lon_deg, alt_m, ellipsoid_=None) -> np.ndarray:
+def geodetic_to_ecef(lat_deg: ArrayLike, lon_deg: ArrayLike, alt_m: ArrayLike,
+                     ellipsoid_: EllipsoidLike | None = None) -> np.ndarray:
     """Geodetic latitude, longitude (deg) and height above the ellipsoid (m) -> ECEF (..., 3) m."""
     ell = ellipsoid(ellipsoid_)
     lat = as_float_array("lat_deg", lat_deg)
@@ -98,8 +107,8 @@ def geodetic_to_ecef(lat_deg, lon_deg, alt_m, ellipsoid_=None) -> np.ndarray:
     check_latitude(lat)
     lat, lon, h = broadcast(lat_deg=lat, lon_deg=lon, alt_m=h)
     shape = lat.shape
-    (out,) = map_chunks(lambda *a: _geodetic_to_ecef_kernel(*a, ell), lat.ravel(),
-                        lon.ravel(), h.ravel())
+    (out,) = map_chunks(lambda la, lo, hh: _geodetic_to_ecef_kernel(la, lo, hh, ell),
+                        lat.ravel(), lon.ravel(), h.ravel())
     return out.reshape(shape + (3,))
 
 
@@ -195,7 +204,8 @@ def _nearest_foot_point(p, z, a, b):
     return phi, -np.hypot(y0 - x0, y1 - x1)
 
 
-def ecef_to_geodetic(r_ecef_m, ellipsoid_=None):
+def ecef_to_geodetic(r_ecef_m: ArrayLike, ellipsoid_: EllipsoidLike | None = None
+                     ) -> tuple[FloatOrArray, FloatOrArray, FloatOrArray]:
     """ECEF (..., 3) m -> (lat_deg, lon_deg, alt_m), geodetic on the ellipsoid (WGS84)."""
     ell = ellipsoid(ellipsoid_)
     r = as_vectors("r_ecef_m", r_ecef_m)
@@ -209,19 +219,21 @@ def ecef_to_geodetic(r_ecef_m, ellipsoid_=None):
             scalar_out(h.reshape(shape)))
 
 
-def geocentric_latitude_deg(lat_deg, alt_m=0.0, ellipsoid_=None):
+def geocentric_latitude_deg(lat_deg: ArrayLike, alt_m: ArrayLike = 0.0,
+                            ellipsoid_: EllipsoidLike | None = None) -> FloatOrArray:
     """Geocentric latitude (deg) of the point at geodetic latitude ``lat_deg``, height alt_m."""
     r = geodetic_to_ecef(lat_deg, 0.0, alt_m, ellipsoid_)
     return scalar_out(np.degrees(np.arctan2(r[..., 2], r[..., 0])))
 
 
-def local_radius_m(lat_deg, ellipsoid_=None):
+def local_radius_m(lat_deg: ArrayLike, ellipsoid_: EllipsoidLike | None = None) -> FloatOrArray:
     """Distance from the centre to the ellipsoid surface at geodetic latitude ``lat_deg``."""
     r = geodetic_to_ecef(lat_deg, 0.0, 0.0, ellipsoid_)
     return scalar_out(np.linalg.norm(r, axis=-1))
 
 
-def radii_of_curvature_m(lat_deg, ellipsoid_=None):
+def radii_of_curvature_m(lat_deg: ArrayLike, ellipsoid_: EllipsoidLike | None = None
+                         ) -> tuple[FloatOrArray, FloatOrArray]:
     """Meridian (M) and prime-vertical (N) radii of curvature at ``lat_deg`` (m)."""
     ell = ellipsoid(ellipsoid_)
     lat = as_float_array("lat_deg", lat_deg)
@@ -234,7 +246,7 @@ def radii_of_curvature_m(lat_deg, ellipsoid_=None):
 
 
 # ----------------------------------------------------------------------- local frames
-def ned_basis(lat_deg, lon_deg) -> np.ndarray:
+def ned_basis(lat_deg: ArrayLike, lon_deg: ArrayLike) -> np.ndarray:
     """Rotation matrices (..., 3, 3) whose rows are the North, East, Down unit vectors in ECEF,
     so that v_ned = M @ v_ecef and v_ecef = M.T @ v_ned."""
     lat = as_float_array("lat_deg", lat_deg)
@@ -250,41 +262,43 @@ def ned_basis(lat_deg, lon_deg) -> np.ndarray:
     return m
 
 
-def enu_basis(lat_deg, lon_deg) -> np.ndarray:
+def enu_basis(lat_deg: ArrayLike, lon_deg: ArrayLike) -> np.ndarray:
     """Rotation matrices (..., 3, 3) with rows East, North, Up in ECEF (v_enu = M @ v_ecef)."""
     ned = ned_basis(lat_deg, lon_deg)
     return np.stack([ned[..., 1, :], ned[..., 0, :], -ned[..., 2, :]], axis=-2)
 
 
-def ecef_to_ned(v_ecef, lat_deg, lon_deg) -> np.ndarray:
+def ecef_to_ned(v_ecef: ArrayLike, lat_deg: ArrayLike, lon_deg: ArrayLike) -> np.ndarray:
     """Rotate ECEF vectors (..., 3) into the local NED frame at (lat, lon)."""
     v = as_vectors("v_ecef", v_ecef)
     return (ned_basis(lat_deg, lon_deg) @ v[..., None])[..., 0]
 
 
-def ned_to_ecef(v_ned, lat_deg, lon_deg) -> np.ndarray:
+def ned_to_ecef(v_ned: ArrayLike, lat_deg: ArrayLike, lon_deg: ArrayLike) -> np.ndarray:
     v = as_vectors("v_ned", v_ned)
     return (np.swapaxes(ned_basis(lat_deg, lon_deg), -1, -2) @ v[..., None])[..., 0]
 
 
-def ecef_to_enu(v_ecef, lat_deg, lon_deg) -> np.ndarray:
+def ecef_to_enu(v_ecef: ArrayLike, lat_deg: ArrayLike, lon_deg: ArrayLike) -> np.ndarray:
     v = as_vectors("v_ecef", v_ecef)
     return (enu_basis(lat_deg, lon_deg) @ v[..., None])[..., 0]
 
 
-def enu_to_ecef(v_enu, lat_deg, lon_deg) -> np.ndarray:
+def enu_to_ecef(v_enu: ArrayLike, lat_deg: ArrayLike, lon_deg: ArrayLike) -> np.ndarray:
     v = as_vectors("v_enu", v_enu)
     return (np.swapaxes(enu_basis(lat_deg, lon_deg), -1, -2) @ v[..., None])[..., 0]
 
 
-def ecef_to_local_ned_position(r_ecef_m, lat0_deg, lon0_deg, alt0_m, ellipsoid_=None):
+def ecef_to_local_ned_position(r_ecef_m: ArrayLike, lat0_deg: ArrayLike, lon0_deg: ArrayLike,
+                               alt0_m: ArrayLike,
+                               ellipsoid_: EllipsoidLike | None = None) -> np.ndarray:
     """Position (..., 3) of ECEF points in the NED frame of the origin (lat0, lon0, alt0)."""
     r = as_vectors("r_ecef_m", r_ecef_m)
     r0 = geodetic_to_ecef(lat0_deg, lon0_deg, alt0_m, ellipsoid_)
     return ecef_to_ned(r - r0, lat0_deg, lon0_deg)
 
 
-def geoid_undulation_m(lat_deg, lon_deg):
+def geoid_undulation_m(lat_deg: ArrayLike, lon_deg: ArrayLike) -> FloatOrArray:
     """EGM96 geoid height above the WGS84 ellipsoid (m); see envcore.geoid."""
     return undulation_m(lat_deg, lon_deg)
 
@@ -328,7 +342,8 @@ def ned_rows_point(lat_rad: float, lon_rad: float) -> tuple:
     return ((-sp * cl, -sp * sl, cp), (-sl, cl, 0.0), (-cp * cl, -cp * sl, -sp))
 
 
-def rotate_point(rows, v) -> np.ndarray:
+def rotate_point(rows: Sequence[Sequence[float]],
+                 v: Sequence[float] | np.ndarray) -> np.ndarray:
     """``rows @ v`` for one 3x3 matrix given by its rows and one 3-vector (a (3,) array)."""
     return np.array([rows[0][0] * v[0] + rows[0][1] * v[1] + rows[0][2] * v[2],
                      rows[1][0] * v[0] + rows[1][1] * v[1] + rows[1][2] * v[2],

@@ -17,8 +17,10 @@ import threading
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._validate import as_float_array, broadcast, check_latitude, scalar_out
+from .results import FloatOrArray
 
 _DATA = Path(__file__).parent / "data" / "egm96_15min_geoid.npz"
 _STEP_PER_DEG = 4          # 15' grid
@@ -52,7 +54,7 @@ def _spline_coefficients() -> np.ndarray:
     return _coeffs
 
 
-def undulation_m(lat_deg, lon_deg):
+def undulation_m(lat_deg: ArrayLike, lon_deg: ArrayLike) -> FloatOrArray:
     """EGM96 geoid height N (m) above the WGS84 ellipsoid at geodetic ``lat_deg``, ``lon_deg``.
 
     Vectorised; inputs broadcast; scalar in, scalar out. Longitude in any range (wrapped)."""

@@ -24,16 +24,33 @@ import datetime as _dt
 import math
 import re
 import warnings
+from collections.abc import Iterator, Sequence
+from typing import Any, TypeAlias, TypedDict, Unpack, overload
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import eop
 from ._validate import as_float_array, first_index, scalar_out
 from .constants import J2000_JD, MJD_OFFSET, SECONDS_PER_DAY, TT_MINUS_TAI_S
 from .errors import EnvcoreError, InputError, OutOfDomainError
+from .results import FloatOrArray
 
 SCALES = ("utc", "tai", "tt", "ut1", "tdb")
 _UNIX_EPOCH_JD = 2440587.5
+
+EpochLike: TypeAlias = ("Epoch | str | _dt.datetime | _dt.date | np.datetime64 "
+                        "| Sequence[_dt.datetime | _dt.date] | ArrayLike")
+"""Anything :class:`Epoch` accepts: an Epoch, ISO-8601 UTC string(s), ``datetime``/``date``,
+``numpy.datetime64``, Julian date number(s), or arrays and lists of these."""
+
+
+class EpochOverrides(TypedDict, total=False):
+    """The time-scale overrides every Epoch constructor takes as keywords."""
+    tai_utc_s: ArrayLike | None
+    dut1_s: ArrayLike | None
+    polar_motion_rad: ArrayLike | None
+
 
 _ISO_RE = re.compile(
     r"^\s*(?P<y>[+-]?\d{4})-(?P<mo>\d{1,2})-(?P<d>\d{1,2})"
@@ -74,9 +91,16 @@ class Epoch:
 
     __slots__ = ("_tt1", "_tt2", "tai_utc_override", "dut1_override", "pm_override", "_cache")
     __array_priority__ = 1000  # so that ndarray + Epoch defers to Epoch.__radd__
+    _tt1: np.ndarray
+    _tt2: np.ndarray
+    tai_utc_override: np.ndarray | None
+    dut1_override: np.ndarray | None
+    pm_override: tuple[np.ndarray, np.ndarray] | None
+    _cache: dict[str, Any]
 
-    def __init__(self, value=None, *, scale: str = "utc", tai_utc_s=None, dut1_s=None,
-                 polar_motion_rad=None):
+    def __init__(self, value: EpochLike | None = None, *, scale: str = "utc",
+                 tai_utc_s: ArrayLike | None = None, dut1_s: ArrayLike | None = None,
+                 polar_motion_rad: ArrayLike | None = None) -> None:
         self._set_overrides(tai_utc_s, dut1_s, polar_motion_rad)
         self._cache = {}
         if value is None:
@@ -118,7 +142,7 @@ class Epoch:
         return obj
 
     @classmethod
-    def from_tt(cls, tt1, tt2, *, like: Epoch | None = None) -> Epoch:
+    def from_tt(cls, tt1: ArrayLike, tt2: ArrayLike, *, like: Epoch | None = None) -> Epoch:
         """Epoch from a two-part TT Julian date (whole days moved into the first part), with
         the time-scale overrides of ``like`` (none by default)."""
         return cls._from_tt(tt1, tt2, like)
@@ -143,8 +167,9 @@ class Epoch:
         return obj
 
     @classmethod
-    def from_jd(cls, jd, jd2=0.0, scale: str = "utc", *, tai_utc_s=None, dut1_s=None,
-                polar_motion_rad=None) -> Epoch:
+    def from_jd(cls, jd: ArrayLike, jd2: ArrayLike = 0.0, scale: str = "utc", *,
+                tai_utc_s: ArrayLike | None = None, dut1_s: ArrayLike | None = None,
+                polar_motion_rad: ArrayLike | None = None) -> Epoch:
         """Epoch from a Julian date (one- or two-part) in ``scale`` (utc, tai, tt, ut1, tdb)."""
         scale = _check_scale(scale)
         jd = as_float_array("jd", jd)
@@ -160,12 +185,14 @@ class Epoch:
         return obj
 
     @classmethod
-    def from_mjd(cls, mjd, scale: str = "utc", **overrides) -> Epoch:
+    def from_mjd(cls, mjd: ArrayLike, scale: str = "utc",
+                 **overrides: Unpack[EpochOverrides]) -> Epoch:
         return cls.from_jd(MJD_OFFSET, mjd, scale=scale, **overrides)
 
     @classmethod
-    def from_calendar(cls, year, month, day, hour=0, minute=0, second=0.0,
-                      **overrides) -> Epoch:
+    def from_calendar(cls, year: ArrayLike, month: ArrayLike, day: ArrayLike,
+                      hour: ArrayLike = 0, minute: ArrayLike = 0, second: ArrayLike = 0.0,
+                      **overrides: Unpack[EpochOverrides]) -> Epoch:
         """Epoch from UTC calendar fields (arrays broadcast; ``second`` may carry a fraction
         and reach 60.x during a leap second)."""
         fields = {"year": year, "month": month, "day": day, "hour": hour, "minute": minute,
@@ -186,7 +213,7 @@ class Epoch:
         return obj
 
     @classmethod
-    def now(cls, **overrides) -> Epoch:
+    def now(cls, **overrides: Unpack[EpochOverrides]) -> Epoch:
         return cls(_dt.datetime.now(_dt.UTC), **overrides)
 
     # ------------------------------------------------------------------ scale conversions
@@ -291,21 +318,21 @@ class Epoch:
         self._cache[scale] = out
         return out
 
-    def jd(self, scale: str = "utc"):
+    def jd(self, scale: str = "utc") -> FloatOrArray:
         """Julian date(s) in ``scale`` as float64 (about 20 us resolution; use jd2 for more)."""
         a, b = self.jd2(scale)
         return scalar_out(a + b)
 
-    def mjd(self, scale: str = "utc"):
+    def mjd(self, scale: str = "utc") -> FloatOrArray:
         a, b = self.jd2(scale)
         return scalar_out((a - MJD_OFFSET) + b)
 
-    def centuries_since_j2000(self, scale: str = "tt"):
+    def centuries_since_j2000(self, scale: str = "tt") -> FloatOrArray:
         """Julian centuries since J2000.0 in ``scale`` (TT by default)."""
         a, b = self.jd2(scale)
         return scalar_out(((a - J2000_JD) + b) / 36525.0)
 
-    def tai_minus_utc_s(self):
+    def tai_minus_utc_s(self) -> FloatOrArray:
         """TAI-UTC (s): the override, or the IERS table (it steps at 0h UTC after a leap second)."""
         if self.tai_utc_override is not None:
             return scalar_out(np.broadcast_to(self.tai_utc_override, self.shape))
@@ -320,12 +347,12 @@ class Epoch:
                 out = np.where(pre1972, erfa.dat(y, mo, d, f), out)
         return scalar_out(out)
 
-    def ut1_minus_utc_s(self):
+    def ut1_minus_utc_s(self) -> FloatOrArray:
         if self.dut1_override is not None:
             return scalar_out(np.broadcast_to(self.dut1_override, self.shape))
         return scalar_out(eop.ut1_minus_utc_s(self._utc_mjd_for_lookup()))
 
-    def polar_motion_rad(self) -> tuple:
+    def polar_motion_rad(self) -> tuple[FloatOrArray, FloatOrArray]:
         """Pole coordinates (xp, yp) in radians, from IERS or the override."""
         if self.pm_override is not None:
             xp = np.broadcast_to(self.pm_override[0], self.shape)
@@ -342,7 +369,7 @@ class Epoch:
             y, mo, d, ihmsf = erfa.d2dtf("UTC", ndp, u1, u2)
         return y, mo, d, ihmsf
 
-    def iso(self, digits: int = 6):
+    def iso(self, digits: int = 6) -> str | np.ndarray:
         """ISO-8601 UTC strings ending in 'Z' (``digits`` decimals of the second)."""
         y, mo, d, f = self._ymdhms(digits)
         y, mo, d = np.atleast_1d(y), np.atleast_1d(mo), np.atleast_1d(d)
@@ -358,7 +385,7 @@ class Epoch:
             return out[0]
         return np.array(out).reshape(self.shape)
 
-    def datetime64(self):
+    def datetime64(self) -> np.datetime64 | np.ndarray:
         """UTC as numpy datetime64[ns] (datetime64 has no leap seconds: 23:59:60.x maps onto
         00:00:00.x of the next day)."""
         u1, u2 = self.jd2("utc")
@@ -373,14 +400,14 @@ class Epoch:
         ns = day.astype("int64") * (86400 * 10**9) + np.round(sec * 1e9).astype("int64")
         return scalar_out(ns.astype("datetime64[ns]"))
 
-    def datetime(self):
+    def datetime(self) -> _dt.datetime | np.ndarray:
         """UTC as timezone-aware datetime(s) (microsecond resolution)."""
         d64 = np.atleast_1d(self.datetime64()).astype("datetime64[us]")
         out = [_dt.datetime(1970, 1, 1, tzinfo=_dt.UTC)
                + _dt.timedelta(microseconds=int(x)) for x in d64.astype("int64").ravel()]
         return out[0] if self.shape == () else np.array(out, dtype=object).reshape(self.shape)
 
-    def decimal_year(self):
+    def decimal_year(self) -> FloatOrArray:
         """UTC decimal year: year + (time since 1 Jan 0h) / (length of that year)."""
         import erfa
         u1, u2 = self.jd2("utc")
@@ -393,7 +420,7 @@ class Epoch:
 
     # ------------------------------------------------------------------ array protocol
     @property
-    def shape(self) -> tuple:
+    def shape(self) -> tuple[int, ...]:
         return np.shape(self._tt1)
 
     @property
@@ -417,7 +444,7 @@ class Epoch:
             return v
         return np.broadcast_to(v, self.shape)[key]
 
-    def __getitem__(self, key) -> Epoch:
+    def __getitem__(self, key: Any) -> Epoch:
         out = Epoch._from_tt(np.asarray(self._tt1)[key], np.asarray(self._tt2)[key], self)
         out.tai_utc_override = self._sliced_override(self.tai_utc_override, key)
         out.dut1_override = self._sliced_override(self.dut1_override, key)
@@ -426,11 +453,11 @@ class Epoch:
                                self._sliced_override(self.pm_override[1], key))
         return out
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[Epoch]:
         for i in range(len(self)):
             yield self[i]
 
-    def reshape(self, *shape) -> Epoch:
+    def reshape(self, *shape: int | tuple[int, ...] | list[int]) -> Epoch:
         if len(shape) == 1 and isinstance(shape[0], (tuple, list)):
             shape = tuple(shape[0])
         out = Epoch._from_tt(np.reshape(self._tt1, shape), np.reshape(self._tt2, shape), self)
@@ -442,14 +469,14 @@ class Epoch:
         out.tai_utc_override = reshaped(self.tai_utc_override)
         out.dut1_override = reshaped(self.dut1_override)
         if self.pm_override is not None:
-            out.pm_override = tuple(reshaped(v) for v in self.pm_override)
+            out.pm_override = (reshaped(self.pm_override[0]), reshaped(self.pm_override[1]))
         return out
 
     def ravel(self) -> Epoch:
         return self.reshape(-1)
 
     # ------------------------------------------------------------------ arithmetic
-    def __add__(self, seconds) -> Epoch:
+    def __add__(self, seconds: ArrayLike) -> Epoch:
         if isinstance(seconds, Epoch):
             return NotImplemented
         s = as_float_array("seconds", seconds)
@@ -458,7 +485,14 @@ class Epoch:
 
     __radd__ = __add__
 
-    def __sub__(self, other):
+    @overload
+    def __sub__(self, other: Epoch) -> FloatOrArray: ...
+    @overload
+    def __sub__(self, other: ArrayLike) -> Epoch: ...
+
+    def __sub__(self, other: Epoch | ArrayLike) -> Epoch | FloatOrArray:
+        """Seconds (TT) from ``other`` to ``self`` for an Epoch; ``self`` moved back by
+        ``other`` seconds for numbers."""
         if isinstance(other, Epoch):
             return scalar_out(((self._tt1 - other._tt1) + (self._tt2 - other._tt2))
                               * SECONDS_PER_DAY)
@@ -477,7 +511,7 @@ class Epoch:
 
 
 # ------------------------------------------------------------------------ ISO strings, fast
-def iso_utc(t: Epoch):
+def iso_utc(t: Epoch) -> str | np.ndarray:
     """ISO-8601 UTC with microseconds ('YYYY-MM-DDThh:mm:ss.ffffffZ'). One epoch: as
     :func:`iso_utc_datetime64` (inside a leap second it reads as the next second's start),
     from the UTC day of the previous call when it is the same day (:class:`IsoDayCache`);
@@ -489,7 +523,9 @@ def iso_utc(t: Epoch):
 
 def iso_utc_datetime64(t: Epoch) -> str:
     """The ISO-8601 UTC string of one epoch through ``Epoch.datetime64`` (microseconds)."""
-    return str(np.datetime_as_string(np.datetime64(t.datetime64(), "us"))) + "Z"
+    # one epoch: datetime64() is one np.datetime64 (the stubs see the array case too)
+    return str(np.datetime_as_string(
+        np.datetime64(t.datetime64(), "us"))) + "Z"  # type: ignore[call-overload]
 
 
 class IsoDayCache:
@@ -505,8 +541,9 @@ class IsoDayCache:
     differ by one). Other days, the first call of a day and non-default time-scale overrides
     take :func:`iso_utc_datetime64`."""
 
-    def __init__(self):
-        self._day = None      # (tt1, tt2 of the day's start, "YYYY-MM-DD"): replaced whole
+    def __init__(self) -> None:
+        # (tt1, tt2 of the day's start, "YYYY-MM-DD"): replaced whole
+        self._day: tuple[float, float, str] | None = None
 
     def __call__(self, t: Epoch) -> str:
         day = self._day
@@ -533,7 +570,7 @@ class IsoDayCache:
             end = Epoch(nxt.isoformat() + "T00:00:00Z")
         except (EnvcoreError, ValueError, OverflowError):
             return
-        if abs((end - start) - SECONDS_PER_DAY) < 1e-6:          # no leap second in this day
+        if abs(float(end - start) - SECONDS_PER_DAY) < 1e-6:     # no leap second in this day
             self._day = (float(start._tt1), float(start._tt2), date)
 
 
