@@ -9,9 +9,10 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+from collections.abc import AsyncIterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from fastapi import FastAPI
 
@@ -83,7 +84,7 @@ def create_app(settings: Settings | None = None,
     previous = app.router.lifespan_context
 
     @contextlib.asynccontextmanager
-    async def lifespan(a):
+    async def lifespan(a: FastAPI) -> AsyncIterator[Any]:
         async with previous(a) as state:
             await asyncio.to_thread(dash.start)
             if flights is not None:

@@ -122,7 +122,7 @@ class VehicleFeed:
                     closed.ended_unix_s = self.clock()
             self.version += 1
 
-    def _mark_stale(self, ids) -> None:
+    def _mark_stale(self, ids: object) -> None:
         for vid in ids if isinstance(ids, list) else ():
             tr = self.tracks.get(vid) if isinstance(vid, str) else None
             if tr is not None:

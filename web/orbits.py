@@ -71,7 +71,7 @@ class SceneOrbit:
         clock jumped); None when nothing changed."""
         ln = self.line
         if ln is not None and ln.generation == generation and \
-                abs(t - ln.center) < 0.25 * self.period_s:
+                abs(float(t - ln.center)) < 0.25 * self.period_s:    # one epoch
             return None
         dt = np.linspace(*self.line_window, LINE_POINTS) * self.period_s
         pts = self.positions(t + dt)
@@ -95,7 +95,7 @@ class TLEOrbit(SceneOrbit):
         return r if t.ndim else r[0]
 
     def age_days(self, t: Epoch) -> float:
-        return (t - self.tle.epoch) / 86400.0
+        return float(t - self.tle.epoch) / 86400.0      # one epoch: seconds as a float
 
 
 class NumericalOrbit(SceneOrbit):
@@ -128,7 +128,7 @@ class NumericalOrbit(SceneOrbit):
         self._pending: threading.Thread | None = None
         self._seed(t0, r0, v0)
 
-    def _seed(self, t0, r0, v0) -> None:
+    def _seed(self, t0: Epoch, r0: np.ndarray, v0: np.ndarray) -> None:
         traj = propagate(r0, v0, t0, self.span_s, gravity=self.gravity)
         with self._lock:
             self.t0 = t0
@@ -148,7 +148,7 @@ class NumericalOrbit(SceneOrbit):
             off, traj = self._segments[-1]
             t0 = self.t0
 
-        def work():
+        def work() -> None:
             r, v = traj.state(self.span_s)
             nxt = propagate(np.asarray(r), np.asarray(v), t0 + (off + self.span_s),
                             self.span_s, gravity=self.gravity)

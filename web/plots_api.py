@@ -26,7 +26,7 @@ FLIGHT_COLUMNS = ("t_s", "alt_m", "lat_deg", "lon_deg", "mach", "qbar_Pa", "mass
                   "env_pressure_Pa", "v_ecef_x_m_s", "v_ecef_y_m_s", "v_ecef_z_m_s")
 
 
-def iss_track(revolutions: float = 2.0, step_s: float = 30.0) -> dict:
+def iss_track(revolutions: float = 2.0, step_s: float = 30.0) -> dict[str, Any]:
     from envcore.orbits import tle as tlemod
 
     from .orbits import sample_tles
@@ -46,14 +46,14 @@ def iss_track(revolutions: float = 2.0, step_s: float = 30.0) -> dict:
             "alt_m": np.asarray(alt).tolist(), "r_ecef_m": r.tolist()}
 
 
-def newest_flight(folder: Path | None) -> Path | None:
+def newest_flight(folder: str | Path | None) -> Path | None:
     if folder is None or not Path(folder).is_dir():
         return None
     logs = sorted(Path(folder).glob("*/flight.csv"), key=lambda p: p.stat().st_mtime)
     return logs[-1] if logs else None
 
 
-def flight_data(path: Path, max_rows: int = 2000) -> dict:
+def flight_data(path: Path, max_rows: int = 2000) -> dict[str, Any]:
     from envclient.jsbsim.log import FlightLog
     flight = FlightLog.read_csv(path)
     n = len(flight)
@@ -76,13 +76,14 @@ def flight_data(path: Path, max_rows: int = 2000) -> dict:
 
 
 def install(app: FastAPI, flights_dir: str | Path | None = None) -> None:
-    @app.get("/plots/api/iss-track", include_in_schema=False)
+    # response_model=None on both: their annotations are no models (the data go out as they are)
+    @app.get("/plots/api/iss-track", include_in_schema=False, response_model=None)
     async def plots_iss_track(revolutions: float = Query(2.0, gt=0, le=16),
-                              step_s: float = Query(30.0, ge=1.0, le=600.0)):
+                              step_s: float = Query(30.0, ge=1.0, le=600.0)) -> dict[str, Any]:
         return iss_track(revolutions, step_s)
 
-    @app.get("/plots/api/flights/last", include_in_schema=False)
-    async def plots_last_flight():
+    @app.get("/plots/api/flights/last", include_in_schema=False, response_model=None)
+    async def plots_last_flight() -> JSONResponse | dict[str, Any]:
         path = newest_flight(flights_dir)
         if path is None:
             return JSONResponse({"type": "NotFound", "detail": "no flight yet: the demo flies "

@@ -119,12 +119,12 @@ def install(app: FastAPI, dashboard: Dashboard, *,
     proto = viser_subprotocol()
 
     @app.get("/dashboard", include_in_schema=False)
-    async def dashboard_redirect(request: Request):
+    async def dashboard_redirect(request: Request) -> RedirectResponse:
         return RedirectResponse("/dashboard/" + (f"?{request.url.query}"
                                                  if request.url.query else ""))
 
     @app.get("/dashboard/", include_in_schema=False)
-    async def dashboard_page(request: Request):
+    async def dashboard_page(request: Request) -> Response:
         ok, status, reason = access(request, settings)
         if not ok:
             return PlainTextResponse(reason, status_code=status)
@@ -135,7 +135,7 @@ def install(app: FastAPI, dashboard: Dashboard, *,
             return resp
         return HTMLResponse(index, headers={"Cache-Control": "no-cache"})
 
-    async def proxy(ws: WebSocket):
+    async def proxy(ws: WebSocket) -> None:
         ok, status, reason = access(ws, settings)
         if not ok:
             await ws.close(code=4401 if status == 401 else 4403, reason=reason[:120])
@@ -155,14 +155,14 @@ def install(app: FastAPI, dashboard: Dashboard, *,
             return
         await ws.accept(subprotocol=proto)
 
-        async def down():
+        async def down() -> None:
             async for msg in upstream:
                 if isinstance(msg, bytes):
                     await ws.send_bytes(msg)
                 else:
                     await ws.send_text(msg)
 
-        async def up():
+        async def up() -> None:
             while True:
                 msg = await ws.receive()
                 if msg["type"] == "websocket.disconnect":
@@ -185,8 +185,9 @@ def install(app: FastAPI, dashboard: Dashboard, *,
             except Exception as exc:  # noqa: BLE001 - the browser already left
                 log.debug("dashboard websocket already closed: %s", exc)
 
-    @app.get("/dashboard/api/stats", include_in_schema=False)
-    async def dashboard_stats(request: Request):
+    # response_model=None: the annotation is no model (the stats go out as they are)
+    @app.get("/dashboard/api/stats", include_in_schema=False, response_model=None)
+    async def dashboard_stats(request: Request) -> PlainTextResponse | dict[str, Any]:
         ok, status, reason = access(request, settings)
         if not ok:
             return PlainTextResponse(reason, status_code=status)
@@ -197,11 +198,11 @@ def install(app: FastAPI, dashboard: Dashboard, *,
 
     # ------------------------------------------------------------------ the plots page
     @app.get("/plots", include_in_schema=False)
-    async def plots_redirect():
+    async def plots_redirect() -> RedirectResponse:
         return RedirectResponse("/plots/")
 
     @app.get("/plots/", include_in_schema=False)
-    async def plots_page():
+    async def plots_page() -> Response:
         return Response((STATIC / "plots.html").read_bytes(), media_type="text/html",
                         headers={"Cache-Control": "no-cache"})
 

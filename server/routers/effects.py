@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 from fastapi import Query, Response
+from numpy.typing import ArrayLike
 
 import envcore.atmosphere
 from envcore._validate import as_float_array, as_vectors, check_range, first_index
@@ -38,7 +39,7 @@ router = Router(prefix="/v1/effects", tags=["effects"])
 _R_MIN_M = 6356752.314245 - 1000.0     # WGS84 polar radius less 1 km, as envcore.gravity
 
 
-def _position(name: str, r) -> np.ndarray:
+def _position(name: str, r: ArrayLike) -> np.ndarray:
     """A vehicle's position(s): within the service's bounds and outside the Earth (the effects
     are undefined inside it: the shadow and SRP at the geocentre are 0/0)."""
     r = as_vectors(name, r, max_norm=POSITION_LIMIT_M)
@@ -53,7 +54,7 @@ def _position(name: str, r) -> np.ndarray:
     return r
 
 
-def _matrix(text: str | None, field: str):
+def _matrix(text: str | None, field: str) -> np.ndarray | None:
     """Nine comma-separated numbers (row by row) -> a 3x3 array; None stays None."""
     if text is None:
         return None

@@ -58,7 +58,8 @@ async def create_environment(ctx: Context) -> Response:
                               field="body", limit=settings.max_environment_bytes)
     content_type = ctx.request.headers.get("content-type")
 
-    def work():     # in a compute thread: decoding, validation, a probe, an fsynced write
+    # in a compute thread: decoding, validation, a probe, an fsynced write
+    def work() -> Response:
         doc = codec.unpack(raw) if codec.is_msgpack(content_type) else codec.loads_json(raw)
         if not isinstance(doc, dict):
             raise InputError("the body must be a JSON object (an environment configuration)",

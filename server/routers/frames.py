@@ -19,7 +19,7 @@ router = Router(prefix="/v1/frames", tags=["frames"])
 _FRAMES = {"gcrs": "gcrs", "eci": "gcrs", "itrs": "itrs", "ecef": "itrs"}
 
 
-def _frame(name, field):
+def _frame(name: object, field: str) -> str:
     try:
         return _FRAMES[str(name).lower()]
     except KeyError:

@@ -5,6 +5,8 @@ latitude within [-90, 90], under their own names); the service adds the equal ba
 """
 from __future__ import annotations
 
+from typing import Any
+
 from fastapi import Query, Response
 
 from envcore import geodesy
@@ -19,7 +21,7 @@ from ..limits import POSITION_LIMIT_M
 router = Router(prefix="/v1/geodesy", tags=["geodesy"])
 
 
-def _ell(ctx: Ctx, ellipsoid, env_name):
+def _ell(ctx: Ctx, ellipsoid: str | None, env_name: str | None) -> str:
     """The ellipsoid: explicit, else the named environment's, else WGS84."""
     if ellipsoid is not None:
         return ellipsoid
@@ -45,7 +47,7 @@ async def to_ecef_get(ctx: Context, lat_deg: float = lat_q(), lon_deg: float = Q
 @router.post("/geodetic-to-ecef", response_model=S.EcefResponse, responses=S.ERRORS,
              openapi_extra=body_doc(S.GeodeticRequest))
 async def to_ecef_post(ctx: Context) -> Response:
-    def compute(b):
+    def compute(b: dict[str, Any]) -> dict[str, Any]:
         lat, lon, h = (b.get(k, 0.0) for k in ("lat_deg", "lon_deg", "alt_m"))
         match_length(lat_deg=lat, lon_deg=lon, alt_m=h)
         return {"r_ecef_m": geodesy.geodetic_to_ecef(
@@ -85,7 +87,7 @@ async def ned_get(ctx: Context, lat_deg: float = lat_q(), lon_deg: float = Query
 @router.post("/ned-basis", response_model=S.NedBasisResponse, responses=S.ERRORS,
              openapi_extra=body_doc(S.LatLonRequest))
 async def ned_post(ctx: Context) -> Response:
-    def compute(b):
+    def compute(b: dict[str, Any]) -> dict[str, Any]:
         match_length(lat_deg=b["lat_deg"], lon_deg=b["lon_deg"])
         return {"ned_basis": geodesy.ned_basis(b["lat_deg"], b["lon_deg"])}
     return await ctx.batch(S.LatLonRequest, ("lat_deg", "lon_deg"), compute)
@@ -101,7 +103,7 @@ async def geoid_get(ctx: Context, lat_deg: float = lat_q(), lon_deg: float = Que
 @router.post("/geoid", response_model=S.GeoidResponse, responses=S.ERRORS,
              openapi_extra=body_doc(S.LatLonRequest))
 async def geoid_post(ctx: Context) -> Response:
-    def compute(b):
+    def compute(b: dict[str, Any]) -> dict[str, Any]:
         match_length(lat_deg=b["lat_deg"], lon_deg=b["lon_deg"])
         return {"geoid_undulation_m": geodesy.geoid_undulation_m(b["lat_deg"], b["lon_deg"])}
     return await ctx.batch(S.LatLonRequest, ("lat_deg", "lon_deg"), compute)

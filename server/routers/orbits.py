@@ -2,6 +2,8 @@
 epochs, in TEME, ITRS (ECEF) or GCRS (ECI) (``envcore.orbits.tle.propagate``)."""
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from fastapi import Response
 
@@ -75,7 +77,7 @@ async def tle_get(ctx: Context,
              openapi_extra=body_doc(S.TleRequest))
 async def tle_post(ctx: Context) -> Response:
     """SGP4 states of one or several TLEs at one or many epochs."""
-    def compute(b):
+    def compute(b: dict[str, Any]) -> dict[str, Any]:
         n_t = 1 if not isinstance(b.get("epoch"), (list, np.ndarray)) else len(b["epoch"])
         check_points(n_t * max(1, len(b.get("tles") or [1])), ctx.settings.max_points, "epoch")
         return _tle(ctx, b)

@@ -1,6 +1,8 @@
 """/v1/time: one epoch (GET) or many (POST) in every time scale, with ERA and GMST."""
 from __future__ import annotations
 
+from typing import Any
+
 from fastapi import Response
 
 from envcore import rotation
@@ -36,7 +38,7 @@ async def time_get(ctx: Context,
              openapi_extra=body_doc(S.TimeRequest))
 async def time_post(ctx: Context) -> Response:
     """Many epochs at once (arrays of ISO strings or Julian dates)."""
-    def compute(b):
+    def compute(b: dict[str, Any]) -> dict[str, Any]:
         name = b.get("environment")
         env = ctx.environment(name) if name is not None else None
         return _time(parse_epoch(b.get("epoch"), b.get("scale", "utc"), env))

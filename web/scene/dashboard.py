@@ -105,7 +105,7 @@ class Dashboard:
         """The object the camera follows: "(none)", "Earth", a vehicle id or an orbit's name."""
         return self.camera.follow
 
-    def stats(self) -> dict:
+    def stats(self) -> dict[str, Any]:
         """Counters for monitoring and bench/scene.py (cumulative since start)."""
         return {"ticks": self.ticks, "tick_time_s": self.tick_time_s,
                 "vehicle_updates": self.vehicles.updates, "vehicles": len(self.vehicles.ids),
@@ -201,7 +201,7 @@ class Dashboard:
         if not np.all(np.isfinite(r0)) or not np.all(np.isfinite(v0)):
             raise EnvcoreError(f"{orbit.name} has no state at {t.iso(0)}")
 
-        def reseed(te, _o=orbit):
+        def reseed(te: Epoch, _o: SceneOrbit = orbit) -> tuple[np.ndarray, np.ndarray]:
             return _o.positions(te), _o.positions(te + 0.5) - _o.positions(te - 0.5)
         return self.add_numerical(f"{orbit.name} (numerical)", r0, v0, t, gravity=gravity,
                                   color=orbit.color, reseed=reseed)
@@ -269,7 +269,7 @@ class Dashboard:
                                    + [o.name for o in self.orbits])
 
 
-def _refuse_share_url(*_args, **_kwargs) -> None:
+def _refuse_share_url(*_args: object, **_kwargs: object) -> None:
     log.warning("a dashboard client asked for a viser share URL: refused (the dashboard is "
                 "served through the service's /dashboard proxy only)")
     return None
