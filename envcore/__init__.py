@@ -4,6 +4,8 @@ Time scales and Earth rotation, frames and geodesy, gravity, atmosphere, wind an
 the geomagnetic field, Sun and Moon ephemerides and the effects built on them, in SI units,
 vectorised with numpy. See docs/CONVENTIONS.md for the conventions.
 """
+from typing import Any
+
 from .errors import (
     DataUnavailableError,
     EnvcoreError,
@@ -19,7 +21,7 @@ __all__ = ["Epoch", "EnvcoreError", "InputError", "OutOfDomainError", "DataUnava
            "UnknownModelError", "__version__"]
 
 
-def __getattr__(name):
+def __getattr__(name: str) -> Any:
     # Submodules load lazily so that `import envcore` stays fast and light.
     import importlib
     if name in {"rotation", "geodesy", "attitude", "eop", "timescales", "constants", "orbits",

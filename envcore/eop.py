@@ -21,6 +21,7 @@ import datetime as _dt
 import os
 import threading
 import warnings
+from contextlib import AbstractContextManager
 from dataclasses import dataclass
 
 import numpy as np
@@ -222,7 +223,7 @@ def polar_motion_rad(mjd_utc: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             _interp_daily(mjd_utc, table, table.yp_rad))
 
 
-def quiet_erfa():
+def quiet_erfa() -> AbstractContextManager[None]:
     """Context manager silencing ERFA's 'dubious year' warning (our policy is documented above)."""
     import erfa
     ctx = warnings.catch_warnings()

@@ -6,12 +6,15 @@ or a tuple for multi-dimensional input) and the ``valid_range`` where one applie
 """
 from __future__ import annotations
 
+from typing import Any
+
 
 class EnvcoreError(Exception):
     """Base of all envcore errors."""
 
-    def __init__(self, message: str, *, field: str | None = None, index=None,
-                 valid_range=None):
+    def __init__(self, message: str, *, field: str | None = None,
+                 index: int | tuple[int, ...] | list[int] | None = None,
+                 valid_range: tuple[Any, ...] | list[Any] | None = None) -> None:
         super().__init__(message)
         self.message = message
         self.field = field
@@ -20,10 +23,10 @@ class EnvcoreError(Exception):
 
     def to_dict(self) -> dict:
         """The error as the service's JSON error body."""
-        index = self.index
+        index: Any = self.index
         if isinstance(index, tuple):
             index = list(index)
-        valid = self.valid_range
+        valid: Any = self.valid_range
         if isinstance(valid, tuple):
             valid = list(valid)
         return {"type": type(self).__name__, "detail": self.message, "field": self.field,

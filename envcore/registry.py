@@ -8,7 +8,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, TypeVar
 
 from .errors import InputError, UnknownModelError
 
@@ -48,8 +48,12 @@ class ModelInfo:
                 "outputs": list(self.outputs)}
 
 
-def lookup(models: dict, name, domain: str, field: str = "model"):
-    """``models[name]`` or an UnknownModelError (naming ``field``) listing the valid names."""
+_T = TypeVar("_T")
+
+
+def lookup(models: Mapping[str, _T], name: Any, domain: str, field: str = "model") -> _T:
+    """``models[name]`` or an UnknownModelError (naming ``field``) listing the valid names
+    (``name`` may be anything: None or a non-string is unknown too)."""
     try:
         return models[name]
     except (KeyError, TypeError):

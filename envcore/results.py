@@ -5,6 +5,7 @@ Field names carry their units (``density_kg_m3``), so the JSON is self-describin
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Sequence
 from typing import Any, ClassVar, Self, TypeAlias
 
 import numpy as np
@@ -12,6 +13,9 @@ import numpy as np
 FloatOrArray: TypeAlias = float | np.ndarray
 """A float for scalar inputs, an array of the broadcast shape otherwise (scalar in, scalar
 out: the float is a numpy float64)."""
+
+Vector3: TypeAlias = Sequence[float] | np.ndarray
+"""One 3-vector: a tuple or list of three floats, or a (3,) array (the one-point forms)."""
 
 
 def to_jsonable(value: Any) -> Any:

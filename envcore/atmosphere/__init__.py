@@ -21,13 +21,16 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._validate import as_float_array, broadcast_shape, check_latitude, check_range, scalar_out
 from ..constants import M0_KG_KMOL
 from ..geoid import undulation_m
 from ..registry import ModelInfo, Parameter, lookup, resolve
+from ..timescales import EpochLike
 from . import msis, simple, table, us76
 from .state import AtmosphereState
 
@@ -123,8 +126,8 @@ MODELS = {
 }
 
 
-def evaluate(model: str, alt_m, lat_deg=0.0, lon_deg=0.0, epoch=None, **options
-             ) -> AtmosphereState:
+def evaluate(model: str, alt_m: ArrayLike, lat_deg: ArrayLike = 0.0, lon_deg: ArrayLike = 0.0,
+             epoch: EpochLike | None = None, **options: Any) -> AtmosphereState:
     """The atmosphere of ``model`` at geometric height ``alt_m`` (m) and geodetic ``lat_deg``,
     ``lon_deg``; ``epoch`` (anything Epoch accepts) for the time-dependent models.
 

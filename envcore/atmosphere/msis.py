@@ -24,6 +24,7 @@ from __future__ import annotations
 import threading
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .. import eop
 from .._validate import as_float_array, check_range
@@ -37,7 +38,7 @@ from ..constants import (
     SECONDS_PER_DAY,
 )
 from ..errors import DataUnavailableError, InputError
-from ..timescales import Epoch
+from ..timescales import Epoch, EpochLike
 from .state import sutherland_viscosity
 
 LOCK = threading.Lock()
@@ -98,8 +99,12 @@ def _utc_dates(t: Epoch) -> np.ndarray:
     return ns.astype("datetime64[ns]")
 
 
-def compute(version, alt_m, lat_deg, lon_deg, epoch, shape, *, f107=None, f107a=None,
-            ap=None, ap7=None, switches=None, exospheric_temperature=False):
+def compute(version: float, alt_m: np.ndarray, lat_deg: np.ndarray, lon_deg: np.ndarray,
+            epoch: EpochLike | None, shape: tuple[int, ...], *,
+            f107: ArrayLike | None = None,
+            f107a: ArrayLike | None = None, ap: ArrayLike | None = None,
+            ap7: ArrayLike | None = None, switches: dict[str, float] | None = None,
+            exospheric_temperature: bool = False) -> dict[str, np.ndarray]:
     """Run MSIS ``version`` (0 or 2.1) at flat geodetic points; ``shape`` is the result shape."""
     pymsis = _pymsis()
     if epoch is None:
@@ -182,8 +187,8 @@ def compute(version, alt_m, lat_deg, lon_deg, epoch, shape, *, f107=None, f107a=
         rho = eff - 15.9994 * AMU_KG * dens[_AO]
     thermal = [_N2, _O2, _O, _HE, _H, _AR, _N] + ([_NO] if version != 0 else [])
     ntot = dens[thermal[0]].copy()
-    for k in thermal[1:]:
-        ntot += dens[k]
+    for row in thermal[1:]:
+        ntot += dens[row]
     mm = rho * AVOGADRO_US76_PER_KMOL / ntot
     mu = sutherland_viscosity(t)
     res = {"temperature_K": t, "pressure_Pa": ntot * BOLTZMANN_J_K * t, "density_kg_m3": rho,

@@ -6,6 +6,7 @@ Each ``compute_*`` takes flat, checked float64 altitudes (m) and returns a dict 
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -15,6 +16,7 @@ from ..constants import P0_PA, T0_K
 from ..constants import R_AIR_J_KG_K as R_AIR
 from ..constants import R_STAR_J_KMOL_K as RSTAR
 from ..errors import InputError
+from ..results import FloatOrArray
 from .state import point_form, speed_of_sound, sutherland_viscosity
 
 
@@ -36,7 +38,11 @@ def _derived(t, p, rho, mm=M0):
             "kinematic_viscosity_m2_s": mu / rho}
 
 
-def ideal_gas_complete(t, p, rho, r):
+_X = TypeVar("_X", float, np.ndarray)
+
+
+def ideal_gas_complete(t: _X | None, p: _X | None, rho: _X | None,
+                       r: float) -> tuple[_X, _X, _X] | None:
     """(T, p, rho) with a missing one derived from the other two by p = rho R T;
     None when fewer than two are given."""
     if t is not None and p is not None and rho is not None:
@@ -51,8 +57,9 @@ def ideal_gas_complete(t, p, rho, r):
 
 
 # ----------------------------------------------------------------------------- constant
-def compute_constant(alt_m, temperature_K=None, pressure_Pa=None, density_kg_m3=None,
-                     mean_molar_mass_kg_kmol=M0):
+def compute_constant(alt_m: np.ndarray, temperature_K: float | None = None,
+                     pressure_Pa: float | None = None, density_kg_m3: float | None = None,
+                     mean_molar_mass_kg_kmol: float = M0) -> dict[str, np.ndarray]:
     """Constant T, p, rho at every altitude. Any two of the three fix the third by the ideal
     gas law (R = R*/M); given none, the ISA sea-level values (288.15 K, 101325 Pa, 1.225 kg/m^3);
     given one, the others keep their sea-level values and the third is derived."""
@@ -84,7 +91,7 @@ def compute_constant(alt_m, temperature_K=None, pressure_Pa=None, density_kg_m3=
     return out
 
 
-def constant_point(**options) -> Callable[[float], dict]:
+def constant_point(**options: Any) -> Callable[[float], dict]:
     """The one-altitude form of :func:`compute_constant` with ``options`` (checked here,
     once): the same values at every altitude."""
     values = point_form(lambda alt: compute_constant(alt, **options))(0.0)
@@ -98,7 +105,7 @@ ISA2_T11_K = T0_K + ISA2_LAPSE_K_M * ISA2_TROPOPAUSE_M             # 216.65 K
 ISA2_P11_PA = P0_PA * (ISA2_T11_K / T0_K) ** (-G0 / (R_AIR * ISA2_LAPSE_K_M))   # 22632.06 Pa
 
 
-def compute_isa2(alt_m):
+def compute_isa2(alt_m: np.ndarray) -> dict[str, np.ndarray]:
     """Two-zone ISA: troposphere with -6.5 K/km to 11 km, isothermal 216.65 K above (to 20 km).
 
     The altitude is used as geopotential height, i.e. gravity is taken constant (g0), as in the
@@ -116,7 +123,7 @@ def compute_isa2(alt_m):
 
 
 # ----------------------------------------------------------------------------- isa3
-def compute_isa3(alt_m):
+def compute_isa3(alt_m: np.ndarray) -> dict[str, np.ndarray]:
     """NASA Glenn Research Center "Earth Atmosphere Model" (metric units), three curve fits:
 
     - troposphere (h < 11 000 m):      T = 15.04 - 0.00649 h (deg C),

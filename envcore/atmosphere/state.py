@@ -7,9 +7,10 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..constants import GAMMA_AIR, R_STAR_J_KMOL_K
-from ..results import ResultMixin, to_jsonable
+from ..results import FloatOrArray, ResultMixin, to_jsonable
 
 # Sutherland's law for the dynamic viscosity of air (US76 eq. 51): mu = beta T^1.5 / (T + S)
 SUTHERLAND_BETA = 1.458e-6      # kg / (m s K^0.5)
@@ -62,12 +63,13 @@ class AtmosphereState(ResultMixin):
         return out
 
 
-def speed_of_sound(temperature_K, molar_mass_kg_kmol, gamma: float = GAMMA_AIR):
+def speed_of_sound(temperature_K: FloatOrArray, molar_mass_kg_kmol: FloatOrArray,
+                   gamma: float = GAMMA_AIR) -> FloatOrArray:
     """a = sqrt(gamma R* T / M) (US76 eq. 50)."""
     return np.sqrt(gamma * R_STAR_J_KMOL_K * temperature_K / molar_mass_kg_kmol)
 
 
-def sutherland_viscosity(temperature_K):
+def sutherland_viscosity(temperature_K: ArrayLike) -> FloatOrArray:
     """Dynamic viscosity (Pa s) by Sutherland's law with the US76 constants (eq. 51)."""
     t = np.asarray(temperature_K, dtype=np.float64)
     return SUTHERLAND_BETA * t * np.sqrt(t) / (t + SUTHERLAND_S_K)

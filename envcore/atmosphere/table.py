@@ -16,8 +16,10 @@ layer); outside the table's altitude range the model raises OutOfDomainError.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
+from typing import TypeAlias
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._validate import as_float_array
 from ..constants import G0_M_S2 as G0
@@ -30,8 +32,13 @@ from .state import point_form
 MAX_ROWS = 10000
 COLUMNS = ("alt_m", "temperature_K", "pressure_Pa", "density_kg_m3")
 
+TableNodes: TypeAlias = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float]
+"""Checked table nodes: (alt_m, temperature_K, pressure_Pa, density_kg_m3) arrays of one
+length and the mean molar mass (kg/kmol)."""
 
-def parse_table(table, *, mean_molar_mass_kg_kmol=M0, base_pressure_Pa=None):
+
+def parse_table(table: Mapping[str, ArrayLike | None], *, mean_molar_mass_kg_kmol: float = M0,
+                base_pressure_Pa: float | None = None) -> TableNodes:
     """Checked (alt, T, p, rho) node arrays from a user table (see the module docstring)."""
     if not isinstance(table, Mapping):
         raise InputError("table must be an object of columns {alt_m: [...], temperature_K: "
@@ -97,7 +104,7 @@ def parse_table(table, *, mean_molar_mass_kg_kmol=M0, base_pressure_Pa=None):
     return alt, t, p, rho, mm
 
 
-def compute_table(alt_m, nodes):
+def compute_table(alt_m: np.ndarray, nodes: TableNodes) -> dict[str, np.ndarray]:
     """Interpolate checked ``nodes`` = (alt, T, p, rho, M) at flat altitudes (in range)."""
     alt, t, p, rho, mm = nodes
     ti = np.interp(alt_m, alt, t)
@@ -108,7 +115,7 @@ def compute_table(alt_m, nodes):
     return out
 
 
-def nodes_from_options(options: Mapping) -> tuple:
+def nodes_from_options(options: Mapping) -> TableNodes:
     """The checked nodes of the table model's ``options`` (``table``, and
     ``mean_molar_mass_kg_kmol`` and ``base_pressure_Pa`` when given)."""
     if options.get("table") is None:
@@ -119,6 +126,6 @@ def nodes_from_options(options: Mapping) -> tuple:
                        base_pressure_Pa=options.get("base_pressure_Pa"))
 
 
-def point_function(nodes) -> Callable[[float], dict]:
+def point_function(nodes: TableNodes) -> Callable[[float], dict]:
     """The one-altitude form of :func:`compute_table` on checked ``nodes``."""
     return point_form(lambda alt: compute_table(alt, nodes))

@@ -46,6 +46,7 @@ from bisect import bisect_right
 from collections.abc import Callable
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._chunks import CHUNK
 from ..constants import AVOGADRO_US76_PER_KMOL as NA
@@ -85,11 +86,11 @@ def _layer_bases():
 
 _TB, _PB = _layer_bases()
 # Per layer: T_M = a0 + L H ;  ln P = c0 + A ln T_M + B H  (A = 0 in isothermal layers, B = 0
-# in the others), so one kernel serves every layer without branches.
-_A = np.where(_LM != 0.0, -_GMR / np.where(_LM != 0.0, _LM, 1.0), 0.0)
+# in the others), so one kernel serves every layer without branches (_A below: a row index).
+_A_LNT = np.where(_LM != 0.0, -_GMR / np.where(_LM != 0.0, _LM, 1.0), 0.0)
 _B = np.where(_LM == 0.0, -_GMR / _TB[:7], 0.0)
-_C0 = np.log(_PB[:7]) - _A * np.log(_TB[:7]) - _B * _HB[:7]
-_LAYER_COEF = np.stack([_TB[:7] - _LM * _HB[:7], _LM, _C0, _A, _B], axis=1)   # (7, 5)
+_C0 = np.log(_PB[:7]) - _A_LNT * np.log(_TB[:7]) - _B * _HB[:7]
+_LAYER_COEF = np.stack([_TB[:7] - _LM * _HB[:7], _LM, _C0, _A_LNT, _B], axis=1)   # (7, 5)
 # Layer of each 1000 m' cell of geopotential height from -6000 m' (every base is a multiple).
 _LUT_OFFSET = 6000.0
 _LUT = np.searchsorted(_HB[1:7], np.arange(-6000.0, 86000.0, 1000.0), side="right")
@@ -194,7 +195,7 @@ _table = None
 _table_lock = threading.Lock()
 
 
-def upper_temperature(z):
+def upper_temperature(z: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Kinetic temperature (K) and its gradient (K/m) for 86 km <= z <= 1000 km (eqs. 25-31).
     Each breakpoint belongs to the segment below it."""
     z = np.asarray(z, dtype=np.float64)
@@ -244,13 +245,16 @@ def _cumtrapz(y, z):
     return out
 
 
-def integrate_upper(step_m: float = _INT_STEP_M):
+def integrate_upper(step_m: float = _INT_STEP_M
+                    ) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
     """Integrate the document's diffusion equations from 86 to 1000 km.
 
     Returns (z_m, T_K, {species: n_m3}) on a grid of ``step_m`` that contains every breakpoint.
     Each segment between breakpoints is integrated with its own one-sided values, so the jumps
     of the integrands at 100 km (mean molar mass) and 115 km are exact."""
-    zs, ts, ns = [], [], {s: [] for s in ("N2", "O", "O2", "Ar", "He")}
+    zs: list[np.ndarray] = []
+    ts: list[np.ndarray] = []
+    ns: dict[str, list[np.ndarray]] = {s: [] for s in ("N2", "O", "O2", "Ar", "He")}
     acc = {s: 0.0 for s in ns}
     nseg = len(_BREAKS) - 1
     for iseg, (za, zb) in enumerate(zip(_BREAKS[:-1], _BREAKS[1:], strict=True)):

@@ -16,17 +16,21 @@ rotating Earth. Forces and torques are in the frame of the inputs.
 """
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .. import atmosphere as atm
 from .._validate import as_float_array, as_vectors, batch_shape, check_range, scalar_out
 from ..constants import EARTH_ROTATION_RATE_RAD_S
 from ..errors import InputError
 from ..geodesy import ecef_to_geodetic, ned_basis
-from ..results import ResultMixin
+from ..results import FloatOrArray, ResultMixin
 from ..rotation import gcrs_to_itrs_matrix
+from ..timescales import EpochLike
 
 
 def _optional(name, value):
@@ -37,7 +41,8 @@ def _gcrs_to_itrs_m(epoch, rotation):
     return gcrs_to_itrs_matrix(epoch, rotation)
 
 
-def force_N(v_rel_m_s, density_kg_m3, cd, area_m2):
+def force_N(v_rel_m_s: ArrayLike, density_kg_m3: ArrayLike, cd: ArrayLike,
+            area_m2: ArrayLike) -> np.ndarray:
     """Drag force (..., 3) N, eq. (6): -1/2 rho Cd A |v_rel| v_rel."""
     v = as_vectors("v_rel_m_s", v_rel_m_s)
     rho = as_float_array("density_kg_m3", density_kg_m3)
@@ -49,13 +54,15 @@ def force_N(v_rel_m_s, density_kg_m3, cd, area_m2):
     return (-0.5 * rho * cd * area * speed)[..., None] * v
 
 
-def torque_N_m(force, cop_offset_m):
+def torque_N_m(force: ArrayLike, cop_offset_m: ArrayLike) -> np.ndarray:
     """Torque (..., 3) N m about the centre of mass, eq. (7): r_cp x F."""
     return np.cross(as_vectors("cop_offset_m", cop_offset_m), as_vectors("force_N", force))
 
 
-def relative_velocity(r_m, v_m_s, epoch=None, frame: str = "eci", wind_ned_m_s=None,
-                      rotation: str = "iau2006", gcrs_to_itrs_m=None):
+def relative_velocity(r_m: ArrayLike, v_m_s: ArrayLike, epoch: EpochLike | None = None,
+                      frame: str = "eci", wind_ned_m_s: ArrayLike | None = None,
+                      rotation: str = "iau2006",
+                      gcrs_to_itrs_m: np.ndarray | None = None) -> np.ndarray:
     """Velocity relative to the local air, (..., 3) m/s, in ``frame`` ("eci" or "ecef").
     ``gcrs_to_itrs_m``: the epoch's GCRS -> ITRS matrix when the caller has it already."""
     r = as_vectors("r_m", r_m)
@@ -93,14 +100,17 @@ class DragResult(ResultMixin):
     force_N: np.ndarray
     torque_N_m: np.ndarray | None
     acceleration_m_s2: np.ndarray | None
-    density_kg_m3: np.ndarray
+    density_kg_m3: FloatOrArray
     v_rel_m_s: np.ndarray
-    dynamic_pressure_Pa: np.ndarray
+    dynamic_pressure_Pa: FloatOrArray
 
 
-def drag(r_m, v_m_s, epoch=None, *, cd=2.2, area_m2=1.0, density_kg_m3=None,
-         atmosphere: str = "nrlmsise00", atmosphere_options=None, wind_ned_m_s=None,
-         cop_offset_m=None, mass_kg=None, frame: str = "eci",
+def drag(r_m: ArrayLike, v_m_s: ArrayLike, epoch: EpochLike | None = None, *, cd: ArrayLike = 2.2,
+         area_m2: ArrayLike = 1.0, density_kg_m3: ArrayLike | None = None,
+         atmosphere: str | Callable[[np.ndarray, Any], ArrayLike] = "nrlmsise00",
+         atmosphere_options: Mapping[str, Any] | None = None,
+         wind_ned_m_s: ArrayLike | None = None, cop_offset_m: ArrayLike | None = None,
+         mass_kg: ArrayLike | None = None, frame: str = "eci",
          rotation: str = "iau2006") -> DragResult:
     """Drag at positions/velocities ``r_m``, ``v_m_s`` (``frame`` "eci" = GCRS or "ecef").
 

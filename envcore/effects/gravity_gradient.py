@@ -24,13 +24,17 @@ What is used:
 """
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .. import constants as K
 from .. import gravity
 from .._validate import as_float_array, as_vectors, batch_shape
 from ..attitude import _as_dcms
 from ..errors import InputError, OutOfDomainError
+from ..timescales import EpochLike
 
 _STEP_M = 10.0
 
@@ -42,7 +46,8 @@ def _matrices(name, value):
     return arr
 
 
-def gradient_tensor(model, r_ecef_m, epoch=None, step_m: float = _STEP_M, **options):
+def gradient_tensor(model: str, r_ecef_m: ArrayLike, epoch: EpochLike | None = None,
+                    step_m: float = _STEP_M, **options: Any) -> np.ndarray:
     """Gravity-gradient tensor d a/d r (..., 3, 3) in s^-2, ECEF axes, of an envcore.gravity
     model, by central differences (gravitation only; third bodies if given in ``options``)."""
     if options.get("centrifugal"):
@@ -60,8 +65,9 @@ def gradient_tensor(model, r_ecef_m, epoch=None, step_m: float = _STEP_M, **opti
     return 0.5 * (g + np.swapaxes(g, -1, -2))
 
 
-def torque(inertia_kg_m2, r_m, dcm_body_from_frame=None, model="point", epoch=None,
-           gm_m3_s2: float = K.EGM96_GM_M3_S2, **options):
+def torque(inertia_kg_m2: ArrayLike, r_m: ArrayLike, dcm_body_from_frame: ArrayLike | None = None,
+           model: str = "point", epoch: EpochLike | None = None, gm_m3_s2: float = K.EGM96_GM_M3_S2,
+           **options: Any) -> np.ndarray:
     """Gravity-gradient torque (..., 3) in N m, body axes.
 
     ``inertia_kg_m2``: (..., 3, 3) about the centre of mass, body axes. ``r_m``: (..., 3)

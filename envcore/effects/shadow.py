@@ -21,14 +21,18 @@ All positions are geocentric and in one frame (ECI by convention); the Sun and M
 from __future__ import annotations
 
 import math
+from collections.abc import Collection
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .. import ephemeris as eph
 from .._validate import as_vectors, scalar_out
 from ..constants import R_MOON_M, R_SUN_M, WGS84_A_M
 from ..errors import InputError
 from ..registry import ModelInfo, Parameter, lookup
+from ..results import FloatOrArray, Vector3
+from ..timescales import EpochLike
 
 R_EARTH_M = WGS84_A_M          # occulting radius of the Earth (equatorial; M&G use 6378.137 km)
 OCCULTERS = ("earth", "moon")
@@ -38,7 +42,8 @@ def _dot(a, b):
     return np.einsum("...i,...i->...", a, b)
 
 
-def cylindrical(r_m, r_sun_m, r_body_m=0.0, radius_m: float = R_EARTH_M):
+def cylindrical(r_m: ArrayLike, r_sun_m: ArrayLike, r_body_m: ArrayLike = 0.0,
+                radius_m: float = R_EARTH_M) -> np.ndarray:
     """0 inside the cylindrical shadow of a sphere (centre ``r_body_m``, ``radius_m``) cast
     along the Sun direction, 1 outside (M&G eq. 3.84 generalised to any occulter)."""
     r = np.asarray(r_m, float) - r_body_m
@@ -49,8 +54,8 @@ def cylindrical(r_m, r_sun_m, r_body_m=0.0, radius_m: float = R_EARTH_M):
     return np.where((along < 0.0) & (perp2 < radius_m * radius_m), 0.0, 1.0)
 
 
-def conical(r_m, r_sun_m, r_body_m=0.0, radius_m: float = R_EARTH_M,
-            sun_radius_m: float = R_SUN_M):
+def conical(r_m: ArrayLike, r_sun_m: ArrayLike, r_body_m: ArrayLike = 0.0,
+            radius_m: float = R_EARTH_M, sun_radius_m: float = R_SUN_M) -> np.ndarray:
     """Fraction of the Sun's disk seen from ``r_m`` past a spherical occulter (M&G 3.4.2)."""
     r = np.asarray(r_m, float)
     to_sun = np.asarray(r_sun_m, float) - r
@@ -76,8 +81,8 @@ def conical(r_m, r_sun_m, r_body_m=0.0, radius_m: float = R_EARTH_M,
 _asin, _acos = np.arcsin, np.arccos
 
 
-def conical_point(r_m, r_sun_m, r_body_m=(0.0, 0.0, 0.0), radius_m: float = R_EARTH_M,
-                  sun_radius_m: float = R_SUN_M) -> float:
+def conical_point(r_m: Vector3, r_sun_m: Vector3, r_body_m: Vector3 = (0.0, 0.0, 0.0),
+                  radius_m: float = R_EARTH_M, sun_radius_m: float = R_SUN_M) -> float:
     """:func:`conical` for one point, in plain floats (the math module): the same formulas and
     the same branches, for the one-point fast path of ``Environment.at`` (numpy's per-call
     overhead is most of the vectorised model's cost for one point). The arcsines and
@@ -113,7 +118,8 @@ def conical_point(r_m, r_sun_m, r_body_m=(0.0, 0.0, 0.0), radius_m: float = R_EA
     return min(max(chi, 0.0), 1.0)
 
 
-def factor_point(r_m, r_sun_m, r_moon_m=None, *, occulters=OCCULTERS) -> float:
+def factor_point(r_m: Vector3, r_sun_m: Vector3, r_moon_m: Vector3 | None = None, *,
+                 occulters: Collection[str] = OCCULTERS) -> float:
     """:func:`factor` with ``model="conical"`` for one point and given Sun (and Moon)
     positions (any one frame), in plain floats: the product of :func:`conical_point` over the
     occulters, as :func:`factor` multiplies them."""
@@ -130,8 +136,9 @@ def factor_point(r_m, r_sun_m, r_moon_m=None, *, occulters=OCCULTERS) -> float:
 _KERNELS = {"cylindrical": cylindrical, "conical": conical}
 
 
-def factor(r_eci_m, epoch=None, *, model: str = "conical", occulters=OCCULTERS,
-           r_sun_m=None, r_moon_m=None, ephemeris: str = "analytic"):
+def factor(r_eci_m: ArrayLike, epoch: EpochLike | None = None, *, model: str = "conical",
+           occulters: str | Collection[str] = OCCULTERS, r_sun_m: ArrayLike | None = None,
+           r_moon_m: ArrayLike | None = None, ephemeris: str = "analytic") -> FloatOrArray:
     """Shadow factor chi in [0, 1] (1 = full sunlight) at geocentric positions ``r_eci_m``.
 
     ``r_sun_m`` / ``r_moon_m``: geocentric Sun / Moon positions in the same frame; when not

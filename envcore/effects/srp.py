@@ -18,15 +18,18 @@ Positions are geocentric, in one frame (ECI by convention); forces are in that f
 """
 from __future__ import annotations
 
+from collections.abc import Collection
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._validate import as_float_array, as_vectors, batch_shape, check_range, scalar_out
 from ..constants import AU_M, SOLAR_PRESSURE_1AU_N_M2
 from ..errors import InputError
 from ..registry import ModelInfo, Parameter, lookup
-from ..results import ResultMixin
+from ..results import FloatOrArray, ResultMixin
+from ..timescales import EpochLike
 from . import shadow as _shadow
 
 
@@ -34,7 +37,7 @@ def _dot(a, b):
     return np.einsum("...i,...i->...", a, b)
 
 
-def pressure_N_m2(r_m, r_sun_m):
+def pressure_N_m2(r_m: ArrayLike, r_sun_m: ArrayLike) -> FloatOrArray:
     """Solar radiation pressure p_sun = P_1AU (AU / d)^2 at distance d from the Sun."""
     d = np.linalg.norm(np.asarray(r_sun_m, float) - np.asarray(r_m, float), axis=-1)
     return scalar_out(SOLAR_PRESSURE_1AU_N_M2 * (AU_M / d) ** 2)
@@ -45,8 +48,9 @@ def _sun_unit(r, r_sun):
     return d / np.linalg.norm(d, axis=-1, keepdims=True)
 
 
-def flat_plate(r_m, r_sun_m, normal, area_m2, reflectivity, shadow=1.0,
-               two_sided: bool = True):
+def flat_plate(r_m: ArrayLike, r_sun_m: ArrayLike, normal: ArrayLike, area_m2: ArrayLike,
+               reflectivity: ArrayLike, shadow: ArrayLike = 1.0,
+               two_sided: bool = True) -> np.ndarray:
     """Force (..., 3) N on a flat plate (M&G eq. 3.72), ``normal`` in the frame of the
     positions (need not be unit length)."""
     r = as_vectors("r_m", r_m)
@@ -74,7 +78,8 @@ def flat_plate(r_m, r_sun_m, normal, area_m2, reflectivity, shadow=1.0,
     return scale * ((1.0 - xi)[..., None] * e + (2.0 * xi * cos_t)[..., None] * n)
 
 
-def cannonball(r_m, r_sun_m, area_m2, cr=1.3, shadow=1.0):
+def cannonball(r_m: ArrayLike, r_sun_m: ArrayLike, area_m2: ArrayLike, cr: ArrayLike = 1.3,
+               shadow: ArrayLike = 1.0) -> np.ndarray:
     """Force (..., 3) N on a sphere of cross-section ``area_m2`` (M&G eq. 3.75)."""
     r = as_vectors("r_m", r_m)
     r_sun = as_vectors("r_sun_m", r_sun_m)
@@ -93,15 +98,17 @@ class SRPResult(ResultMixin):
     force_N: np.ndarray              # (..., 3), frame of the positions (ECI)
     acceleration_m_s2: np.ndarray | None
     torque_N_m: np.ndarray | None    # about the centre of mass, when cop_offset_m is given
-    shadow_factor: np.ndarray
-    pressure_N_m2: np.ndarray
+    shadow_factor: FloatOrArray
+    pressure_N_m2: FloatOrArray
     sun_direction: np.ndarray        # unit vector satellite -> Sun
 
 
-def force(r_eci_m, epoch=None, *, model: str = "cannonball", area_m2=1.0, cr=1.3,
-          normal=None, reflectivity=0.3, two_sided: bool = True, mass_kg=None,
-          cop_offset_m=None, shadow: str | None = "conical", occulters=_shadow.OCCULTERS,
-          ephemeris: str = "analytic", r_sun_m=None, r_moon_m=None) -> SRPResult:
+def force(r_eci_m: ArrayLike, epoch: EpochLike | None = None, *, model: str = "cannonball",
+          area_m2: ArrayLike = 1.0, cr: ArrayLike = 1.3, normal: ArrayLike | None = None,
+          reflectivity: ArrayLike = 0.3, two_sided: bool = True, mass_kg: ArrayLike | None = None,
+          cop_offset_m: ArrayLike | None = None, shadow: str | None = "conical",
+          occulters: str | Collection[str] = _shadow.OCCULTERS, ephemeris: str = "analytic",
+          r_sun_m: ArrayLike | None = None, r_moon_m: ArrayLike | None = None) -> SRPResult:
     """Solar radiation pressure at geocentric positions ``r_eci_m`` (GCRS) and ``epoch``.
 
     ``model``: "cannonball" (``area_m2``, ``cr``) or "flat_plate" (``area_m2``, ``normal``

@@ -22,8 +22,8 @@ import numpy as np
 from .. import atmosphere, ephemeris, geodesy, gravity, magnetic, rotation, wind
 from .._validate import as_float_array, as_vectors, check_range, is_vector3, vector3
 from ..effects import shadow
-from ..errors import InputError
 from ..ephemeris.cache import BodyCache
+from ..errors import InputError
 from ..rotation.cache import FrameCache
 from ..timescales import Epoch
 from . import policies

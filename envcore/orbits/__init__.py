@@ -4,12 +4,13 @@ that this package stays light."""
 from __future__ import annotations
 
 import importlib
+from typing import Any
 
 _SUBMODULES = {"kepler", "tle", "propagate"}
 _KEPLER_NAMES = ("KeplerElements", "elements_to_state", "state_to_elements")
 
 
-def __getattr__(name):
+def __getattr__(name: str) -> Any:
     if name in _KEPLER_NAMES:
         return getattr(importlib.import_module(".kepler", __name__), name)
     if name in _SUBMODULES:

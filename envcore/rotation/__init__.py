@@ -24,13 +24,17 @@ Velocities: v_itrs = R v_gcrs - omega x r_itrs with omega = (0, 0, dERA/dt) in I
 """
 from __future__ import annotations
 
+from typing import overload
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._validate import as_vectors
 from ..constants import ARCSEC_RAD, EARTH_ROTATION_RATE_RAD_S, J2000_JD
 from ..errors import InputError
 from ..registry import ModelInfo, lookup
-from ..timescales import Epoch
+from ..results import FloatOrArray
+from ..timescales import Epoch, EpochLike
 
 _GRID_DAYS = 1.0
 _ORDER = 6
@@ -41,14 +45,14 @@ def _epoch(t) -> Epoch:
     return t if isinstance(t, Epoch) else Epoch(t)
 
 
-def era_rad(t):
+def era_rad(t: EpochLike) -> FloatOrArray:
     """Earth Rotation Angle (rad, in [0, 2 pi)) at UT1 of ``t`` (IERS 2010 eq. 5.15)."""
     import erfa
     u1, u2 = _epoch(t).jd2("ut1")
     return erfa.era00(u1, u2)
 
 
-def gmst_rad(t):
+def gmst_rad(t: EpochLike) -> FloatOrArray:
     """Greenwich mean sidereal time (rad), IAU 2006 (Capitaine et al. 2003; ERFA gmst06)."""
     import erfa
     t = _epoch(t)
@@ -101,7 +105,7 @@ def _interpolated(tt1, tt2, func):
     return tuple(out)
 
 
-def cip_xys(t, exact: bool = False):
+def cip_xys(t: EpochLike, exact: bool = False) -> tuple[FloatOrArray, FloatOrArray, FloatOrArray]:
     """CIP coordinates X, Y and CIO locator s (rad), IAU 2006/2000A (ERFA xys06a).
 
     ``exact=False`` interpolates on a 1-day grid (error < 0.03 mas)."""
@@ -150,14 +154,14 @@ MODELS = {
 }
 
 
-def gcrs_to_itrs_matrix(t, model: str = "iau2006", exact: bool = False) -> np.ndarray:
+def gcrs_to_itrs_matrix(t: EpochLike, model: str = "iau2006", exact: bool = False) -> np.ndarray:
     """Rotation matrices (..., 3, 3) with r_itrs = M @ r_gcrs at the epochs ``t``.
 
     ``exact=True`` evaluates precession-nutation directly at every epoch (slower)."""
     return lookup(MODELS, model, "rotation").function(_epoch(t), exact=exact)
 
 
-def itrs_to_gcrs_matrix(t, model: str = "iau2006", exact: bool = False) -> np.ndarray:
+def itrs_to_gcrs_matrix(t: EpochLike, model: str = "iau2006", exact: bool = False) -> np.ndarray:
     return np.swapaxes(gcrs_to_itrs_matrix(t, model, exact), -1, -2)
 
 
@@ -173,7 +177,21 @@ def _check_shapes(m, r, name):
                          f"shape {m.shape[:-2]}", field=name) from None
 
 
-def gcrs_to_itrs(r_eci_m, t, model: str = "iau2006", v_eci_m_s=None):
+@overload
+def gcrs_to_itrs(r_eci_m: ArrayLike, t: EpochLike, model: str = "iau2006",
+                 v_eci_m_s: None = None) -> np.ndarray: ...
+@overload
+def gcrs_to_itrs(r_eci_m: ArrayLike, t: EpochLike, model: str = "iau2006", *,
+                 v_eci_m_s: ArrayLike) -> tuple[np.ndarray, np.ndarray]: ...
+@overload
+def gcrs_to_itrs(r_eci_m: ArrayLike, t: EpochLike, model: str = "iau2006",
+                 v_eci_m_s: ArrayLike | None = None
+                 ) -> np.ndarray | tuple[np.ndarray, np.ndarray]: ...
+
+
+def gcrs_to_itrs(r_eci_m: ArrayLike, t: EpochLike, model: str = "iau2006",
+                 v_eci_m_s: ArrayLike | None = None
+                 ) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     """ECI (GCRS) -> ECEF (ITRS). Returns r_ecef_m, or (r_ecef_m, v_ecef_m_s) when a velocity
     is given (the ECEF velocity is relative to the rotating Earth: R v - omega x r)."""
     r = as_vectors("r_eci_m", r_eci_m)
@@ -187,7 +205,21 @@ def gcrs_to_itrs(r_eci_m, t, model: str = "iau2006", v_eci_m_s=None):
     return r_ecef, _apply(m, v) - np.cross(_OMEGA, r_ecef)
 
 
-def itrs_to_gcrs(r_ecef_m, t, model: str = "iau2006", v_ecef_m_s=None):
+@overload
+def itrs_to_gcrs(r_ecef_m: ArrayLike, t: EpochLike, model: str = "iau2006",
+                 v_ecef_m_s: None = None) -> np.ndarray: ...
+@overload
+def itrs_to_gcrs(r_ecef_m: ArrayLike, t: EpochLike, model: str = "iau2006", *,
+                 v_ecef_m_s: ArrayLike) -> tuple[np.ndarray, np.ndarray]: ...
+@overload
+def itrs_to_gcrs(r_ecef_m: ArrayLike, t: EpochLike, model: str = "iau2006",
+                 v_ecef_m_s: ArrayLike | None = None
+                 ) -> np.ndarray | tuple[np.ndarray, np.ndarray]: ...
+
+
+def itrs_to_gcrs(r_ecef_m: ArrayLike, t: EpochLike, model: str = "iau2006",
+                 v_ecef_m_s: ArrayLike | None = None
+                 ) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     """ECEF (ITRS) -> ECI (GCRS). Returns r_eci_m, or (r_eci_m, v_eci_m_s) when a velocity is
     given (v_eci = R^T (v_ecef + omega x r_ecef))."""
     r = as_vectors("r_ecef_m", r_ecef_m)

@@ -121,7 +121,7 @@ class FrameCache:
             [w[6] * a[0] + w[7] * a[3] + w[8] * a[6], w[6] * a[1] + w[7] * a[4] + w[8] * a[7],
              w[6] * a[2] + w[7] * a[5] + w[8] * a[8]]])
 
-    def gcrs_to_itrs_many(self, t: Epoch):
+    def gcrs_to_itrs_many(self, t: Epoch) -> np.ndarray | None:
         """(..., 3, 3) matrices at the epochs ``t`` from the cached nodes, or None when the
         epochs span too many nodes (the caller then uses envcore.rotation directly)."""
         tt1, tt2 = t.jd2("tt")
