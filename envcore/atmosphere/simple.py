@@ -16,7 +16,6 @@ from ..constants import P0_PA, T0_K
 from ..constants import R_AIR_J_KG_K as R_AIR
 from ..constants import R_STAR_J_KMOL_K as RSTAR
 from ..errors import InputError
-from ..results import FloatOrArray
 from .state import point_form, speed_of_sound, sutherland_viscosity
 
 

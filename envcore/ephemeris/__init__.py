@@ -29,7 +29,7 @@ from .. import rotation as rot
 from ..constants import J2000_JD, SECONDS_PER_DAY
 from ..errors import InputError
 from ..registry import ModelInfo, Parameter, lookup
-from ..timescales import Epoch
+from ..timescales import Epoch, EpochLike
 from . import analytic, jpl
 
 BODIES = ("sun", "moon")
@@ -111,7 +111,8 @@ def _result(r, v, t, frame, rotation):
     return r, v
 
 
-def position(body, t, source="analytic", frame="eci", rotation="iau2006"):
+def position(body: str, t: EpochLike, source: str = "analytic", frame: str = "eci",
+             rotation: str = "iau2006") -> np.ndarray:
     """Geocentric position (..., 3) in metres of the Sun or the Moon at the epochs ``t``.
 
     ``frame="eci"``: GCRS axes; ``"ecef"``: ITRS via ``envcore.rotation`` (``rotation`` model).
@@ -122,7 +123,8 @@ def position(body, t, source="analytic", frame="eci", rotation="iau2006"):
     return _result(r, None, t, frame, rotation)[0]
 
 
-def state(body, t, source="analytic", frame="eci", rotation="iau2006"):
+def state(body: str, t: EpochLike, source: str = "analytic", frame: str = "eci",
+          rotation: str = "iau2006") -> tuple[np.ndarray, np.ndarray]:
     """Geocentric position (..., 3) m and velocity (..., 3) m/s of the Sun or the Moon.
 
     DE405/DE421 velocities come from the Chebyshev derivatives; analytic ones from a central

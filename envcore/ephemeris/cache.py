@@ -26,7 +26,7 @@ class BodyCache:
     """Geocentric GCRS positions (m) of the Sun and the Moon at scalar epochs (and small
     batches), interpolated from cached nodes of the ephemeris ``source``."""
 
-    def __init__(self, source: str | None = None):
+    def __init__(self, source: str = "analytic") -> None:
         self.source = source
         self._bodies: dict[int, np.ndarray] = {}
         self._blocks: dict[int, list] = {}       # k -> Sun/Moon nodes k-1..k+2 as floats
@@ -64,7 +64,7 @@ class BodyCache:
                 self._blocks[k] = block
         return block
 
-    def sun_moon_gcrs(self, t: Epoch):
+    def sun_moon_gcrs(self, t: Epoch) -> tuple[np.ndarray, np.ndarray]:
         """(sun (3,), moon (3,)) geocentric GCRS positions (m) at the scalar epoch ``t``."""
         tt1, tt2 = (float(a) for a in t.jd2("tt"))
         sec = ((tt1 - _J2000) + tt2) * _DAY
@@ -79,7 +79,7 @@ class BodyCache:
         pos = [wm * n[i] + w0 * n[6 + i] + w1 * n[12 + i] + w2 * n[18 + i] for i in range(6)]
         return np.array(pos[:3]), np.array(pos[3:])
 
-    def sun_moon_gcrs_many(self, t: Epoch):
+    def sun_moon_gcrs_many(self, t: Epoch) -> tuple[np.ndarray, np.ndarray] | None:
         """(sun (..., 3), moon (..., 3)) from the cached nodes, or None (too many nodes)."""
         tt1, tt2 = t.jd2("tt")
         sec = ((np.asarray(tt1, float) - _J2000) + tt2) * _DAY

@@ -33,13 +33,19 @@ from __future__ import annotations
 
 import importlib
 import threading
+from typing import TYPE_CHECKING, Any, Literal, overload
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .. import _compiled
 from .._validate import first_index
 from ..constants import J2000_JD, SECONDS_PER_DAY
 from ..errors import DataUnavailableError
+from ..results import FloatOrArray
+
+if TYPE_CHECKING:
+    from jplephem.ephem import Ephemeris
 
 _KM = 1000.0
 _DAY_S = SECONDS_PER_DAY
@@ -52,7 +58,7 @@ BACKEND = BACKENDS[0]
 _CHUNK = 4096           # epochs per pass of the numpy fallback (its arrays stay in cache)
 
 
-def kernel(source: str):
+def kernel(source: str) -> Ephemeris:
     """The jplephem Ephemeris of ``source`` ("de405" or "de421"), loaded once."""
     with _LOCK:
         if source in _CACHE:
@@ -77,7 +83,7 @@ _G0_RAD = np.radians(357.53)
 _DEG_PER_DAY_RAD = np.radians(0.98560028)
 
 
-def tdb_minus_tt_s(tt1, tt2):
+def tdb_minus_tt_s(tt1: ArrayLike, tt2: ArrayLike) -> FloatOrArray:
     """TDB - TT (s) at the geocentre: 0.001657 sin g + 0.000014 sin 2g, g = 357.53 deg
     + 0.98560028 deg/day (JD - 2451545) (Explanatory Supplement to the Astronomical Almanac,
     1992, eq. 2.222-1; Moyer 1981). Error <= 50 us against ERFA dtdb (Fairhead & Bretagnon
@@ -113,7 +119,7 @@ class Series:
 
     __slots__ = ("coef", "ncoef", "t0", "span", "nsets")
 
-    def __init__(self, coef, t0, span):
+    def __init__(self, coef: ArrayLike, t0: float, span: float) -> None:
         self.coef = np.ascontiguousarray(coef, dtype=float)
         self.nsets, _, self.ncoef = self.coef.shape
         self.t0, self.span = float(t0), float(span)
@@ -182,16 +188,17 @@ def _cheb_numpy(ser: Series, tdb1, tdb2, scale, out, vscale=0.0, vel=None, facto
         gi = g.astype(np.intp)
         g_lo, g_hi = int(gi.min()), int(gi.max())
         few = (g_hi - g_lo + 1) * 256 <= b - a      # ~15 us per granule vs ~70 ns per epoch
-        c = None if few else np.take(ser.coef, gi, axis=0)          # (m, 3, nc)
-        for basis, dest in mats:
-            if few:
+        if few:
+            for basis, dest in mats:
                 res = np.empty((b - a, 3))
                 for k in range(g_lo, g_hi + 1):
                     sel = np.nonzero(gi == k)[0]
                     res[sel] = np.einsum("km,ak->ma", basis[:, sel], ser.coef[k])
-            else:
-                res = np.einsum("mak,km->ma", c, basis)
-            dest[a:b] = res
+                dest[a:b] = res
+        else:
+            c = np.take(ser.coef, gi, axis=0)                       # (m, 3, nc)
+            for basis, dest in mats:
+                dest[a:b] = np.einsum("mak,km->ma", c, basis)
         out[a:b] *= scale
         if add is not None:
             out[a:b] += factor * add[a:b]
@@ -220,8 +227,23 @@ def _cheb(ser: Series, tdb1, tdb2, scale, velocity, factor=0.0, add=None, add_v=
     return out, vel
 
 
-def geocentric(body: str, source: str, tdb1, tdb2, velocity: bool = False, memo=None,
-               backend: str | None = None):
+@overload
+def geocentric(body: str, source: str, tdb1: ArrayLike, tdb2: ArrayLike,
+               velocity: Literal[False] = False, memo: dict[Any, Any] | None = None,
+               backend: str | None = None) -> np.ndarray: ...
+@overload
+def geocentric(body: str, source: str, tdb1: ArrayLike, tdb2: ArrayLike,
+               velocity: Literal[True], memo: dict[Any, Any] | None = None,
+               backend: str | None = None) -> tuple[np.ndarray, np.ndarray]: ...
+@overload
+def geocentric(body: str, source: str, tdb1: ArrayLike, tdb2: ArrayLike, velocity: bool = False,
+               memo: dict[Any, Any] | None = None, backend: str | None = None
+               ) -> np.ndarray | tuple[np.ndarray, np.ndarray]: ...
+
+
+def geocentric(body: str, source: str, tdb1: ArrayLike, tdb2: ArrayLike, velocity: bool = False,
+               memo: dict[Any, Any] | None = None, backend: str | None = None
+               ) -> np.ndarray | tuple[np.ndarray, np.ndarray | None]:
     """Geocentric position (n, 3) m (and velocity (n, 3) m/s) of ``body`` at TDB (two-part).
 
     ``memo``: an optional dict (the Epoch's private cache) that keeps the geocentric Moon

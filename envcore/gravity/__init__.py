@@ -33,13 +33,19 @@ The epoch does not enter the Earth models (static fields, tide free: no solid-Ea
 """
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
+from typing import Any
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .. import constants as K
 from .. import rotation as rot
 from .._validate import as_vectors, first_index
 from ..errors import InputError, OutOfDomainError
 from ..registry import ModelInfo, Parameter, lookup, resolve
+from ..results import FloatOrArray
+from ..timescales import EpochLike
 from . import _simple, third_body
 from ._fields import SphericalHarmonicField, field_names, get_field, load_gfc, register_field
 from ._harmonics import evaluate as _sh_evaluate
@@ -259,7 +265,8 @@ def _evaluate(model, r_ecef_m, epoch, want_potential, options):
     return acc
 
 
-def acceleration(model, r_ecef_m, epoch=None, **options):
+def acceleration(model: str, r_ecef_m: ArrayLike, epoch: EpochLike | None = None,
+                 **options: Any) -> np.ndarray:
     """Acceleration (..., 3) in m/s^2, ECEF (ITRS) axes, of gravity ``model`` at ``r_ecef_m``.
 
     Gravitation only (no centrifugal term) unless ``centrifugal=True``, which adds
@@ -270,7 +277,8 @@ def acceleration(model, r_ecef_m, epoch=None, **options):
     return _evaluate(model, r_ecef_m, epoch, False, options)
 
 
-def potential(model, r_ecef_m, epoch=None, **options):
+def potential(model: str, r_ecef_m: ArrayLike, epoch: EpochLike | None = None,
+              **options: Any) -> FloatOrArray:
     """Potential U (...) in m^2/s^2 (sign convention a = grad U, U = GM/r for a point mass).
 
     Gravitational potential only unless ``centrifugal=True`` (then U + omega^2 (x^2+y^2)/2,
@@ -278,12 +286,14 @@ def potential(model, r_ecef_m, epoch=None, **options):
     return _evaluate(model, r_ecef_m, epoch, True, options)[1]
 
 
-def acceleration_and_potential(model, r_ecef_m, epoch=None, **options):
+def acceleration_and_potential(model: str, r_ecef_m: ArrayLike, epoch: EpochLike | None = None,
+                               **options: Any) -> tuple[np.ndarray, FloatOrArray]:
     """Both at once (one recursion for spherical harmonics). Centrifugal term off by default."""
     return _evaluate(model, r_ecef_m, epoch, True, options)
 
 
-def point_kernel(model: str, options: dict):
+def point_kernel(model: str, options: dict
+                 ) -> Callable[[Sequence[float]], np.ndarray | None] | None:
     """The one-position kernel of ``model`` with ``options``, built once: f((x, y, z)) -> the
     (3,) ECEF acceleration :func:`acceleration` gives (without its checks), or None at a
     position where :func:`acceleration` raises (inside the Earth, the centre). None (no
@@ -315,14 +325,16 @@ def point_kernel(model: str, options: dict):
         outside=None if model == "point" else (_A2, _B2, MIN_ALT_M))
 
 
-def total(model, r_ecef_m, epoch, ephemeris="analytic", **options):
+def total(model: str, r_ecef_m: ArrayLike, epoch: EpochLike, ephemeris: str = "analytic",
+          **options: Any) -> np.ndarray:
     """Earth model + Moon + Sun (the total gravity of Briese, Klöckner, Reiner 2017), ECEF,
     m/s^2. Gravitation only unless ``centrifugal=True``."""
     return acceleration(model, r_ecef_m, epoch, third_bodies=("sun", "moon"),
                         ephemeris=ephemeris, **options)
 
 
-def acceleration_eci(model, r_eci_m, epoch, rotation="iau2006", **options):
+def acceleration_eci(model: str, r_eci_m: ArrayLike, epoch: EpochLike, rotation: str = "iau2006",
+                     **options: Any) -> np.ndarray:
     """Gravitational acceleration (..., 3) m/s^2 in ECI (GCRS) axes at ECI positions: rotates
     to ECEF with ``envcore.rotation`` (``rotation`` = "iau2006" | "era"), evaluates, rotates
     back. The centrifugal term has no meaning in ECI and is refused."""

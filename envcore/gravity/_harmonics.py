@@ -208,17 +208,17 @@ def evaluate(field: SphericalHarmonicField, r_ecef_m: np.ndarray, n_max: int, m_
     if backend == "c":
         table, sect, jrows, kcols = _ctable(field, n_max, m_max, bool(potential))
         r = np.ascontiguousarray(r_ecef_m, dtype=float).reshape(-1, 3)
-        acc_out = np.empty(r.shape)
+        acc_out: np.ndarray = np.empty(r.shape)
         pot_out = np.empty(r.shape[0]) if potential else None
         _CK.sh_gravity(table, sect, jrows, kcols, field.radius_m, field.gm_m3_s2, r, acc_out,
                        pot_out)
         acc_out = acc_out.reshape(shape + (3,))
-        return (acc_out, pot_out.reshape(shape)) if potential else acc_out
+        return (acc_out, pot_out.reshape(shape)) if pot_out is not None else acc_out
     flat = r_ecef_m.reshape(-1, 3) / field.radius_m     # unit radius: R = 1 in the recursion
     cols, sect, jrows = _tables(field, n_max, m_max)
     n = flat.shape[0]
     acc_out = np.empty((n, 3))
-    pot_out = np.empty(n) if potential else None
+    pot_out = np.empty(n) if potential else None      # None exactly when not potential
     gm_r2 = field.gm_m3_s2 / field.radius_m ** 2
     for start in range(0, max(n, 1), chunk):
         stop = min(start + chunk, n)
@@ -231,9 +231,9 @@ def evaluate(field: SphericalHarmonicField, r_ecef_m: np.ndarray, n_max: int, m_
         acc_out[start:stop, 0] = gm_r2 * (a_sum + b_sum).real
         acc_out[start:stop, 1] = gm_r2 * (a_sum - b_sum).imag
         acc_out[start:stop, 2] = gm_r2 * c_sum.real
-        if potential:
+        if pot_out is not None:
             pot_out[start:stop] = field.gm_m3_s2 / field.radius_m * acc[3].real
     acc_out = acc_out.reshape(shape + (3,))
-    if potential:
+    if pot_out is not None:
         return acc_out, pot_out.reshape(shape)
     return acc_out

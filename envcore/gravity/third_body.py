@@ -22,12 +22,18 @@ of envcore.gravity).
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import Literal, overload
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .. import constants as K
 from .. import ephemeris
 from .._validate import as_vectors
 from ..errors import InputError
+from ..results import FloatOrArray
+from ..timescales import EpochLike
 
 GM = {"sun": K.GM_SUN_M3_S2, "moon": K.GM_MOON_M3_S2}
 
@@ -36,7 +42,19 @@ def _dot(a, b):
     return np.einsum("...i,...i->...", a, b)
 
 
-def tidal(r_m, s_m, gm_m3_s2: float, potential: bool = False):
+@overload
+def tidal(r_m: ArrayLike, s_m: ArrayLike, gm_m3_s2: float,
+          potential: Literal[False] = False) -> np.ndarray: ...
+@overload
+def tidal(r_m: ArrayLike, s_m: ArrayLike, gm_m3_s2: float,
+          potential: Literal[True]) -> tuple[np.ndarray, FloatOrArray]: ...
+@overload
+def tidal(r_m: ArrayLike, s_m: ArrayLike, gm_m3_s2: float,
+          potential: bool = False) -> np.ndarray | tuple[np.ndarray, FloatOrArray]: ...
+
+
+def tidal(r_m: ArrayLike, s_m: ArrayLike, gm_m3_s2: float,
+          potential: bool = False) -> np.ndarray | tuple[np.ndarray, FloatOrArray]:
     """Tidal acceleration (..., 3) m/s^2 of a body of ``gm_m3_s2`` at ``s_m`` on points ``r_m``
     (same axes, geocentric, metres), by the stable form above; with the potential if asked."""
     r = np.asarray(r_m, float)
@@ -56,7 +74,7 @@ def tidal(r_m, s_m, gm_m3_s2: float, potential: bool = False):
     return acc, pot
 
 
-def direct(r_m, s_m, gm_m3_s2: float):
+def direct(r_m: ArrayLike, s_m: ArrayLike, gm_m3_s2: float) -> np.ndarray:
     """The plain difference of the two point-mass terms (for checks; loses precision)."""
     r = np.asarray(r_m, float)
     s = np.asarray(s_m, float)
@@ -64,8 +82,23 @@ def direct(r_m, s_m, gm_m3_s2: float):
     return (gm_m3_s2 * (d / (_dot(d, d) ** 1.5)[..., None] - s / (_dot(s, s) ** 1.5)[..., None]))
 
 
-def acceleration(r_m, epoch, bodies=("sun", "moon"), source="analytic", frame="ecef",
-                 rotation="iau2006", potential: bool = False):
+@overload
+def acceleration(r_m: ArrayLike, epoch: EpochLike, bodies: str | Sequence[str] = ...,
+                 source: str = ..., frame: str = ..., rotation: str = ...,
+                 potential: Literal[False] = False) -> np.ndarray: ...
+@overload
+def acceleration(r_m: ArrayLike, epoch: EpochLike, bodies: str | Sequence[str] = ...,
+                 source: str = ..., frame: str = ..., rotation: str = ..., *,
+                 potential: Literal[True]) -> tuple[np.ndarray, np.ndarray]: ...
+@overload
+def acceleration(r_m: ArrayLike, epoch: EpochLike, bodies: str | Sequence[str] = ...,
+                 source: str = ..., frame: str = ..., rotation: str = ...,
+                 potential: bool = False) -> np.ndarray | tuple[np.ndarray, np.ndarray]: ...
+
+
+def acceleration(r_m: ArrayLike, epoch: EpochLike, bodies: str | Sequence[str] = ("sun", "moon"),
+                 source: str = "analytic", frame: str = "ecef", rotation: str = "iau2006",
+                 potential: bool = False) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     """Sum of the tidal accelerations (..., 3) m/s^2 of ``bodies`` on the points ``r_m``.
 
     ``frame``: "ecef" (r in ITRS, result in ITRS; default) or "eci" (GCRS). ``source``: the
@@ -74,8 +107,8 @@ def acceleration(r_m, epoch, bodies=("sun", "moon"), source="analytic", frame="e
     r = as_vectors(name, r_m)
     if isinstance(bodies, str):
         bodies = (bodies,)
-    acc = np.zeros(np.broadcast_shapes(r.shape, (3,)))
-    pot = np.zeros(acc.shape[:-1]) if potential else None
+    acc: np.ndarray = np.zeros(np.broadcast_shapes(r.shape, (3,)))
+    pot = np.zeros(acc.shape[:-1]) if potential else None     # None exactly when not potential
     for body in bodies:
         if body not in GM:
             raise InputError(f"third body must be 'sun' or 'moon'; got {body!r}",
@@ -86,11 +119,11 @@ def acceleration(r_m, epoch, bodies=("sun", "moon"), source="analytic", frame="e
         except ValueError:
             raise InputError(f"{name} of shape {r.shape} does not broadcast with the epochs "
                              f"of shape {np.shape(s)[:-1]}", field=name) from None
-        out = tidal(r, s, GM[body], potential)
-        if potential:
-            acc = acc + out[0]
-            pot = pot + out[1]
+        if pot is not None:
+            a_body, pot_body = tidal(r, s, GM[body], True)
+            acc = acc + a_body
+            pot = pot + pot_body
         else:
-            acc = acc + out
+            acc = acc + tidal(r, s, GM[body], False)
         del shape
-    return (acc, pot) if potential else acc
+    return (acc, pot) if pot is not None else acc
