@@ -24,8 +24,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cache, partial
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._chunks import usable_cores
 from .._validate import as_float_array, broadcast, check_latitude, check_range, first_index
@@ -33,9 +35,9 @@ from ..constants import WGS84_E2
 from ..errors import DataUnavailableError, InputError, OutOfDomainError
 from ..geodesy import _sincos_deg
 from ..registry import ModelInfo, Parameter, lookup
-from ..results import ResultMixin
+from ..results import FloatOrArray, ResultMixin
 from ..rotation import itrs_to_gcrs_matrix
-from ..timescales import Epoch
+from ..timescales import Epoch, EpochLike
 from . import _synthesis as _synth
 from ._coefficients import FILES, SPAN_YEARS, WMMCoefficients, load
 
@@ -54,26 +56,26 @@ class MagneticField(ResultMixin):
     inclination positive down, declination and grid variation positive east of true / grid
     north. Rates are the WMM secular variation, per (Julian) year.
     """
-    north_nT: np.ndarray
-    east_nT: np.ndarray
-    down_nT: np.ndarray
-    horizontal_nT: np.ndarray
-    total_nT: np.ndarray
-    inclination_deg: np.ndarray
-    declination_deg: np.ndarray
-    grid_variation_deg: np.ndarray
-    north_rate_nT_yr: np.ndarray | None
-    east_rate_nT_yr: np.ndarray | None
-    down_rate_nT_yr: np.ndarray | None
-    horizontal_rate_nT_yr: np.ndarray | None
-    total_rate_nT_yr: np.ndarray | None
-    inclination_rate_deg_yr: np.ndarray | None
-    declination_rate_deg_yr: np.ndarray | None
+    north_nT: FloatOrArray
+    east_nT: FloatOrArray
+    down_nT: FloatOrArray
+    horizontal_nT: FloatOrArray
+    total_nT: FloatOrArray
+    inclination_deg: FloatOrArray
+    declination_deg: FloatOrArray
+    grid_variation_deg: FloatOrArray
+    north_rate_nT_yr: FloatOrArray | None
+    east_rate_nT_yr: FloatOrArray | None
+    down_rate_nT_yr: FloatOrArray | None
+    horizontal_rate_nT_yr: FloatOrArray | None
+    total_rate_nT_yr: FloatOrArray | None
+    inclination_rate_deg_yr: FloatOrArray | None
+    declination_rate_deg_yr: FloatOrArray | None
     b_ned_nT: np.ndarray
     b_ecef_nT: np.ndarray
     b_eci_nT: np.ndarray | None
-    decimal_year: np.ndarray
-    model: object                      # model name, or an array of names when "wmm" mixed them
+    decimal_year: FloatOrArray
+    model: str | np.ndarray            # model name, or an array of names when "wmm" mixed them
 
 
 def coefficients(model: str) -> WMMCoefficients:
@@ -83,7 +85,7 @@ def coefficients(model: str) -> WMMCoefficients:
     return load(model)
 
 
-def model_for_year(decimal_year, allow_extrapolation: bool = False) -> np.ndarray:
+def model_for_year(decimal_year: ArrayLike, allow_extrapolation: bool = False) -> np.ndarray:
     """Name of the WMM whose span contains each decimal year (array of str)."""
     years = np.asarray(decimal_year, dtype=float)
     names = sorted(FILES, key=lambda k: load(k).epoch_year)
@@ -153,9 +155,10 @@ def _epoch_from_years(years: np.ndarray) -> Epoch:
     return start + (years - y) * (end - start)
 
 
-def field(model: str = "wmm", lat_deg=0.0, lon_deg=0.0, alt_m=0.0, epoch=None, *,
-          decimal_year=None, allow_extrapolation: bool = False, secular_variation: bool = True,
-          rotation: str | None = "iau2006") -> MagneticField:
+def field(model: str = "wmm", lat_deg: ArrayLike = 0.0, lon_deg: ArrayLike = 0.0,
+          alt_m: ArrayLike = 0.0, epoch: EpochLike | None = None, *,
+          decimal_year: ArrayLike | None = None, allow_extrapolation: bool = False,
+          secular_variation: bool = True, rotation: str | None = "iau2006") -> MagneticField:
     """The WMM main field at geodetic points.
 
     Parameters
@@ -201,13 +204,15 @@ def field(model: str = "wmm", lat_deg=0.0, lon_deg=0.0, alt_m=0.0, epoch=None, *
     res = _evaluate_split(model if names is None else names.ravel(), flat,
                           scalar_year=years.ndim == 0, with_rates=secular_variation,
                           rot=m if m is not None and m.ndim == 2 else None)
-    out = {k: _scalar(res[k].reshape(shape)) if k in res else None for k in _ELEMENTS + _RATES}
+    out: dict[str, Any] = {k: _scalar(res[k].reshape(shape)) if k in res else None
+                           for k in _ELEMENTS + _RATES}
     b_ecef = res["b_ecef_nT"].reshape(shape + (3,))
     b_eci = None
     if "b_eci_nT" in res:                      # one epoch, rotated by the compiled kernel
         b_eci = res["b_eci_nT"].reshape(shape + (3,))
     elif m is not None:
         b_eci = np.einsum("...ij,...j->...i", m, b_ecef)
+    model_out: str | np.ndarray
     if names is None:
         model_out = model
     else:
@@ -243,10 +248,11 @@ class PointField:
     They are kept for the last decimal year asked (a flight asks for nearby epochs; forming
     them again costs ~3 us, the synthesis and the elements ~3 us)."""
 
-    def __init__(self, model: str, secular_variation: bool = True):
+    def __init__(self, model: str, secular_variation: bool = True) -> None:
         self.model = model
         self.rates = bool(secular_variation)
-        self._last = None               # (name, decimal year, g and h sets): immutable
+        # (name, decimal year, g and h sets): immutable
+        self._last: tuple[str, float, np.ndarray] | None = None
         self._ck = _synth._CK if _synth.BACKEND == "c" else None
         self._names = sorted(FILES, key=lambda k: load(k).epoch_year)
 
@@ -276,7 +282,8 @@ class PointField:
         return c.epoch_year, c.span, base, rate
 
     def __call__(self, lat_deg: float, lon_deg: float, alt_m: float, decimal_year: float,
-                 rot=None, allow_extrapolation: bool = False):
+                 rot: np.ndarray | None = None,
+                 allow_extrapolation: bool = False) -> MagneticField | None:
         ck = self._ck
         if ck is None or not -90.0 <= lat_deg <= 90.0:
             return None

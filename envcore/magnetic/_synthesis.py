@@ -47,6 +47,7 @@ from __future__ import annotations
 
 from fractions import Fraction
 from math import comb, factorial, sqrt
+from typing import Any
 
 import numpy as np
 
@@ -93,7 +94,7 @@ def _legendre_polys():
 _Q, _R, _DQ = _legendre_polys()
 
 
-_CONTROLLER = []
+_CONTROLLER: list[Any] = []      # [threadpoolctl's ThreadpoolController or None], once
 
 
 def _one_blas_thread():
@@ -188,7 +189,7 @@ class NumpySynthesis:
         calling ``post(start, stop, chunk_result)`` on each chunk (while it is in cache)."""
         n = sphi.shape[0]
         full = np.empty((self.nsets, 3, n)) if post is None else None
-        workspaces = {}
+        workspaces: dict[int, dict[str, Any]] = {}
         with _one_blas_thread():
             self._run(sphi, cphi, slam, clam, h_m, chunk, post, full, workspaces, n)
         return full
@@ -314,7 +315,7 @@ class CSynthesis:
         return None
 
 
-BACKENDS = {"numpy": NumpySynthesis}
+BACKENDS: dict[str, type[NumpySynthesis] | type[CSynthesis]] = {"numpy": NumpySynthesis}
 if _CK is not None:
     BACKENDS["c"] = CSynthesis
 BACKEND = "c" if _CK is not None else "numpy"

@@ -26,11 +26,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._validate import as_float_array, as_vectors, check_range, first_index, scalar_out
 from ..constants import WGS84_GM_M3_S2
 from ..errors import InputError, OutOfDomainError
-from ..results import ResultMixin
+from ..results import FloatOrArray, ResultMixin
 
 E_CIRCULAR = 1e-11          # below: circular (position error of the convention < 1e-11 a)
 SIN_I_EQUATORIAL = 1e-11    # below: equatorial
@@ -40,14 +41,14 @@ _NEWTON_ITERATIONS = 50
 
 @dataclass(frozen=True)
 class KeplerElements(ResultMixin):
-    a_m: np.ndarray
-    e: np.ndarray
-    i_rad: np.ndarray
-    raan_rad: np.ndarray
-    argp_rad: np.ndarray
-    nu_rad: np.ndarray
+    a_m: FloatOrArray
+    e: FloatOrArray
+    i_rad: FloatOrArray
+    raan_rad: FloatOrArray
+    argp_rad: FloatOrArray
+    nu_rad: FloatOrArray
 
-    def to_state(self, gm_m3_s2: float = WGS84_GM_M3_S2):
+    def to_state(self, gm_m3_s2: float = WGS84_GM_M3_S2) -> tuple[np.ndarray, np.ndarray]:
         """(r_m, v_m_s) of these elements: :func:`elements_to_state`."""
         return elements_to_state(self.a_m, self.e, self.i_rad, self.raan_rad, self.argp_rad,
                                  self.nu_rad, gm_m3_s2)
@@ -75,7 +76,8 @@ def _where_bad(mask) -> str:
     return "" if idx is None else f" at index {idx}"
 
 
-def state_to_elements(r_m, v_m_s, gm_m3_s2: float = WGS84_GM_M3_S2) -> KeplerElements:
+def state_to_elements(r_m: ArrayLike, v_m_s: ArrayLike,
+                      gm_m3_s2: float = WGS84_GM_M3_S2) -> KeplerElements:
     """Kepler elements of Cartesian states r (..., 3) m and v (..., 3) m/s (Vallado Alg. 9)."""
     gm = _gm(gm_m3_s2)
     r = as_vectors("r_m", r_m)
@@ -120,8 +122,9 @@ def state_to_elements(r_m, v_m_s, gm_m3_s2: float = WGS84_GM_M3_S2) -> KeplerEle
                           scalar_out(argp), scalar_out(nu))
 
 
-def elements_to_state(a_m, e, i_rad, raan_rad, argp_rad, nu_rad,
-                      gm_m3_s2: float = WGS84_GM_M3_S2):
+def elements_to_state(a_m: ArrayLike, e: ArrayLike, i_rad: ArrayLike, raan_rad: ArrayLike,
+                      argp_rad: ArrayLike, nu_rad: ArrayLike,
+                      gm_m3_s2: float = WGS84_GM_M3_S2) -> tuple[np.ndarray, np.ndarray]:
     """Cartesian state (r_m (..., 3), v_m_s (..., 3)) of Kepler elements (Vallado Alg. 10).
 
     Ellipses need a_m > 0 and 0 <= e < 1, hyperbolas a_m < 0, e > 1 and 1 + e cos(nu) > 0."""
@@ -181,7 +184,7 @@ def _anomaly_inputs(name, angle, e):
                          f"{ecc.shape}", field=name) from None
 
 
-def true_to_eccentric_anomaly(nu_rad, e):
+def true_to_eccentric_anomaly(nu_rad: ArrayLike, e: ArrayLike) -> FloatOrArray:
     """Eccentric anomaly E (ellipse) or hyperbolic anomaly H (e > 1) of the true anomaly."""
     nu, ecc = _anomaly_inputs("nu_rad", nu_rad, e)
     ell = ecc < 1.0
@@ -198,7 +201,7 @@ def true_to_eccentric_anomaly(nu_rad, e):
     return scalar_out(np.where(ell, big_e, big_h))
 
 
-def eccentric_to_true_anomaly(ecc_anomaly_rad, e):
+def eccentric_to_true_anomaly(ecc_anomaly_rad: ArrayLike, e: ArrayLike) -> FloatOrArray:
     """True anomaly of the eccentric anomaly E (e < 1) or hyperbolic anomaly H (e > 1)."""
     big, ecc = _anomaly_inputs("ecc_anomaly_rad", ecc_anomaly_rad, e)
     ell = ecc < 1.0
@@ -209,14 +212,14 @@ def eccentric_to_true_anomaly(ecc_anomaly_rad, e):
     return scalar_out(np.where(ell, nu_e, nu_h))
 
 
-def eccentric_to_mean_anomaly(ecc_anomaly_rad, e):
+def eccentric_to_mean_anomaly(ecc_anomaly_rad: ArrayLike, e: ArrayLike) -> FloatOrArray:
     """Kepler's equation: M = E - e sin E (e < 1), M = e sinh H - H (e > 1)."""
     big, ecc = _anomaly_inputs("ecc_anomaly_rad", ecc_anomaly_rad, e)
     return scalar_out(np.where(ecc < 1.0, big - ecc * np.sin(big),
                                ecc * np.sinh(np.where(ecc < 1.0, 0.0, big)) - big))
 
 
-def mean_to_eccentric_anomaly(mean_anomaly_rad, e):
+def mean_to_eccentric_anomaly(mean_anomaly_rad: ArrayLike, e: ArrayLike) -> FloatOrArray:
     """Solve Kepler's equation for E (e < 1) or H (e > 1) by Newton's method (Vallado Alg. 2
     and 4), vectorised, to ~1e-15 rad. The start is on the far side of the root (E0 = pi sign M
     after reducing M to [-pi, pi]; H0 = asinh(M / (e - 1))), where both equations are convex,
@@ -238,12 +241,12 @@ def mean_to_eccentric_anomaly(mean_anomaly_rad, e):
     return scalar_out(x + _TWO_PI * turns)
 
 
-def true_to_mean_anomaly(nu_rad, e):
+def true_to_mean_anomaly(nu_rad: ArrayLike, e: ArrayLike) -> FloatOrArray:
     """Mean anomaly of the true anomaly (nu in [0, 2 pi) gives M in [0, 2 pi) for ellipses)."""
     return eccentric_to_mean_anomaly(true_to_eccentric_anomaly(nu_rad, e), e)
 
 
-def mean_to_true_anomaly(mean_anomaly_rad, e):
+def mean_to_true_anomaly(mean_anomaly_rad: ArrayLike, e: ArrayLike) -> FloatOrArray:
     """True anomaly (rad, [0, 2 pi)) of the mean anomaly."""
     nu = np.asarray(eccentric_to_true_anomaly(mean_to_eccentric_anomaly(mean_anomaly_rad, e), e))
     return scalar_out(np.mod(nu, _TWO_PI))

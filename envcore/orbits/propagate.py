@@ -25,9 +25,12 @@ progress bar follows a long run (shown after 2 s); the steps' dense outputs are 
 """
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .. import atmosphere
 from .. import ephemeris as eph
@@ -40,8 +43,12 @@ from ..errors import InputError
 from ..geodesy import ecef_to_geodetic
 from ..gravity.third_body import tidal
 from ..registry import lookup
+from ..results import FloatOrArray
 from ..rotation import era_rad, gcrs_to_itrs_matrix
-from ..timescales import Epoch
+from ..timescales import Epoch, EpochLike
+
+if TYPE_CHECKING:
+    from scipy.integrate import OdeSolution
 
 _NODE_S = 600.0
 _OMEGA = np.array([0.0, 0.0, EARTH_ROTATION_RATE_RAD_S])
@@ -141,7 +148,7 @@ class ForceModel:
         if self.srp is not None:
             o = self.srp
             sun = tab.bodies["sun"](t)
-            chi = 1.0
+            chi: FloatOrArray = 1.0
             if o.get("shadow", "conical") is not None:
                 chi = shadow.factor(r, model=o.get("shadow", "conical"),
                                     occulters=o.get("occulters", ("earth", "moon")),
@@ -169,10 +176,10 @@ class Trajectory:
     t_s: np.ndarray              # step times, s since epoch0
     r_eci_m: np.ndarray          # (nsteps, 3) GCRS
     v_eci_m_s: np.ndarray
-    solution: object             # scipy.integrate.OdeSolution
+    solution: OdeSolution
     nfev: int
 
-    def state(self, t):
+    def state(self, t: Epoch | ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """(r (..., 3) m, v (..., 3) m/s) in GCRS at ``t`` (s since epoch0, or an Epoch)."""
         if isinstance(t, Epoch):
             t = np.asarray(t - self.epoch0, float)
@@ -186,11 +193,12 @@ class Trajectory:
         return y[..., :3], y[..., 3:]
 
 
-def propagate(r0_eci_m, v0_eci_m_s, epoch0, duration_s: float, *, gravity: str = "j2",
-              gravity_options: dict | None = None, third_bodies=(),
-              ephemeris: str = "analytic", drag: dict | None = None, srp: dict | None = None,
-              rotation: str = "iau2006", rtol: float = 1e-10, atol_m: float = 1e-4,
-              max_step_s: float = np.inf, progress: bool | None = None) -> Trajectory:
+def propagate(r0_eci_m: ArrayLike, v0_eci_m_s: ArrayLike, epoch0: EpochLike, duration_s: float, *,
+              gravity: str = "j2", gravity_options: dict | None = None,
+              third_bodies: Iterable[str] = (), ephemeris: str = "analytic",
+              drag: dict | None = None, srp: dict | None = None, rotation: str = "iau2006",
+              rtol: float = 1e-10, atol_m: float = 1e-4, max_step_s: float = np.inf,
+              progress: bool | None = None) -> Trajectory:
     """Propagate one GCRS state for ``duration_s`` seconds (negative: backwards).
 
     ``gravity`` with ``gravity_options`` as for ``envcore.gravity.acceleration`` (e.g.
@@ -225,7 +233,7 @@ def propagate(r0_eci_m, v0_eci_m_s, epoch0, duration_s: float, *, gravity: str =
     from tqdm.auto import tqdm
     bar = tqdm(total=abs(dur), unit="s", delay=2.0, disable=progress is False,
                desc="propagate", leave=False) if progress is not False else None
-    if progress:
+    if progress and bar is not None:            # a bar exists whenever progress is asked
         bar.refresh()
     try:
         while solver.status == "running":

@@ -21,16 +21,22 @@ the settings of the published verification output (SGP4-VER.TLE / tcppver.out).
 """
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, TypeAlias
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._validate import as_float_array
 from ..constants import EARTH_ROTATION_RATE_RAD_S
 from ..errors import InputError
 from ..results import ResultMixin
 from ..rotation import itrs_to_gcrs
-from ..timescales import Epoch
+from ..timescales import Epoch, EpochLike
+
+if TYPE_CHECKING:
+    from sgp4.api import Satrec
 
 FRAMES = ("teme", "itrs", "gcrs")
 _KM = 1000.0
@@ -44,7 +50,7 @@ class TLE:
     line2: str
     satnum: int
     epoch: Epoch                 # UTC epoch of the elements
-    satrec: object               # sgp4.api.Satrec
+    satrec: Satrec
 
     @property
     def inclination_deg(self) -> float:
@@ -140,15 +146,19 @@ class TLEState(ResultMixin):
 class TLESet:
     """Satellites held together for fast SGP4 (one ``sgp4.api.SatrecArray``)."""
 
-    def __init__(self, tles):
+    def __init__(self, tles: TLE | Iterable[TLE]) -> None:
         from sgp4.api import SatrecArray
         self.tles = [tles] if isinstance(tles, TLE) else list(tles)
         if not self.tles:
             raise InputError("no TLE given", field="tles")
         self.array = SatrecArray([t.satrec for t in self.tles])
 
-    def __len__(self):
+    def __len__(self) -> int:
         return len(self.tles)
+
+
+TLEs: TypeAlias = "TLE | Iterable[TLE] | TLESet"
+"""One TLE, several (a list), or a :class:`TLESet`."""
 
 
 def _as_set(tles) -> TLESet:
@@ -162,7 +172,7 @@ def _teme(tset: TLESet, jd1, jd2):
     return e, r, v
 
 
-def propagate(tles, t, frame: str = "gcrs", rotation: str = "iau2006") -> TLEState:
+def propagate(tles: TLEs, t: EpochLike, frame: str = "gcrs", rotation: str = "iau2006") -> TLEState:
     """SGP4 states of ``tles`` (TLE, list of TLE or TLESet) at the epochs ``t`` (scalar or 1-d).
 
     ``frame``: "teme" (SGP4's own), "itrs" (ECEF) or "gcrs" (ECI, through ``rotation``)."""
@@ -192,7 +202,7 @@ def propagate(tles, t, frame: str = "gcrs", rotation: str = "iau2006") -> TLESta
     return TLEState(r_m=r, v_m_s=v, error_code=e, frame=frame)
 
 
-def propagate_minutes(tles, tsince_min) -> TLEState:
+def propagate_minutes(tles: TLEs, tsince_min: ArrayLike) -> TLEState:
     """SGP4 TEME states at minutes since each TLE's own epoch (SGP4's native time argument),
     arrays (nsat, ntime, 3); the same minutes for every satellite."""
     tset = _as_set(tles)
@@ -211,7 +221,8 @@ def propagate_minutes(tles, tsince_min) -> TLEState:
                     frame="teme")
 
 
-def teme_to_itrs(r_teme_m, v_teme_m_s, t):
+def teme_to_itrs(r_teme_m: ArrayLike, v_teme_m_s: ArrayLike,
+                 t: EpochLike) -> tuple[np.ndarray, np.ndarray]:
     """TEME -> ITRS (Vallado et al. 2006): GMST82 about z, Earth rate, polar motion.
 
     ``t``: epochs broadcasting with the leading axes of r (e.g. (ntime,) for (nsat, ntime, 3))."""

@@ -18,11 +18,13 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._validate import as_float_array, broadcast_shape, check_latitude, scalar_out
 from ..errors import InputError
 from ..registry import ModelInfo, Parameter, lookup, resolve
 from ..results import ResultMixin
+from ..timescales import EpochLike
 from . import mean
 from .dryden import (
     DrydenParameters,
@@ -49,18 +51,18 @@ class WindState(ResultMixin):
     model: str = ""
 
     @property
-    def north_m_s(self):
+    def north_m_s(self) -> np.ndarray:
         return np.asarray(self.wind_ned_m_s)[..., 0]
 
     @property
-    def east_m_s(self):
+    def east_m_s(self) -> np.ndarray:
         return np.asarray(self.wind_ned_m_s)[..., 1]
 
     @property
-    def down_m_s(self):
+    def down_m_s(self) -> np.ndarray:
         return np.asarray(self.wind_ned_m_s)[..., 2]
 
-    def __getitem__(self, key):
+    def __getitem__(self, key: Any) -> WindState:
         return WindState(np.asarray(self.wind_ned_m_s)[key], np.asarray(self.speed_m_s)[key],
                          np.asarray(self.direction_from_deg)[key], self.model)
 
@@ -133,7 +135,8 @@ TURBULENCE = {
 }
 
 
-def evaluate(model: str, alt_m, lat_deg=0.0, lon_deg=0.0, epoch=None, **options) -> WindState:
+def evaluate(model: str, alt_m: ArrayLike, lat_deg: ArrayLike = 0.0, lon_deg: ArrayLike = 0.0,
+             epoch: EpochLike | None = None, **options: Any) -> WindState:
     """The mean wind of ``model`` at altitude ``alt_m`` (m); inputs broadcast, scalar in,
     scalar out (``wind_ned_m_s`` then has shape (3,))."""
     resolve(lookup(MODELS, model, "wind"), options, domain="wind",

@@ -48,11 +48,12 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._validate import as_float_array, check_range, scalar_out
 from ..constants import FT_M
 from ..errors import InputError
-from ..results import ResultMixin
+from ..results import FloatOrArray, ResultMixin
 
 KT_M_S = 1852.0 / 3600.0
 SQRT3 = math.sqrt(3.0)
@@ -100,7 +101,7 @@ class TurbulenceState(ResultMixin):
     q_rad_s: Any
     r_rad_s: Any
 
-    def ned_m_s(self, v_air_ned_m_s):
+    def ned_m_s(self, v_air_ned_m_s: ArrayLike) -> np.ndarray:
         """The gust velocity in NED, given the air-relative velocity in NED (..., 3): x along
         it, y horizontal to the right (east for a vertical climb), z completing (down-ish)."""
         va = np.asarray(v_air_ned_m_s, dtype=np.float64)
@@ -147,8 +148,9 @@ def _high_sigma_ft_s(h_ft, poe):
     return rows[j] + f * (rows[j + 1] - rows[j])
 
 
-def mil_parameters(height_m, intensity="moderate", *, probability_of_exceedance=None,
-                   wind20_m_s=None) -> DrydenParameters:
+def mil_parameters(height_m: ArrayLike, intensity: str = "moderate", *,
+                   probability_of_exceedance: float | None = None,
+                   wind20_m_s: float | None = None) -> DrydenParameters:
     """Dryden intensities and scale lengths at heights above ground ``height_m`` (m)."""
     hm = as_float_array("height_m", height_m)
     shape = hm.shape
@@ -177,7 +179,8 @@ def _scales(h_ft, sw_low_ft_s, s_high_ft_s, xp):
     return su, sw, lu, lw
 
 
-def dryden_psd(omega_rad_s, airspeed_m_s, params: DrydenParameters, wingspan_m):
+def dryden_psd(omega_rad_s: ArrayLike, airspeed_m_s: float, params: DrydenParameters,
+               wingspan_m: float) -> dict[str, np.ndarray]:
     """The analytic one-sided temporal spectra {u, v, w, p, q, r}(omega) (units^2 per rad/s)."""
     w = np.asarray(omega_rad_s, dtype=np.float64)
     v = float(airspeed_m_s)
@@ -199,7 +202,7 @@ def dryden_psd(omega_rad_s, airspeed_m_s, params: DrydenParameters, wingspan_m):
     return {"u": pu, "v": pv, "w": pw, "p": pp, "q": pq, "r": pr}
 
 
-def sigma_p(params: DrydenParameters, wingspan_m):
+def sigma_p(params: DrydenParameters, wingspan_m: float) -> FloatOrArray:
     """RMS roll-rate gust (rad/s): sigma_w^2 0.1 pi^2 (pi L_w/(4b))^(1/3) / (b L_w), the
     integral of Phi_p."""
     lw = np.asarray(params.length_w_m, dtype=np.float64)
@@ -367,8 +370,9 @@ class DrydenTurbulence:
     vehicle at constant conditions quickly (the same samples as n calls of step)."""
 
     def __init__(self, n_vehicles: int = 1, *, dt_s: float = 0.01, seed: int = 0,
-                 intensity: str = "moderate", probability_of_exceedance=None,
-                 wind20_m_s=None, wingspan_m: float = 10.0, ground_alt_m: float = 0.0):
+                 intensity: str = "moderate", probability_of_exceedance: float | None = None,
+                 wind20_m_s: float | None = None, wingspan_m: float = 10.0,
+                 ground_alt_m: float = 0.0) -> None:
         if not isinstance(n_vehicles, (int, np.integer)) or n_vehicles < 0:
             raise InputError(f"n_vehicles must be an integer >= 0; got {n_vehicles!r}",
                              field="n_vehicles")
@@ -417,7 +421,7 @@ class DrydenTurbulence:
         self._started = np.append(self._started, False)
         return i
 
-    def reset(self, vehicles=None) -> None:
+    def reset(self, vehicles: ArrayLike | None = None) -> None:
         """Restart the chosen vehicles' streams from the seed (the same records again)."""
         for i in self._indices(vehicles):
             self._gens[i] = self._generator(int(i))
@@ -460,7 +464,7 @@ class DrydenTurbulence:
         return out
 
     # ------------------------------------------------------------------ filters
-    def parameters(self, alt_m) -> DrydenParameters:
+    def parameters(self, alt_m: ArrayLike) -> DrydenParameters:
         """Intensities and scale lengths at altitude(s) ``alt_m`` (m, above ground_alt_m)."""
         return mil_parameters(np.asarray(alt_m) - self.ground_alt_m, self.intensity,
                               probability_of_exceedance=self.probability_of_exceedance,
@@ -538,18 +542,21 @@ class DrydenTurbulence:
         self._x[i] = new
         return TurbulenceState(*_outputs(new, out))
 
-    def step(self, alt_m, airspeed_m_s, vehicles=None) -> TurbulenceState:
+    def step(self, alt_m: ArrayLike, airspeed_m_s: ArrayLike,
+             vehicles: ArrayLike | None = None) -> TurbulenceState:
         """Advance ``vehicles`` (an index, indices, or None = all) by dt_s at height ``alt_m``
         (m, above ground_alt_m) and true airspeed ``airspeed_m_s`` (clamped to >= 1 m/s);
         returns their gusts (floats for a single integer index)."""
         single = isinstance(vehicles, (int, np.integer))
         if single and np.ndim(alt_m) == 0 and np.ndim(airspeed_m_s) == 0:
             i = int(self._indices(vehicles)[0])
-            alt, vel = float(alt_m), float(airspeed_m_s)
+            # both are 0-d here (np.ndim checked), which the ArrayLike annotation cannot say
+            alt, vel = float(alt_m), float(airspeed_m_s)  # type: ignore[arg-type]
             if not math.isfinite(alt):
-                raise InputError(f"alt_m must be finite; got {alt_m}", field="alt_m")
+                raise InputError(f"alt_m must be finite; got {alt_m!s}", field="alt_m")
             if not math.isfinite(vel) or vel < 0:
-                raise InputError(f"airspeed_m_s must be within [0, inf]; got {airspeed_m_s:g}",
+                raise InputError(f"airspeed_m_s must be within [0, inf]; got "
+                                 f"{airspeed_m_s:g}",  # type: ignore[str-bytes-safe]
                                  field="airspeed_m_s", valid_range=(0.0, None))
             return self._step_one(i, alt, max(vel, MIN_AIRSPEED_M_S))
         idx = self._indices(vehicles)
@@ -564,7 +571,8 @@ class DrydenTurbulence:
             return TurbulenceState(*(scalar_out(r[0]) for r in res))
         return TurbulenceState(*res)
 
-    def record(self, n_steps: int, alt_m, airspeed_m_s, vehicle: int = 0) -> TurbulenceState:
+    def record(self, n_steps: int, alt_m: ArrayLike, airspeed_m_s: ArrayLike,
+               vehicle: int = 0) -> TurbulenceState:
         """``n_steps`` consecutive steps of one vehicle at constant height and airspeed, fast
         (the recursions run in scipy.signal.lfilter): the same samples, to rounding, as n_steps
         calls of step(), and the stream continues where it ends."""

@@ -12,12 +12,15 @@ gradient distance d_m).
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._validate import as_float_array, scalar_out
 from ..errors import InputError
+from ..results import FloatOrArray
 
 
-def discrete_gust(distance_m, amplitude_m_s, length_m, start_m=0.0, shape: str = "ramp"):
+def discrete_gust(distance_m: ArrayLike, amplitude_m_s: ArrayLike, length_m: ArrayLike,
+                  start_m: ArrayLike = 0.0, shape: str = "ramp") -> FloatOrArray:
     """The 1-cosine gust velocity (m/s) at ``distance_m`` along the flight path.
 
     Everything broadcasts: give ``amplitude_m_s`` and ``length_m`` shape (..., 3) for a gust
@@ -38,8 +41,9 @@ def discrete_gust(distance_m, amplitude_m_s, length_m, start_m=0.0, shape: str =
     return scalar_out(0.5 * vm * (1.0 - np.cos(np.pi * xi / dm)))
 
 
-def discrete_gust_time(t_s, airspeed_m_s, amplitude_m_s, length_m, start_s=0.0,
-                       shape: str = "ramp"):
+def discrete_gust_time(t_s: ArrayLike, airspeed_m_s: ArrayLike, amplitude_m_s: ArrayLike,
+                       length_m: ArrayLike, start_s: ArrayLike = 0.0,
+                       shape: str = "ramp") -> FloatOrArray:
     """The same gust met at constant ``airspeed_m_s`` from time ``start_s``: x = V (t - t0)."""
     t = as_float_array("t_s", t_s) - as_float_array("start_s", start_s)
     v = as_float_array("airspeed_m_s", airspeed_m_s)

@@ -8,11 +8,19 @@ towards the east, wind_ned = (-V cos psi, -V sin psi, 0).
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import TypeAlias, overload
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._validate import as_float_array
 from ..errors import InputError, OutOfDomainError
+from ..results import FloatOrArray
+
+NED: TypeAlias = tuple[np.ndarray, np.ndarray, np.ndarray]
+"""(north, east, down) wind components (m/s), one array each."""
+WindNodes: TypeAlias = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+"""Checked wind-table nodes: (alt_m, north_m_s, east_m_s, down_m_s) arrays of one length."""
 
 MAX_ROWS = 10000
 
@@ -28,19 +36,29 @@ def _number(name, value, *, positive=False, nonneg=False):
     return v
 
 
-def from_direction(speed, direction_from_deg):
+@overload
+def from_direction(speed: float, direction_from_deg: float) -> tuple[float, float]: ...
+@overload
+def from_direction(speed: np.ndarray,
+                   direction_from_deg: ArrayLike) -> tuple[np.ndarray, np.ndarray]: ...
+
+
+def from_direction(speed: FloatOrArray,
+                   direction_from_deg: ArrayLike) -> tuple[FloatOrArray, FloatOrArray]:
     """(north, east) components of a horizontal wind of ``speed`` from ``direction_from_deg``."""
     psi = np.radians(direction_from_deg)
     return -speed * np.cos(psi), -speed * np.sin(psi)
 
 
-def compute_none(alt_m):
+def compute_none(alt_m: np.ndarray) -> NED:
     z = np.zeros_like(alt_m)
     return z, z, z
 
 
-def compute_constant(alt_m, north_m_s=None, east_m_s=None, down_m_s=0.0, speed_m_s=None,
-                     direction_from_deg=None):
+def compute_constant(alt_m: np.ndarray, north_m_s: float | None = None,
+                     east_m_s: float | None = None, down_m_s: float = 0.0,
+                     speed_m_s: float | None = None,
+                     direction_from_deg: float | None = None) -> NED:
     """The same wind everywhere: NED components, or a horizontal speed and direction."""
     if speed_m_s is not None or direction_from_deg is not None:
         if north_m_s is not None or east_m_s is not None:
@@ -57,8 +75,9 @@ def compute_constant(alt_m, north_m_s=None, east_m_s=None, down_m_s=0.0, speed_m
     return (np.full(alt_m.shape, n), np.full(alt_m.shape, e), np.full(alt_m.shape, d))
 
 
-def compute_log_profile(alt_m, speed_ref_m_s=5.0, height_ref_m=10.0, roughness_m=0.03,
-                        direction_from_deg=270.0, ground_alt_m=0.0, height_max_m=None):
+def compute_log_profile(alt_m: np.ndarray, speed_ref_m_s: float = 5.0, height_ref_m: float = 10.0,
+                        roughness_m: float = 0.03, direction_from_deg: float = 270.0,
+                        ground_alt_m: float = 0.0, height_max_m: float | None = None) -> NED:
     """Logarithmic mean-wind profile of the neutral surface layer:
 
         V(h) = V_ref ln(h / z0) / ln(h_ref / z0)   for h > z0,   0 for h <= z0,
@@ -88,7 +107,7 @@ def compute_log_profile(alt_m, speed_ref_m_s=5.0, height_ref_m=10.0, roughness_m
     return n, e, np.zeros_like(h)
 
 
-def parse_table(table):
+def parse_table(table: Mapping[str, ArrayLike | None]) -> WindNodes:
     """Checked (alt, north, east, down) nodes of a wind table: ``alt_m`` (strictly increasing)
     with ``north_m_s``, ``east_m_s`` (, ``down_m_s``) or ``speed_m_s``, ``direction_from_deg``."""
     if not isinstance(table, Mapping):
@@ -142,7 +161,7 @@ def parse_table(table):
     return alt, n, e, col("down_m_s", 0.0)
 
 
-def compute_table(alt_m, nodes, outside="hold"):
+def compute_table(alt_m: np.ndarray, nodes: WindNodes, outside: str = "hold") -> NED:
     """Linear interpolation of the NED components (so that directions never wrap the wrong way
     round). Outside the table: ``hold`` the end rows (default), ``zero``, or ``error``."""
     alt, n, e, d = nodes
