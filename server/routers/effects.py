@@ -196,8 +196,7 @@ def _drag(ctx: Ctx, b: dict) -> dict:
             air = env_air
     res = drag.drag(r, v, ep, cd=b.get("cd", 2.2), area_m2=b.get("area_m2", 1.0),
                     density_kg_m3=None if rho is None else as_float_array("density_kg_m3", rho),
-                    # drag takes the air as a callable too (its docstring; its annotation: str)
-                    atmosphere=air or atm_model or "us76",  # type: ignore[arg-type]
+                    atmosphere=air or atm_model or "us76",
                     atmosphere_options=atm_opts,
                     mass_kg=b.get("mass_kg"), frame=frame, rotation=env.rotation_model)
     return {"atmosphere": atm_model, **finite_result(ctx.codec, None, res)}
