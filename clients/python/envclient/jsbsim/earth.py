@@ -19,6 +19,7 @@ cos(epa) y``.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 
@@ -27,20 +28,38 @@ from ._units import JSB_A_FT, JSB_GM_FT3_S2, JSB_J2, JSB_OMEGA_RAD_S
 GRAVITY_J2 = 1        # simulation/gravity-model values (FGInertial::eGravType)
 GRAVITY_SPHERICAL = 0
 
+Vector3 = tuple[float, float, float]
+
+
+def gravity_function(model: int = GRAVITY_J2, gm: float = JSB_GM_FT3_S2, j2: float = JSB_J2,
+                     a: float = JSB_A_FT) -> Callable[[float, float, float], Vector3]:
+    """``g(x, y, z)``: JSBSim's gravitation (ft/s^2, ECEF) at ECEF (x, y, z) ft for one point
+    (plain floats), with the model and its constants bound once (the flight loop calls it
+    every step)."""
+    sqrt = math.sqrt
+    if model == GRAVITY_SPHERICAL:
+        def spherical(x: float, y: float, z: float) -> Vector3:
+            r2 = x * x + y * y + z * z
+            gm_r3 = gm / (r2 * sqrt(r2))
+            return -gm_r3 * x, -gm_r3 * y, -gm_r3 * z
+        return spherical
+    j2_a2 = 1.5 * j2 * a * a          # the same product, in the same order, as per point
+
+    def j2_gravity(x: float, y: float, z: float) -> Vector3:
+        r2 = x * x + y * y + z * z
+        gm_r3 = gm / (r2 * sqrt(r2))
+        s2 = z * z / r2
+        pre = j2_a2 / r2
+        kxy = gm_r3 * (1.0 + pre * (1.0 - 5.0 * s2))
+        return -kxy * x, -kxy * y, -gm_r3 * (1.0 + pre * (3.0 - 5.0 * s2)) * z
+    return j2_gravity
+
 
 def gravity_ecef_ft_s2(x: float, y: float, z: float, model: int = GRAVITY_J2,
                        gm: float = JSB_GM_FT3_S2, j2: float = JSB_J2,
-                       a: float = JSB_A_FT) -> tuple[float, float, float]:
+                       a: float = JSB_A_FT) -> Vector3:
     """JSBSim's gravitation (ft/s^2, ECEF) at ECEF (x, y, z) ft, for one point (plain floats)."""
-    r2 = x * x + y * y + z * z
-    r = math.sqrt(r2)
-    gm_r3 = gm / (r2 * r)
-    if model == GRAVITY_SPHERICAL:
-        return -gm_r3 * x, -gm_r3 * y, -gm_r3 * z
-    s2 = z * z / r2
-    pre = 1.5 * j2 * a * a / r2
-    kxy = gm_r3 * (1.0 + pre * (1.0 - 5.0 * s2))
-    return -kxy * x, -kxy * y, -gm_r3 * (1.0 + pre * (3.0 - 5.0 * s2)) * z
+    return gravity_function(model, gm, j2, a)(x, y, z)
 
 
 def gravity_ecef_ft_s2_array(r_ecef_ft, model: int = GRAVITY_J2, gm: float = JSB_GM_FT3_S2,

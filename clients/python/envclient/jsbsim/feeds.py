@@ -1,7 +1,7 @@
 """Where each step's values come from: one point per step, or batches kept in flight.
 
-A feed gives the flight loop (:mod:`envclient.jsbsim.loop`) the :class:`StepValues` of every
-step, evaluated at the step's predicted state (:mod:`envclient.jsbsim.predict`). Which feed a
+A feed gives the flight loop (:mod:`envclient.jsbsim.loop`) every step's predicted state
+(:mod:`envclient.jsbsim.predict`) and the environment's values there. Which feed a
 flight uses is decided once, at set-up: a :class:`PointFeed` when the schedule is one step per
 request and the source has a :meth:`~envclient.jsbsim.sources.Source.point_function` (the local
 source: one call per step, nothing queued), a :class:`BatchFeed` otherwise.
@@ -28,13 +28,12 @@ from collections import deque
 from collections.abc import Callable, Sequence
 
 from ._units import FT_M
-from .predict import Converter, Predictor
+from .predict import Predictor, horizons
 from .properties import Triple
-from .sources import PointFunction, Source, SourceError
-from .values import Prediction, StepValues
+from .sources import PointFunction, PointValues, Source, SourceError
+from .values import Horizon, Prediction
 
-_ONE = (1,)
-_FIRST = (0,)
+Step = tuple[Prediction, PointValues]     # a step's predicted state and the values there
 
 
 def source_failed(exc: BaseException, t_s: float, r_ecef_m: Sequence[float]) -> SourceError:
@@ -48,48 +47,53 @@ def source_failed(exc: BaseException, t_s: float, r_ecef_m: Sequence[float]) -> 
 class PointFeed:
     """One point per step, evaluated at once by the source's point function."""
 
-    after_step: Callable[[StepValues], None] | None = None   # one-step horizons: no refresh
+    after_step: Callable[[Prediction], None] | None = None   # one-step horizons: no refresh
     refreshes = 0
 
-    def __init__(self, point: PointFunction, predict: Predictor, convert: Converter):
-        self._point, self._predict, self._convert = point, predict, convert
-        self.next_values = self._evaluator(_ONE)
+    def __init__(self, point: PointFunction, predict: Predictor, dt_s: float):
+        self._point, self._predict = point, predict
+        (self._first,), (self._next,) = horizons((0,), dt_s), horizons((1,), dt_s)
+        self.next_step = self._evaluator(self._next)
 
-    def first(self) -> StepValues:
-        """The values at the current (initial) state."""
-        return self._evaluator(_FIRST)()
+    def first(self) -> Step:
+        """The step at the current (initial) state."""
+        return self._evaluator(self._first)()
 
     def prime(self) -> None:
         """Nothing is kept in flight."""
 
-    def _evaluator(self, horizon: tuple[int]) -> Callable[[], StepValues]:
-        point, predict, convert = self._point, self._predict, self._convert
+    def _evaluator(self, horizon: Horizon) -> Callable[[], Step]:
+        point, predict = self._point, self._predict
+        tau, ht2, turn = horizon
 
-        def values() -> StepValues:
-            """The values at the state predicted ``horizon`` steps ahead."""
-            p = predict(horizon)[0]
+        def step() -> Step:
+            """The state predicted ``horizon`` ahead and the values there."""
+            prediction = predict(tau, ht2, turn)
+            t_s, r_m, v_m, _, _, _ = prediction
             try:
-                answer = point(p.t_s, p.r_ecef_m, p.v_ecef_m_s)
+                return prediction, point(t_s, r_m, v_m)
             except SourceError:
                 raise
             except Exception as exc:  # noqa: BLE001 - re-raised, naming the state
-                raise source_failed(exc, p.t_s, p.r_ecef_m) from exc
-            return convert(answer, p)
-        return values
+                raise source_failed(exc, t_s, r_m) from exc
+        return step
 
 
 class BatchFeed:
     """``batch`` steps per request, ``lead`` requests in flight, refreshed beyond
     ``refresh_m`` (None: never); ``r_ecef_ft`` are the getters of the flown position."""
 
-    def __init__(self, source: Source, predict: Predictor, convert: Converter, *, batch: int,
+    def __init__(self, source: Source, predict: Predictor, dt_s: float, *, batch: int,
                  lead: int, refresh_m: float | None, r_ecef_ft: Triple):
         self.source = source
-        self._predict, self._convert = predict, convert
+        self._predict = predict
         self.batch, self.lead = batch, lead
-        self._horizons = range(lead * batch + 1, (lead + 1) * batch + 1)
+        self._first = horizons((0,), dt_s)
+        self._next = horizons(range(lead * batch + 1, (lead + 1) * batch + 1), dt_s)
+        self._ahead = [horizons(range(b * batch + 1, (b + 1) * batch + 1), dt_s)
+                       for b in range(lead)]
         self._pending: deque[list[Prediction]] = deque()
-        self._current: list[StepValues] = []
+        self._current: list[Step] = []
         self._j = 0                   # the next step's index in _current
         self.refreshes = 0            # predictions dropped after an acceleration jump
         self._r_ecef_ft = r_ecef_ft
@@ -99,61 +103,64 @@ class BatchFeed:
                           if tol_ft is not None and (batch > 1 or lead > 0) else None)
         self.after_step = self._check if self._tol2_ft2 is not None else None
 
-    def _request(self, horizons: Sequence[int]) -> None:
-        predictions = self._predict(horizons)
+    def _request(self, ahead: Sequence[Horizon]) -> None:
+        predict = self._predict
+        predictions = [predict(*h) for h in ahead]
         self._pending.append(predictions)
-        first = predictions[0]
+        t_s, r_m, v_m = [], [], []
+        for t, r, v, _, _, _ in predictions:
+            t_s.append(t)
+            r_m.append(r)
+            v_m.append(v)
         try:
-            self.source.submit([p.t_s for p in predictions], [p.r_ecef_m for p in predictions],
-                               [p.v_ecef_m_s for p in predictions])
+            self.source.submit(t_s, r_m, v_m)
         except SourceError:
             raise
         except Exception as exc:  # noqa: BLE001 - re-raised, naming the state
-            raise source_failed(exc, first.t_s, first.r_ecef_m) from exc
+            raise source_failed(exc, t_s[0], r_m[0]) from exc
 
-    def _take(self) -> list[StepValues]:
+    def _take(self) -> list[Step]:
         predictions = self._pending.popleft()
         try:
             batch = self.source.receive()
         except SourceError:
             raise
         except Exception as exc:  # noqa: BLE001 - re-raised, naming the state
-            raise source_failed(exc, predictions[0].t_s, predictions[0].r_ecef_m) from exc
+            t_s, r_m, _, _, _, _ = predictions[0]
+            raise source_failed(exc, t_s, r_m) from exc
         if len(batch) != len(predictions):
             raise SourceError(f"the source answered {len(batch)} points for "
                               f"{len(predictions)}")
-        convert = self._convert
-        return [convert(values, p) for values, p in zip(batch.points(), predictions, strict=True)]
+        return list(zip(predictions, batch.points(), strict=True))
 
-    def first(self) -> StepValues:
-        """The values at the current (initial) state."""
-        self._request(_FIRST)
+    def first(self) -> Step:
+        """The step at the current (initial) state."""
+        self._request(self._first)
         return self._take()[0]
 
     def prime(self) -> None:
         """Ask for the ``lead`` batches ahead of the next one (from the current state)."""
-        n = self.batch
-        for b in range(self.lead):
-            self._request(range(b * n + 1, (b + 1) * n + 1))
+        for ahead in self._ahead:
+            self._request(ahead)
 
-    def next_values(self) -> StepValues:
-        """The values of the next step (from the current batch, or a new request)."""
+    def next_step(self) -> Step:
+        """The next step (from the current batch, or a new request)."""
         j = self._j
         if j == 0:
-            self._request(self._horizons)
+            self._request(self._next)
             self._current = self._take()
-        values = self._current[j]
+        step = self._current[j]
         j += 1
         self._j = 0 if j == self.batch else j
-        return values
+        return step
 
-    def _check(self, flown: StepValues) -> None:
+    def _check(self, flown: Prediction) -> None:
         """After a step: drop the remaining predictions when the step was flown more than
         ``refresh_m`` from where its values were evaluated (only if any remain)."""
         if not (self._j or self.lead):
             return
         rx, ry, rz = self._r_ecef_ft
-        ex, ey, ez = flown.evaluated_at_ecef_ft
+        _, _, _, (ex, ey, ez), _, _ = flown
         dx, dy, dz = rx() - ex, ry() - ey, rz() - ez
         if dx * dx + dy * dy + dz * dz > self._tol2_ft2:
             self._j = 0

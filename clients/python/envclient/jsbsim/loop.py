@@ -1,7 +1,8 @@
 """The flight loop: one loop for every source (and for vanilla JSBSim).
 
-Each step: the feed's values for the step (:mod:`envclient.jsbsim.feeds`) are written into
-JSBSim, JSBSim runs one step, the feed may drop its remaining predictions (the refresh), then the
+Each step: the feed's predicted state and environment values for the step
+(:mod:`envclient.jsbsim.feeds`) are written into JSBSim (:mod:`envclient.jsbsim.overrides`),
+JSBSim runs one step, the feed may drop its remaining predictions (the refresh), then the
 step is logged, published, reported and paced as asked. Everything the loop calls is bound to a
 local variable once, before the loop: its Python cost is what limits an in-process flight.
 """
@@ -12,11 +13,13 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any, Protocol, cast
 
-from .feeds import Feed
+from .feeds import Feed, Step
 from .initial import script_end_s
+from .overrides import Writer
 from .properties import Getter
 from .record import Record
-from .values import StepValues
+from .sources import PointValues
+from .values import Prediction
 
 
 class Flown(Protocol):
@@ -39,17 +42,17 @@ def _ignore(*args: Any) -> None:
     """In place of an absent writer or progress callback (never called)."""
 
 
-def fly_steps(flight: Flown, feed: Feed | None, write: Callable[[StepValues], None] | None,
-              first: StepValues | None, log_readers: list[Getter],
-              records: list[Record]) -> bool:
+def fly_steps(flight: Flown, feed: Feed | None, write: Writer | None, first: Step | None,
+              log_readers: list[Getter], records: list[Record]) -> bool:
     """Fly ``flight`` (loaded, initialised) to the script's end or ``flight.end_time_s``;
     True when it got there. ``feed`` and ``write`` are None in a vanilla flight; ``first`` is
-    step 0's values (logged with step 0). ``flight._k`` is the number of steps flown."""
+    step 0's prediction and values (logged with step 0). ``flight._k`` is the number of steps
+    flown."""
     fdm = flight.fdm
     run, sim_time = fdm.run, fdm.get_sim_time
-    next_values = feed.next_values if feed is not None else None
+    next_step = feed.next_step if feed is not None else None
     after_step = feed.after_step if feed is not None else None
-    write_values = write if write is not None else _ignore
+    write_step = write if write is not None else _ignore
     log_every = flight.log_every
     on_step = flight.on_step
     end = flight.end_time_s
@@ -69,23 +72,27 @@ def fly_steps(flight: Flown, feed: Feed | None, write: Callable[[StepValues], No
     pace = flight.pace
     wall0 = time.perf_counter()
     t = sim_time()
-    values = cast(StepValues, first)     # None only in a vanilla flight (no feed)
+    prediction: Prediction | None       # None only in a vanilla flight (no feed)
+    values: PointValues | None
+    prediction, values = first if first is not None else (None, None)
     k = 0
     flight._k = 0
     if log_every:
-        records.append(Record(sim_time(), 0, [get() for get in log_readers], values))
+        records.append(Record(sim_time(), 0, [get() for get in log_readers], prediction,
+                              values))
     while True:
-        if next_values is not None:
-            values = next_values()
-            write_values(values)
+        if next_step is not None:
+            prediction, values = next_step()
+            write_step(values, prediction)
         going = run()      # False at the script's end, after flying that last step
         k += 1
         t += dt            # for control only; the log has JSBSim's own clock
         flight._k = k
         if after_step is not None:
-            after_step(values)
+            after_step(cast(Prediction, prediction))      # a feed's: not None
         if log_every and k % log_every == 0:
-            records.append(Record(sim_time(), k, [get() for get in log_readers], values))
+            records.append(Record(sim_time(), k, [get() for get in log_readers], prediction,
+                                  values))
         if t >= next_pub:
             next_pub = t + pub_dt - 1e-9
             publish(t)

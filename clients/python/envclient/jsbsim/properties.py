@@ -1,7 +1,8 @@
 """The JSBSim properties a flight reads and writes, looked up once per flight.
 
 The flight loop calls tens of property accessors per step, so each is bound here once to its
-``get_double_value`` / ``set_double_value`` method. What is written every step:
+``get_double_value`` / ``set_double_value`` method. What is written every step
+(:mod:`envclient.jsbsim.overrides`):
 
 - ``atmosphere/override/{temperature,pressure,density}`` (created here), the wind
   ``atmosphere/wind-{north,east,down}-fps``; JSBSim's own turbulence is switched off
@@ -18,7 +19,6 @@ from typing import Any
 
 from .aircraft import FORCE_NAME
 from .errors import FlightError
-from .values import StepValues
 
 Getter = Callable[[], float]
 Setter = Callable[[float], None]
@@ -76,30 +76,6 @@ class OverrideWriters:
     correction_eci_ft_s2: Triple
     location_in: Triple
     cg_in: Triple
-
-    def writer(self) -> Callable[[StepValues], None]:
-        """``write(values)``: one step's :class:`~envclient.jsbsim.predict.StepValues` into
-        JSBSim, with the force at the current centre of gravity."""
-        st, sp, sr = self.temperature_R, self.pressure_psf, self.density_slug_ft3
-        swn, swe, swd = self.wind_ned_fps
-        sdx, sdy, sdz = self.correction_eci_ft_s2
-        lx, ly, lz = self.location_in
-        cx, cy, cz = self.cg_in
-
-        def write(v: StepValues) -> None:
-            st(v.temperature_R)
-            sp(v.pressure_psf)
-            sr(v.density_slug_ft3)
-            swn(v.wind_north_fps)
-            swe(v.wind_east_fps)
-            swd(v.wind_down_fps)
-            sdx(v.correction_x_ft_s2)
-            sdy(v.correction_y_ft_s2)
-            sdz(v.correction_z_ft_s2)
-            lx(cx())
-            ly(cy())
-            lz(cz())
-        return write
 
 
 def override_writers(fdm: Any, aircraft: str) -> OverrideWriters:

@@ -1,7 +1,7 @@
 """What the flight records at each logged step, and how the records become the log's columns.
 
-During the flight a logged step costs one list of raw JSBSim readings (English units) and a
-reference to the step's :class:`~envclient.jsbsim.predict.StepValues`; after the flight
+During the flight a logged step costs one list of raw JSBSim readings (English units) and
+references to the step's prediction and environment values; after the flight
 :func:`log_array` converts all of them at once (vectorised) into the SI columns of
 :data:`envclient.jsbsim.log.COLUMNS`.
 """
@@ -16,7 +16,8 @@ from . import earth
 from ._units import FT_M, PSF_PA, RANKINE_PER_KELVIN, SLUG_FT3_KG_M3, SLUG_KG
 from .log import COLUMNS
 from .properties import Getter, node
-from .values import StepValues
+from .sources import PointValues
+from .values import Prediction
 
 
 def _ft(x: np.ndarray) -> np.ndarray:
@@ -76,7 +77,8 @@ class Record(NamedTuple):
     t_s: float                        # JSBSim's clock
     step: int
     readings: list[float]             # READINGS' properties, JSBSim units
-    values: StepValues | None         # what the step was flown with (None: vanilla)
+    prediction: Prediction | None     # where the step's values were evaluated (None: vanilla)
+    values: PointValues | None        # the environment's values the step was flown with
 
 
 def _zero() -> float:
@@ -99,13 +101,14 @@ def log_readers(fdm: Any, aircraft: str) -> list[Getter]:
 _PREDICTED_FT = slice(len(ENV_COLUMNS), len(ENV_COLUMNS) + 3)   # in _env_row
 
 
-def _env_row(v: StepValues | None) -> tuple[float, ...]:
+def _env_row(r: Record) -> tuple[float, ...]:
     """The environment's values (ENV_COLUMNS) and the predicted position (ft) of a step."""
-    if v is None:
+    e, p = r.values, r.prediction
+    if e is None or p is None:
         return (np.nan,) * (len(ENV_COLUMNS) + 3)
-    e = v.environment
+    _, _, _, r_ecef_ft, _, _ = p
     return (e.temperature_K, e.pressure_Pa, e.density_kg_m3, e.speed_of_sound_m_s,
-            *e.wind_ned_m_s, *e.gravity_ecef_m_s2, *v.evaluated_at_ecef_ft)
+            *e.wind_ned_m_s, *e.gravity_ecef_m_s2, *r_ecef_ft)
 
 
 def log_array(records: Sequence[Record], gravity_model: int) -> np.ndarray:
@@ -119,7 +122,7 @@ def log_array(records: Sequence[Record], gravity_model: int) -> np.ndarray:
         "step": np.array([r.step for r in records], dtype=float)}
     for i, (name, _, to_si, _) in enumerate(READINGS):
         cols[name] = raw[:, i] if to_si is None else to_si(raw[:, i])
-    env = np.array([_env_row(r.values) for r in records], dtype=float).reshape(
+    env = np.array([_env_row(r) for r in records], dtype=float).reshape(
         n, len(ENV_COLUMNS) + 3)
     for i, name in enumerate(ENV_COLUMNS):
         cols[name] = env[:, i]

@@ -16,11 +16,13 @@ Every step:
   ft/s^2) makes the felt gravitation the environment's (:mod:`envclient.jsbsim.aircraft`).
 
 The method is spread over the modules of its parts: the prediction of the state each step's
-values are evaluated at and their conversion (:mod:`envclient.jsbsim.predict`); batching,
-pipelining and the refresh (:mod:`envclient.jsbsim.feeds`); the flight loop
-(:mod:`envclient.jsbsim.loop`); the JSBSim properties read and written
-(:mod:`envclient.jsbsim.properties`); loading, the gravity check and the time and Earth-rotation
-alignment (:mod:`envclient.jsbsim.initial`); the log (:mod:`envclient.jsbsim.record`).
+values are evaluated at (:mod:`envclient.jsbsim.predict`, records in
+:mod:`envclient.jsbsim.values`); batching, pipelining and the refresh
+(:mod:`envclient.jsbsim.feeds`); the conversion into JSBSim's overrides
+(:mod:`envclient.jsbsim.overrides`); the flight loop (:mod:`envclient.jsbsim.loop`); the JSBSim
+properties read and written (:mod:`envclient.jsbsim.properties`); loading, the gravity check and
+the time and Earth-rotation alignment (:mod:`envclient.jsbsim.initial`); the log
+(:mod:`envclient.jsbsim.record`).
 """
 from __future__ import annotations
 
@@ -39,7 +41,8 @@ from .errors import FlightError
 from .feeds import BatchFeed, Feed, PointFeed
 from .log import COLUMNS, FlightLog
 from .loop import fly_steps
-from .predict import make_converter, make_predictor
+from .overrides import Writer, make_writer
+from .predict import make_predictor
 from .properties import StateReaders, override_writers, state_readers
 from .record import Record, log_array, log_readers
 from .sources import Source, SourceError, SourceInfo
@@ -134,7 +137,7 @@ class Flight:
         return self._feed.refreshes if self._feed is not None else 0
 
     # ------------------------------------------------------------------ set-up
-    def _set_up(self) -> tuple[StateReaders, Any]:
+    def _set_up(self) -> tuple[StateReaders, Writer | None]:
         """Load JSBSim and, with a source, open it, bind the overrides, align the Earth angle
         and build the feed. Returns the state readers and the writer (None: vanilla)."""
         src = self.source
@@ -150,18 +153,17 @@ class Flight:
         if src is None or work is None:
             return state, None
         self.info = src.open()
-        write = override_writers(fdm, self.aircraft).writer()
+        write = make_writer(override_writers(fdm, self.aircraft), self._gravity_model)
         initial.check_gravity_replica(fdm, state, self._gravity_model)
         if self.align_earth and self.info.earth_rotation_angle_rad is not None:
             note = initial.align_earth(fdm, state, self.info.earth_rotation_angle_rad, work)
             if note:
                 self.notes.append(note)
         self.epa0 = state.epa_rad()
-        predict = make_predictor(state, self.dt)
-        convert = make_converter(self._gravity_model)
+        predict = make_predictor(state)
         point = src.point_function() if (self.batch, self.lead) == (1, 0) else None
-        self._feed = (PointFeed(point, predict, convert) if point is not None else
-                      BatchFeed(src, predict, convert, batch=self.batch, lead=self.lead,
+        self._feed = (PointFeed(point, predict, self.dt) if point is not None else
+                      BatchFeed(src, predict, self.dt, batch=self.batch, lead=self.lead,
                                 refresh_m=self.refresh_m, r_ecef_ft=state.r_ecef_ft))
         return state, write
 
@@ -181,12 +183,13 @@ class Flight:
                 _, write = self._set_up()
                 feed = self._feed
                 first = None
-                if feed is not None:
+                if feed is not None and write is not None:
                     # Step 0: the values at the initial state, then re-initialise with them.
                     first = feed.first()
-                    write(first)
+                    prediction, values = first
+                    write(values, prediction)
                     self.fdm.run_ic()
-                    write(first)                  # run_ic() resets the wind
+                    write(values, prediction)     # run_ic() resets the wind
                     feed.prime()
                 self._records = []
                 self._loop_t = [time.perf_counter(), None]

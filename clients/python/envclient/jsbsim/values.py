@@ -1,33 +1,27 @@
-"""The values a step is predicted, evaluated and flown with (the flight loop's named records)."""
+"""The records of the flight loop: how far ahead a prediction looks, and the predicted state.
+
+A :data:`Prediction` is a fixed-length tuple, unpacked into named variables where it is used
+(mypy checks each unpacking against the type): the loop makes one per step, and as a NamedTuple
+(built with ``tuple.__new__``, unpacked by the generic iterator) it cost 2,400 more instructions
+per step (1.6 % of the local flight; measured with valgrind).
+"""
 from __future__ import annotations
 
 from typing import NamedTuple
 
-from .sources import PointValues
+Vector3 = tuple[float, float, float]
+
+# The state predicted for one step: what the source is asked about (SI, ECEF) and what the
+# conversion needs:
+#     (t_s, r_ecef_m, v_ecef_m_s, r_ecef_ft, cos_epa, sin_epa)
+# t_s: seconds since the environment's epoch; v_ecef_m_s: relative to the Earth, in ECEF axes;
+# r_ecef_ft: the same position in ft; cos_epa, sin_epa: of JSBSim's Earth angle at t_s.
+Prediction = tuple[float, Vector3, Vector3, Vector3, float, float]
 
 
-class Prediction(NamedTuple):
-    """The state predicted for one step: what the source is asked about (SI, ECEF) and what
-    the conversion needs (the position in ft, the Earth angle's cosine and sine)."""
-    t_s: float                                 # seconds since the environment's epoch
-    r_ecef_m: tuple[float, float, float]
-    v_ecef_m_s: tuple[float, float, float]     # relative to the Earth, ECEF axes
-    r_ecef_ft: tuple[float, float, float]
-    cos_epa: float
-    sin_epa: float
-
-
-class StepValues(NamedTuple):
-    """What one step is flown with: the overrides written into JSBSim (English units), the
-    environment's values they come from (SI, logged) and where those were evaluated."""
-    temperature_R: float          # a^2 / (1.4 R_jsbsim)
-    pressure_psf: float
-    density_slug_ft3: float
-    wind_north_fps: float
-    wind_east_fps: float
-    wind_down_fps: float
-    correction_x_ft_s2: float     # g_env - g_jsbsim in JSBSim's ECI axes
-    correction_y_ft_s2: float
-    correction_z_ft_s2: float
-    environment: PointValues      # as the source answered (SI)
-    evaluated_at_ecef_ft: tuple[float, float, float]   # the predicted position
+class Horizon(NamedTuple):
+    """A prediction's look-ahead ``tau = h dt`` and what the prediction uses of it (computed
+    once per feed)."""
+    tau_s: float
+    half_tau2_s2: float           # tau^2 / 2
+    earth_turn_rad: float         # omega tau: how far JSBSim's Earth turns meanwhile

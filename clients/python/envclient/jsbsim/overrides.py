@@ -1,0 +1,53 @@
+"""What is written into JSBSim before each step: the environment's values in JSBSim's terms.
+
+- the override temperature ``T = a^2 / (1.4 R_jsbsim)``, so that JSBSim's speed of sound is the
+  environment's (see :mod:`envclient.jsbsim.runner`), pressure and density in English units;
+- the wind (NED, ft/s);
+- the gravity correction ``Rz(-epa) (g_env - g_jsbsim)`` in JSBSim's ECI axes (ft/s^2), with
+  JSBSim's own gravitation at the same predicted point
+  (:func:`envclient.jsbsim.earth.gravity_function`);
+- the correction force's location at the current centre of gravity (no moment).
+"""
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from . import earth
+from ._units import FT_M, JSB_GAMMA, JSB_RENG, PSF_PA, SLUG_FT3_KG_M3
+from .properties import OverrideWriters
+from .sources import PointValues
+from .values import Prediction
+
+Writer = Callable[[PointValues, Prediction], None]
+
+
+def make_writer(writers: OverrideWriters, gravity_model: int) -> Writer:
+    """``write(values, prediction)``: the environment's ``values`` at ``prediction``, converted
+    and written into JSBSim (JSBSim's gravitation of ``gravity_model`` subtracted)."""
+    gravity = earth.gravity_function(gravity_model)
+    k_a = 1.0 / (FT_M * FT_M * (JSB_GAMMA * JSB_RENG))
+    k_p, k_rho, k_l = 1.0 / PSF_PA, 1.0 / SLUG_FT3_KG_M3, 1.0 / FT_M
+    st, sp, sr = writers.temperature_R, writers.pressure_psf, writers.density_slug_ft3
+    swn, swe, swd = writers.wind_ned_fps
+    sdx, sdy, sdz = writers.correction_eci_ft_s2
+    lx, ly, lz = writers.location_in
+    cx, cy, cz = writers.cg_in
+
+    def write(values: PointValues, prediction: Prediction) -> None:
+        _, pressure, density, a, (wn, we, wd), (gx, gy, gz) = values
+        _, _, _, (ex, ey, ez), c, s = prediction
+        jx, jy, jz = gravity(ex, ey, ez)
+        dx, dy = gx * k_l - jx, gy * k_l - jy
+        st(a * a * k_a)
+        sp(pressure * k_p)
+        sr(density * k_rho)
+        swn(wn * k_l)
+        swe(we * k_l)
+        swd(wd * k_l)
+        sdx(c * dx - s * dy)
+        sdy(s * dx + c * dy)
+        sdz(gz * k_l - jz)
+        lx(cx())
+        ly(cy())
+        lz(cz())
+    return write
