@@ -3,7 +3,7 @@ batch POSTs and WebSocket streams; zero errors, latency percentiles, the service
 
 ``python -m bench load`` (in ``make bench``): 50 clients for 60 s, three times in a row against
 one service process, then 20 s against two workers (``--workers 2``, one shared store).
-tests/server/test_load.py runs the short version (a few seconds per round) in CI.
+tests/reliability/test_load.py runs the short version (a few seconds per round) in CI.
 
 The clients (asyncio, httpx and websockets, each a closed loop: the next request when the
 answer is in):

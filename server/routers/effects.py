@@ -15,6 +15,8 @@ from numpy.typing import ArrayLike
 
 import envcore.atmosphere
 from envcore._validate import as_float_array, as_vectors, check_range, first_index
+from envcore import gravity
+from envcore.constants import WGS84_B_M
 from envcore.effects import drag, gravity_gradient, shadow, srp
 from envcore.errors import InputError, OutOfDomainError
 from envcore.timescales import Epoch
@@ -36,7 +38,7 @@ from ..limits import POSITION_LIMIT_M, SPEED_LIMIT_M_S
 
 router = Router(prefix="/v1/effects", tags=["effects"])
 
-_R_MIN_M = 6356752.314245 - 1000.0     # WGS84 polar radius less 1 km, as envcore.gravity
+_R_MIN_M = WGS84_B_M + gravity.MIN_ALT_M     # WGS84 polar radius less 1 km, as envcore.gravity
 
 
 def _position(name: str, r: ArrayLike) -> np.ndarray:

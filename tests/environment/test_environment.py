@@ -82,7 +82,7 @@ def test_one_point_equals_the_batch():
                     else:
                         assert d1[k][kk] == d2[k][kk], (k, kk)
             elif isinstance(d1[k], list):
-                # Sun and Moon: the fast path interpolates cached nodes (envcore._fastframe)
+                # Sun and Moon: the fast path interpolates cached nodes (envcore.ephemeris.cache)
                 if k.startswith(("sun_", "moon_")):
                     diff = np.linalg.norm(np.subtract(d1[k], d2[k]))
                     assert diff < 1e-8 * np.linalg.norm(d2[k]), k

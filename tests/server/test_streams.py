@@ -18,7 +18,7 @@ V = [0.0, 300.0, 50.0]
 def assert_sample_close(a, b, path=""):
     """Stream samples may come from the vectorised or the one-point path of Environment.at:
     equal to rounding (1e-12), Sun/Moon and b_eci within the fast path's interpolation
-    tolerance (envcore/_fastframe.py)."""
+    tolerance (envcore.rotation.cache, envcore.ephemeris.cache)."""
     if isinstance(b, dict):
         assert a.keys() == b.keys(), path
         for k in b:
