@@ -14,8 +14,8 @@ from fastapi import Query, Response
 from numpy.typing import ArrayLike
 
 import envcore.atmosphere
-from envcore._validate import as_float_array, as_vectors, check_range, first_index
 from envcore import gravity
+from envcore._validate import as_float_array, as_vectors, check_range, first_index
 from envcore.constants import WGS84_B_M
 from envcore.effects import drag, gravity_gradient, shadow, srp
 from envcore.errors import InputError, OutOfDomainError
