@@ -1,9 +1,9 @@
 """The vehicles of the scene: a subscriber of the service's scene stream ``/v1/scene/{env}``.
 
 The scene stream (server/routers/scene.py) sends a ``snapshot`` (every vehicle's latest state
-and the service's ``stale_after_s``), then ``states`` batches (newest state per vehicle: a slow reader
-skips states, never falls behind), ``gone`` when a vehicle's stream closed and ``stale`` when the
-service saw a vehicle go silent (its ``stale_ids`` in the snapshot). ``VehicleFeed``
+and the service's ``stale_after_s``), then ``states`` batches (newest state per vehicle: a slow
+reader skips states, never falls behind), ``gone`` when a vehicle's stream closed and ``stale``
+when the service saw a vehicle go silent (its ``stale_ids`` in the snapshot). ``VehicleFeed``
 keeps one :class:`Track` per vehicle with a decimated trail, and a status:
 
 - ``live``: a state arrived within ``stale_after_s`` (the service's ENVCORE_SCENE_STALE_S);

@@ -11,6 +11,7 @@ from __future__ import annotations
 import copy
 import json
 import re
+from typing import Any
 
 from .. import atmosphere, ephemeris, geodesy, gravity, magnetic, rotation, wind
 from ..errors import InputError, UnknownModelError
@@ -182,7 +183,7 @@ def wind_infos(sec: dict) -> tuple:
                                 valid_range=valid) from None
 
 
-def model_info(section: str, name) -> ModelInfo:
+def model_info(section: str, name: Any) -> ModelInfo:
     """The registry entry of a section's model (UnknownModelError naming the section's field
     and the valid names)."""
     try:

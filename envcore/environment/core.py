@@ -16,20 +16,28 @@ import dataclasses
 import math
 import threading
 import zlib
+from collections.abc import Iterable
+from typing import TypeAlias
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .. import atmosphere, ephemeris, geodesy, gravity, magnetic, rotation, wind
 from .._validate import as_float_array, as_vectors, check_range, is_vector3, vector3
 from ..effects import shadow
 from ..ephemeris.cache import BodyCache
 from ..errors import InputError
+from ..results import Vector3
 from ..rotation.cache import FrameCache
-from ..timescales import Epoch
+from ..timescales import Epoch, EpochLike
 from . import policies
 from .config import SECTION_KEYS, model_info, options, validate_config, wind_infos
 from .sample import EnvironmentSample, check_include
 from .session import FlightValues, VehicleSession
+
+TimeLike: TypeAlias = "EpochLike | None"
+"""An environment's time: an Epoch, anything Epoch accepts, or seconds since the environment's
+epoch (numbers); None for the environment's epoch itself (:meth:`Environment.epoch_at`)."""
 
 MAX_VEHICLES = 10000           # vehicles with turbulence in one environment's table
 _FLIGHT_FIELDS = ("atmosphere", "wind", "gravity")
@@ -110,7 +118,7 @@ class Environment:
         return wind.DrydenTurbulence(1, seed=seed, **self._turb_opts)
 
     # ------------------------------------------------------------------ sampling
-    def epoch_at(self, t) -> Epoch:
+    def epoch_at(self, t: TimeLike) -> Epoch:
         """An Epoch from ``t``: an Epoch, anything Epoch() accepts, or seconds since the
         environment's epoch (numbers)."""
         if isinstance(t, Epoch):
@@ -127,8 +135,9 @@ class Environment:
             return self.epoch + as_float_array("t", arr)
         return Epoch(t)
 
-    def at(self, t, r_ecef_m, v_ecef_m_s=None, *, vehicle: str | None = None,
-           include=None) -> EnvironmentSample:
+    def at(self, t: TimeLike, r_ecef_m: ArrayLike, v_ecef_m_s: ArrayLike | None = None, *,
+           vehicle: str | None = None,
+           include: str | Iterable[str] | None = None) -> EnvironmentSample:
         """Sample the environment at epoch(s) ``t`` and ECEF position(s) ``r_ecef_m`` (m) with
         ECEF velocity ``v_ecef_m_s`` (m/s, default 0: needed for turbulence). With
         ``vehicle``, that vehicle's turbulence advances (its session in this environment's
@@ -144,8 +153,8 @@ class Environment:
         other session and of the environment's own table of vehicles."""
         return VehicleSession(self, vehicle)
 
-    def flight_values(self, t, r_ecef_m, v_ecef_m_s=None, *,
-                      vehicle: str | None = None) -> FlightValues:
+    def flight_values(self, t: TimeLike, r_ecef_m: Vector3, v_ecef_m_s: Vector3 | None = None,
+                      *, vehicle: str | None = None) -> FlightValues:
         """What a flight loop writes into its simulator each step, as plain floats: the
         atmosphere, the wind (mean + the vehicle's turbulence) and gravity of
         ``at(t, r, v, vehicle=vehicle)`` at one point, without building the sample."""

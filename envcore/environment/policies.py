@@ -19,11 +19,11 @@ from typing import Any
 
 import numpy as np
 
-from ..atmosphere import PointKernel, table
+from ..atmosphere import AtmosphereState, PointKernel, table
 from ..registry import ModelInfo
 
 
-def vacuum(state, zero: Callable[[Any], Any]):
+def vacuum(state: AtmosphereState, zero: Callable[[Any], Any]) -> AtmosphereState:
     """The vacuum policy on an AtmosphereState evaluated at (or below) the model's ceiling:
     ``zero(value)`` applied to every quantity that measures the amount of gas (pressure,
     density, effective density, the number densities), which are 0 in vacuum; the
@@ -31,7 +31,7 @@ def vacuum(state, zero: Callable[[Any], Any]):
     kinematic viscosity, exospheric temperature) stay the ceiling's, so that an orbit samples
     finite values (the kinematic viscosity mu/rho has no vacuum value; a Reynolds number must
     be formed from the zero density, not from it)."""
-    kwargs = {}
+    kwargs: dict[str, Any] = {}
     for f in dataclasses.fields(state):
         val = getattr(state, f.name)
         if val is not None and is_amount(f.name):

@@ -3,8 +3,9 @@ may ask for (``include=``)."""
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Self
 
 import numpy as np
 
@@ -58,8 +59,8 @@ class EnvironmentSample(ResultMixin):
                 out[name] = _plain(v)
         return out
 
-    def __getitem__(self, key):
-        kwargs = {}
+    def __getitem__(self, key: Any) -> Self:
+        kwargs: dict[str, Any] = {}
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)
             if isinstance(v, Epoch):
@@ -86,7 +87,7 @@ def _plain(v):
     return to_jsonable(v)
 
 
-def check_include(include) -> frozenset:
+def check_include(include: str | Iterable[str] | None) -> frozenset:
     """The set of field groups ``include`` asks for (None: all; ``geodetic`` always), or an
     InputError naming the unknown one. Tuples and lists of names are remembered (a flight
     loop asks for the same ones every step)."""

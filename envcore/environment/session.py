@@ -14,12 +14,17 @@ import threading
 from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..constants import J2000_JD, SECONDS_PER_DAY
 from ..errors import InputError
+from ..results import Vector3
 
 if TYPE_CHECKING:                         # the environment imports this module
-    from .core import Environment
+    from collections.abc import Iterable
+
+    from ..timescales import Epoch
+    from .core import Environment, TimeLike
     from .sample import EnvironmentSample
 
 GUST_LOOP_STEPS = 16           # up to this many turbulence steps per call: step() in a loop
@@ -57,22 +62,24 @@ class VehicleSession:
     def __repr__(self) -> str:
         return f"VehicleSession({self.env.name!r}, {self.vehicle!r})"
 
-    def at(self, t, r_ecef_m, v_ecef_m_s=None, *, include=None) -> EnvironmentSample:
+    def at(self, t: TimeLike, r_ecef_m: ArrayLike, v_ecef_m_s: ArrayLike | None = None, *,
+           include: str | Iterable[str] | None = None) -> EnvironmentSample:
         """``env.at(t, r_ecef_m, v_ecef_m_s, include=include)`` with this vehicle's
         turbulence."""
         return self.env._sample(t, r_ecef_m, v_ecef_m_s, self, include)
 
-    def flight_values(self, t, r_ecef_m, v_ecef_m_s=None) -> FlightValues:
+    def flight_values(self, t: TimeLike, r_ecef_m: Vector3,
+                      v_ecef_m_s: Vector3 | None = None) -> FlightValues:
         """``env.flight_values(t, r_ecef_m, v_ecef_m_s)`` with this vehicle's turbulence."""
         return self.env._flight_values(t, r_ecef_m, v_ecef_m_s, self)
 
-    def gust(self, t, alt_m: float, v_air_ned_m_s: np.ndarray) -> np.ndarray:
+    def gust(self, t: Epoch, alt_m: float, v_air_ned_m_s: np.ndarray) -> np.ndarray:
         """The Dryden gust (NED, m/s) at epoch ``t``, height ``alt_m`` and air-relative
         velocity ``v_air_ned_m_s`` (see the class docstring); one vehicle's calls in order."""
         with self._lock:
             return self._gust(t, alt_m, v_air_ned_m_s)
 
-    def gusts(self, epochs, alts_m: np.ndarray, v_air_ned_m_s: np.ndarray) -> np.ndarray:
+    def gusts(self, epochs: Epoch, alts_m: np.ndarray, v_air_ned_m_s: np.ndarray) -> np.ndarray:
         """:meth:`gust` for a sequence of states in the order given (one epoch or one per
         state): the filter advances through them."""
         flat_t = epochs.ravel() if epochs.shape else None
