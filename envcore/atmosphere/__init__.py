@@ -126,16 +126,25 @@ MODELS = {
 }
 
 
-def evaluate(model: str, alt_m: ArrayLike, lat_deg: ArrayLike = 0.0, lon_deg: ArrayLike = 0.0,
-             epoch: EpochLike | None = None, **options: Any) -> AtmosphereState:
+def evaluate(model: str | ModelInfo, alt_m: ArrayLike, lat_deg: ArrayLike = 0.0,
+             lon_deg: ArrayLike = 0.0, epoch: EpochLike | None = None,
+             **options: Any) -> AtmosphereState:
     """The atmosphere of ``model`` at geometric height ``alt_m`` (m) and geodetic ``lat_deg``,
     ``lon_deg``; ``epoch`` (anything Epoch accepts) for the time-dependent models.
 
+    ``model`` is a name, or the ``ModelInfo`` a caller has already looked up in ``MODELS`` and
+    whose options it has already checked with ``registry.resolve`` (the service does both once
+    per request): then neither is done again.
+
     Raises UnknownModelError (unknown model), InputError (NaN, latitude outside [-90, 90],
     unknown option, bad table), OutOfDomainError (altitude outside the model's validity)."""
-    info = lookup(MODELS, model, "atmosphere")
-    # names here; values by the model itself (its own messages)
-    resolve(info, options, domain="atmosphere", check_ranges=False)
+    if isinstance(model, ModelInfo):
+        info = model
+    else:
+        info = lookup(MODELS, model, "atmosphere")
+        # names here; values by the model itself (its own messages)
+        resolve(info, options, domain="atmosphere", check_ranges=False)
+    model = info.name
     geoid = bool(options.pop("geoid", False))
     alt = as_float_array("alt_m", alt_m)
     lat = as_float_array("lat_deg", lat_deg)

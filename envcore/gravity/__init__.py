@@ -233,7 +233,11 @@ for _name, _mi in list(MODELS.items()):   # frozen dataclass: set the public fun
 
 # ------------------------------------------------------------------------------ public API
 def _evaluate(model, r_ecef_m, epoch, want_potential, options):
-    lookup(MODELS, model, "gravity")
+    checked = isinstance(model, ModelInfo)     # looked up and resolved by the caller
+    if checked:
+        model = model.name
+    else:
+        lookup(MODELS, model, "gravity")
     options = dict(options)
     centrifugal = bool(options.pop("centrifugal", False))
     bodies = options.pop("third_bodies", ()) or ()
@@ -241,8 +245,9 @@ def _evaluate(model, r_ecef_m, epoch, want_potential, options):
         bodies = (bodies,)
     ephemeris = options.pop("ephemeris", "analytic")
     rotation_model = options.pop("rotation", "iau2006")
-    # names only: the models check their own values, with messages of their own
-    resolve(MODELS[model], options, domain="gravity", check_ranges=False)
+    if not checked:
+        # names only: the models check their own values, with messages of their own
+        resolve(MODELS[model], options, domain="gravity", check_ranges=False)
     r = _positions(r_ecef_m)
     out = _EARTH[model](r, want_potential, **options)
     acc, pot = out if want_potential else (out, None)
@@ -265,9 +270,12 @@ def _evaluate(model, r_ecef_m, epoch, want_potential, options):
     return acc
 
 
-def acceleration(model: str, r_ecef_m: ArrayLike, epoch: EpochLike | None = None,
+def acceleration(model: str | ModelInfo, r_ecef_m: ArrayLike, epoch: EpochLike | None = None,
                  **options: Any) -> np.ndarray:
     """Acceleration (..., 3) in m/s^2, ECEF (ITRS) axes, of gravity ``model`` at ``r_ecef_m``.
+    ``model`` is a name, or the ``ModelInfo`` a caller has already looked up in ``MODELS`` and
+    whose options it has already checked with ``registry.resolve`` (the service does both once
+    per request): then neither is done again.
 
     Gravitation only (no centrifugal term) unless ``centrifugal=True``, which adds
     omega^2 (x, y, 0) (gravity as felt in the rotating frame). Options: see the module
@@ -277,7 +285,7 @@ def acceleration(model: str, r_ecef_m: ArrayLike, epoch: EpochLike | None = None
     return _evaluate(model, r_ecef_m, epoch, False, options)
 
 
-def potential(model: str, r_ecef_m: ArrayLike, epoch: EpochLike | None = None,
+def potential(model: str | ModelInfo, r_ecef_m: ArrayLike, epoch: EpochLike | None = None,
               **options: Any) -> FloatOrArray:
     """Potential U (...) in m^2/s^2 (sign convention a = grad U, U = GM/r for a point mass).
 
@@ -286,7 +294,8 @@ def potential(model: str, r_ecef_m: ArrayLike, epoch: EpochLike | None = None,
     return _evaluate(model, r_ecef_m, epoch, True, options)[1]
 
 
-def acceleration_and_potential(model: str, r_ecef_m: ArrayLike, epoch: EpochLike | None = None,
+def acceleration_and_potential(model: str | ModelInfo, r_ecef_m: ArrayLike,
+                               epoch: EpochLike | None = None,
                                **options: Any) -> tuple[np.ndarray, FloatOrArray]:
     """Both at once (one recursion for spherical harmonics). Centrifugal term off by default."""
     return _evaluate(model, r_ecef_m, epoch, True, options)

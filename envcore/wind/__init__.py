@@ -135,12 +135,18 @@ TURBULENCE = {
 }
 
 
-def evaluate(model: str, alt_m: ArrayLike, lat_deg: ArrayLike = 0.0, lon_deg: ArrayLike = 0.0,
-             epoch: EpochLike | None = None, **options: Any) -> WindState:
+def evaluate(model: str | ModelInfo, alt_m: ArrayLike, lat_deg: ArrayLike = 0.0,
+             lon_deg: ArrayLike = 0.0, epoch: EpochLike | None = None,
+             **options: Any) -> WindState:
     """The mean wind of ``model`` at altitude ``alt_m`` (m); inputs broadcast, scalar in,
-    scalar out (``wind_ned_m_s`` then has shape (3,))."""
-    resolve(lookup(MODELS, model, "wind"), options, domain="wind",
-            check_ranges=False)             # values: the model's own checks
+    scalar out (``wind_ned_m_s`` then has shape (3,)). ``model`` is a name, or the
+    ``ModelInfo`` a caller has already looked up and whose options it has already checked with
+    ``registry.resolve`` (then neither is done again)."""
+    if isinstance(model, ModelInfo):
+        model = model.name
+    else:
+        resolve(lookup(MODELS, model, "wind"), options, domain="wind",
+                check_ranges=False)             # values: the model's own checks
     alt = as_float_array("alt_m", alt_m)
     lat = as_float_array("lat_deg", lat_deg)
     lon = as_float_array("lon_deg", lon_deg)

@@ -28,7 +28,7 @@ def _atmosphere(ctx: Ctx, model, alt, lat, lon, epoch, scale, env_name, options)
                                env.config["atmosphere"])
     ep = parse_epoch(epoch, scale, env)
     match_length(alt_m=alt, lat_deg=lat, lon_deg=lon, epoch=ep)
-    state = atmosphere.evaluate(info.name, alt, lat, lon, ep, **opts)
+    state = atmosphere.evaluate(info, alt, lat, lon, ep, **opts)
     return {**ctx.codec.fields(state), "model": info.name}
 
 

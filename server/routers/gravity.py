@@ -31,7 +31,7 @@ def _gravity(ctx: Ctx, model, r, epoch, scale, env_name, options) -> dict:
     ep = parse_epoch(epoch, scale, env)
     if r.ndim == 2:
         match_length(r_ecef_m=r, epoch=ep)
-    g = np.asarray(gravity.acceleration(info.name, r, ep, **opts))
+    g = np.asarray(gravity.acceleration(info, r, ep, **opts))
     if r.ndim == 1:            # one point: plain-float geodesy (the same result)
         phi, lam, _ = geodesy.ecef_to_geodetic_point(float(r[0]), float(r[1]), float(r[2]))
         g_ned = geodesy.rotate_point(geodesy.ned_rows_point(phi, lam), g)

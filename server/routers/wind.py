@@ -22,7 +22,7 @@ def _wind(ctx: Ctx, model, alt, lat, lon, epoch, scale, env_name, options) -> di
                                model_key="mean")
     ep = parse_epoch(epoch, scale, env)
     match_length(alt_m=alt, lat_deg=lat, lon_deg=lon)
-    return finite_result(ctx.codec, None, wind.evaluate(info.name, alt, lat, lon, ep, **opts))
+    return finite_result(ctx.codec, None, wind.evaluate(info, alt, lat, lon, ep, **opts))
 
 
 @router.get("", response_model=S.WindResponse, responses=S.ERRORS)
