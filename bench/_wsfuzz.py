@@ -1,5 +1,8 @@
 """A seeded fuzzer of the WebSocket streams (``/v1/stream/{env}`` and ``/v1/scene/{env}``).
 
+It is over 400 lines because each kind of message below and the check of its answer sit side
+by side: splitting the generators from the checks would separate what must be read together.
+
 ``run(ws_url, http_url, seed, messages)`` sends ``messages`` generated messages (random.Random
 seeded: the same seed sends the same bytes) to both streams, while two bystanders use the
 service normally: a vehicle stream stepping a state every few milliseconds and checking every

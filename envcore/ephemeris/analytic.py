@@ -19,6 +19,9 @@ positions are "ECI" in the GCRS sense. Geometric positions (no light time, no ab
 
 Time argument: TT (TDB-TT < 2 ms is irrelevant at this accuracy).
 
+The module is a little over 400 lines because the published series (the data) and the one
+program that evaluates them on either back end are read together, term against equation.
+
 Evaluation: each term's angle is built by angle addition (complex products of exp(i a) of the
 fundamental arguments, see ``_Plan``), so the ~130 terms of the Sun and Moon cost one sine and
 cosine per fundamental argument and ~1 complex multiplication per term. The program runs in
