@@ -38,7 +38,10 @@ _FD_STEP_S = 60.0          # central difference step for the analytic velocities
 
 
 def _info(name, description, reference, validity):
-    return ModelInfo(name=name, function=None, description=description, reference=reference,
+    # the function is position() from this source (defined below; looked up when called)
+    def function(body, t, frame="eci"):
+        return position(body, t, source=name, frame=frame)
+    return ModelInfo(name=name, function=function, description=description, reference=reference,
                      validity=validity,
                      parameters=(Parameter("body", "", "sun", "sun or moon"),
                                  Parameter("frame", "", "eci", "eci (GCRS) or ecef (ITRS)")),
@@ -56,9 +59,6 @@ SOURCES = {
                    {"epoch": (1900.0, 2050.0, "year")}),
 }
 MODELS = SOURCES
-for _name, _mi in SOURCES.items():
-    object.__setattr__(_mi, "function", lambda body, t, frame="eci", _s=_name:
-                       position(body, t, source=_s, frame=frame))
 
 
 def _check(body, source, frame):

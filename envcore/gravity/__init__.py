@@ -188,7 +188,10 @@ _M_AND_G = "Montenbruck & Gill, Satellite Orbits (2000), sec. 3.2"
 
 
 def _info(name, description, reference, validity=None, params=()):
-    return ModelInfo(name=name, function=None, description=description, reference=reference,
+    # the function is acceleration() for this model (defined below; looked up when called)
+    def function(r_ecef_m, epoch=None, **options):
+        return acceleration(name, r_ecef_m, epoch, **options)
+    return ModelInfo(name=name, function=function, description=description, reference=reference,
                      validity=validity or {}, parameters=tuple(params) + _COMMON,
                      outputs=("acceleration_m_s2",))
 
@@ -226,9 +229,6 @@ MODELS = {
     "egm96": _info("egm96", "EGM96 spherical harmonics to degree/order n,m (max 360)",
                    "Lemoine et al. 1998, NASA/TP-1998-206861", _OUTSIDE, _SH_PARAMS),
 }
-for _name, _mi in list(MODELS.items()):   # frozen dataclass: set the public function
-    object.__setattr__(_mi, "function", lambda r_ecef_m, epoch=None, _n=_name, **o:
-                       acceleration(_n, r_ecef_m, epoch, **o))
 
 
 # ------------------------------------------------------------------------------ public API
