@@ -11,10 +11,18 @@ tolerances). The CLI is ``envcore fly`` (:mod:`envclient.jsbsim.cli`).
 """
 from .log import COLUMNS, FlightLog
 from .runner import Flight, FlightError, FlightResult, fly
-from .sources import Batch, CallableSource, ServiceLostError, Source, SourceError, SourceInfo
+from .sources import (
+    Batch,
+    CallableSource,
+    PointValues,
+    ServiceLostError,
+    Source,
+    SourceError,
+    SourceInfo,
+)
 
 
-def __getattr__(name):
+def __getattr__(name: str) -> object:
     # The sources with optional dependencies load on first use.
     if name in ("LocalSource", "load_environment"):
         from . import local
@@ -32,5 +40,6 @@ def __getattr__(name):
 
 
 __all__ = ["Flight", "FlightResult", "FlightError", "fly", "FlightLog", "COLUMNS", "Source",
-           "SourceInfo", "SourceError", "ServiceLostError", "Batch", "CallableSource",
-           "LocalSource", "RemoteSource", "ScenePublisher", "summarize", "load_environment"]
+           "SourceInfo", "SourceError", "ServiceLostError", "Batch", "PointValues",
+           "CallableSource", "LocalSource", "RemoteSource", "ScenePublisher", "summarize",
+           "load_environment"]

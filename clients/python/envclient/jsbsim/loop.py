@@ -47,7 +47,7 @@ def fly_steps(flight: Flown, feed: Feed | None, write: Writer | None, first: Ste
     """Fly ``flight`` (loaded, initialised) to the script's end or ``flight.end_time_s``;
     True when it got there. ``feed`` and ``write`` are None in a vanilla flight; ``first`` is
     step 0's prediction and values (logged with step 0). ``flight._k`` is the number of steps
-    flown."""
+    flown (when the loop ends, and during ``on_step``)."""
     fdm = flight.fdm
     run, sim_time = fdm.run, fdm.get_sim_time
     next_step = feed.next_step if feed is not None else None
@@ -80,29 +80,32 @@ def fly_steps(flight: Flown, feed: Feed | None, write: Writer | None, first: Ste
     if log_every:
         records.append(Record(sim_time(), 0, [get() for get in log_readers], prediction,
                               values))
-    while True:
-        if next_step is not None:
-            prediction, values = next_step()
-            write_step(values, prediction)
-        going = run()      # False at the script's end, after flying that last step
-        k += 1
-        t += dt            # for control only; the log has JSBSim's own clock
-        flight._k = k
-        if after_step is not None:
-            after_step(cast(Prediction, prediction))      # a feed's: not None
-        if log_every and k % log_every == 0:
-            records.append(Record(sim_time(), k, [get() for get in log_readers], prediction,
-                                  values))
-        if t >= next_pub:
-            next_pub = t + pub_dt - 1e-9
-            publish(t)
-        if on_step is not None:
-            on_step(flight)
-        if prog_every and k % prog_every == 0:
-            progress(t, t_end)
-        if pace and k % 12 == 0:
-            ahead = t / pace - (time.perf_counter() - wall0)
-            if ahead > 0:
-                time.sleep(ahead)
-        if t >= stop or not going:
-            return True
+    try:
+        while True:
+            if next_step is not None:
+                prediction, values = next_step()
+                write_step(values, prediction)
+            going = run()      # False at the script's end, after flying that last step
+            k += 1
+            t += dt            # for control only; the log has JSBSim's own clock
+            if after_step is not None:
+                after_step(cast(Prediction, prediction))      # a feed's: not None
+            if log_every and k % log_every == 0:
+                records.append(Record(sim_time(), k, [get() for get in log_readers],
+                                      prediction, values))
+            if t >= next_pub:
+                next_pub = t + pub_dt - 1e-9
+                publish(t)
+            if on_step is not None:
+                flight._k = k
+                on_step(flight)
+            if prog_every and k % prog_every == 0:
+                progress(t, t_end)
+            if pace and k % 12 == 0:
+                ahead = t / pace - (time.perf_counter() - wall0)
+                if ahead > 0:
+                    time.sleep(ahead)
+            if t >= stop or not going:
+                return True
+    finally:
+        flight._k = k      # also when a SourceError stops the flight (its partial result)
