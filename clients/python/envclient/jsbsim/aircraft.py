@@ -1,6 +1,6 @@
 """A working copy of a JSBSim aircraft with the adapter's gravity-correction force.
 
-JSBSim has no gravity override (shared/DESIGN.md section 6), so the adapter adds an external force
+JSBSim (1.3.3) has no gravity override, so the adapter adds an external force
 to a copy of the aircraft definition::
 
     <external_reactions>
