@@ -8,8 +8,8 @@ The flight loop calls tens of property accessors per step, so each is bound here
   ``atmosphere/wind-{north,east,down}-fps``; JSBSim's own turbulence is switched off
   (``atmosphere/turb-type = 0``);
 - the gravity correction force's direction ``external_reactions/<force>/{x,y,z}`` and its
-  location ``external_reactions/<force>/location-{x,y,z}-in``, which follows ``inertia/cg-{x,y,z}-in`` so that it makes
-  no moment (:mod:`envclient.jsbsim.aircraft`).
+  location ``external_reactions/<force>/location-{x,y,z}-in``, which follows
+  ``inertia/cg-{x,y,z}-in`` so that it makes no moment (:mod:`envclient.jsbsim.aircraft`).
 """
 from __future__ import annotations
 
