@@ -201,9 +201,12 @@ class Environment:
                 g = grav((x, y, z))
                 if g is not None:
                     f = fields(h)
-                    return FlightValues(f["temperature_K"], f["pressure_Pa"],
-                                        f["density_kg_m3"], f["speed_of_sound_m_s"],
-                                        (0.0, 0.0, 0.0), (float(g[0]), float(g[1]), float(g[2])))
+                    # tuple.__new__: the NamedTuple without its generated __new__ (a few
+                    # thousand instructions of a flight step)
+                    return tuple.__new__(FlightValues, (
+                        f["temperature_K"], f["pressure_Pa"], f["density_kg_m3"],
+                        f["speed_of_sound_m_s"], (0.0, 0.0, 0.0),
+                        (float(g[0]), float(g[1]), float(g[2]))))
         s = self._sample(t, r, v, session, _FLIGHT_FIELDS)
         atm = s.atmosphere
         wind_ned = ([0.0, 0.0, 0.0] if s.wind_ned_m_s is None
