@@ -2,13 +2,16 @@
 from __future__ import annotations
 
 import json
-from collections.abc import Iterable, Iterator
-from typing import Any
+from collections.abc import Iterable, Iterator, Sequence
+from typing import TYPE_CHECKING, Any
 
 import httpx
 
 from . import _codec
 from ._api import Api, Call, ServiceError
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
 
 DEFAULT_URL = "http://127.0.0.1:8000"
 
@@ -60,7 +63,7 @@ class Client(Api):
     """Synchronous client: ``Client("http://127.0.0.1:8000").atmosphere(11000, model="us76")``."""
 
     def __init__(self, base_url: str = DEFAULT_URL, *, api_key: str | None = None,
-                 timeout: float = 30.0, **httpx_kwargs):
+                 timeout: float = 30.0, **httpx_kwargs: Any):
         self.base_url = base_url.rstrip("/")
         self.api_key = api_key
         headers = {"x-api-key": api_key} if api_key else {}
@@ -73,10 +76,10 @@ class Client(Api):
     def close(self) -> None:
         self._http.close()
 
-    def __enter__(self):
+    def __enter__(self) -> Client:
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
     def stream(self, environment: str = "default", *, binary: bool = False,
@@ -93,7 +96,7 @@ class AsyncClient(Api):
     """Asynchronous client: ``await AsyncClient(url).atmosphere(11000)``."""
 
     def __init__(self, base_url: str = DEFAULT_URL, *, api_key: str | None = None,
-                 timeout: float = 30.0, **httpx_kwargs):
+                 timeout: float = 30.0, **httpx_kwargs: Any):
         self.base_url = base_url.rstrip("/")
         self.api_key = api_key
         headers = {"x-api-key": api_key} if api_key else {}
@@ -107,10 +110,10 @@ class AsyncClient(Api):
     async def aclose(self) -> None:
         await self._http.aclose()
 
-    async def __aenter__(self):
+    async def __aenter__(self) -> AsyncClient:
         return self
 
-    async def __aexit__(self, *exc):
+    async def __aexit__(self, *exc: object) -> None:
         await self.aclose()
 
     def stream(self, environment: str = "default", *, binary: bool = False,
@@ -146,7 +149,7 @@ def _message(seq, t, r, v, vehicle_id, include, epoch, extra, publish):
 class StreamError(ServiceError):
     """An error answer on a stream (the connection stays open)."""
 
-    def __init__(self, seq, body):
+    def __init__(self, seq: int | None, body: dict[str, Any]):
         self.seq = seq
         super().__init__(0, body)
 
@@ -168,8 +171,10 @@ class VehicleStream:
         self._seq = 0
         self._ws = connect(url, max_size=None, compression=None)
 
-    def send(self, t=None, r_ecef_m=None, v_ecef_m_s=None, *, epoch=None, include=None,
-             extra=None, publish=None, seq=None) -> int:
+    def send(self, t: ArrayLike | None = None, r_ecef_m: ArrayLike | None = None,
+             v_ecef_m_s: ArrayLike | None = None, *, epoch: str | Sequence[str] | None = None,
+             include: Iterable[str] | None = None, extra: dict[str, Any] | None = None,
+             publish: bool | None = None, seq: int | None = None) -> int:
         seq = self._seq if seq is None else seq
         self._seq = seq + 1
         msg = _message(seq, t, r_ecef_m, v_ecef_m_s, self.vehicle_id, include, epoch, extra,
@@ -177,7 +182,7 @@ class VehicleStream:
         self._ws.send(_codec.pack(msg) if self.binary else json.dumps(msg))
         return seq
 
-    def send_raw(self, data) -> None:
+    def send_raw(self, data: str | bytes) -> None:
         self._ws.send(data)
 
     def recv(self, raise_errors: bool = True) -> dict:
@@ -186,7 +191,8 @@ class VehicleStream:
             raise StreamError(msg.get("seq"), msg.get("error", {}))
         return msg
 
-    def step(self, t=None, r_ecef_m=None, v_ecef_m_s=None, **kw) -> dict:
+    def step(self, t: ArrayLike | None = None, r_ecef_m: ArrayLike | None = None,
+             v_ecef_m_s: ArrayLike | None = None, **kw: Any) -> dict:
         """One round trip: the sample (dict) for this state."""
         self.send(t, r_ecef_m, v_ecef_m_s, **kw)
         return self.recv()["sample"]
@@ -196,7 +202,7 @@ class VehicleStream:
         for t, r, v in states:
             yield self.step(t, r, v)
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[dict]:
         while True:
             try:
                 yield self.recv(raise_errors=False)
@@ -206,10 +212,10 @@ class VehicleStream:
     def close(self) -> None:
         self._ws.close()
 
-    def __enter__(self):
+    def __enter__(self) -> VehicleStream:
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
 
@@ -222,16 +228,19 @@ class AsyncVehicleStream:
         self._seq = 0
         self._ws: Any = None         # the connection, from __aenter__
 
-    async def __aenter__(self):
+    async def __aenter__(self) -> AsyncVehicleStream:
         from websockets.asyncio.client import connect
         self._ws = await connect(self.url, max_size=None, compression=None)
         return self
 
-    async def __aexit__(self, *exc):
+    async def __aexit__(self, *exc: object) -> None:
         await self.close()
 
-    async def send(self, t=None, r_ecef_m=None, v_ecef_m_s=None, *, epoch=None, include=None,
-                   extra=None, publish=None, seq=None) -> int:
+    async def send(self, t: ArrayLike | None = None, r_ecef_m: ArrayLike | None = None,
+                   v_ecef_m_s: ArrayLike | None = None, *,
+                   epoch: str | Sequence[str] | None = None,
+                   include: Iterable[str] | None = None, extra: dict[str, Any] | None = None,
+                   publish: bool | None = None, seq: int | None = None) -> int:
         seq = self._seq if seq is None else seq
         self._seq = seq + 1
         msg = _message(seq, t, r_ecef_m, v_ecef_m_s, self.vehicle_id, include, epoch, extra,
@@ -245,14 +254,15 @@ class AsyncVehicleStream:
             raise StreamError(msg.get("seq"), msg.get("error", {}))
         return msg
 
-    async def step(self, t=None, r_ecef_m=None, v_ecef_m_s=None, **kw) -> dict:
+    async def step(self, t: ArrayLike | None = None, r_ecef_m: ArrayLike | None = None,
+                   v_ecef_m_s: ArrayLike | None = None, **kw: Any) -> dict:
         await self.send(t, r_ecef_m, v_ecef_m_s, **kw)
         return (await self.recv())["sample"]
 
-    def __aiter__(self):
+    def __aiter__(self) -> AsyncVehicleStream:
         return self
 
-    async def __anext__(self):
+    async def __anext__(self) -> dict:
         try:
             return await self.recv(raise_errors=False)
         except Exception:  # noqa: BLE001
@@ -270,8 +280,9 @@ class SceneStream:
         from websockets.sync.client import connect
         self._ws = connect(url, max_size=None, compression=None)
 
-    def publish(self, vehicle_id: str, r_ecef_m, v_ecef_m_s=None, *, t=None, epoch=None,
-                extra=None) -> None:
+    def publish(self, vehicle_id: str, r_ecef_m: ArrayLike,
+                v_ecef_m_s: ArrayLike | None = None, *, t: float | None = None,
+                epoch: str | None = None, extra: dict[str, Any] | None = None) -> None:
         msg = {"type": "state", "id": vehicle_id, "r_ecef_m": _codec.plain(r_ecef_m),
                "v_ecef_m_s": _codec.plain(v_ecef_m_s), "t": t, "epoch": epoch}
         if extra is not None:
@@ -281,7 +292,7 @@ class SceneStream:
     def recv(self, timeout: float | None = None) -> dict:
         return json.loads(self._ws.recv(timeout=timeout))
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[dict]:
         while True:
             try:
                 yield self.recv()
@@ -291,10 +302,10 @@ class SceneStream:
     def close(self) -> None:
         self._ws.close()
 
-    def __enter__(self):
+    def __enter__(self) -> SceneStream:
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
 
@@ -303,21 +314,21 @@ class AsyncSceneStream:
         self.url = url
         self._ws: Any = None         # the connection, from __aenter__
 
-    async def __aenter__(self):
+    async def __aenter__(self) -> AsyncSceneStream:
         from websockets.asyncio.client import connect
         self._ws = await connect(self.url, max_size=None, compression=None)
         return self
 
-    async def __aexit__(self, *exc):
+    async def __aexit__(self, *exc: object) -> None:
         await self._ws.close()
 
     async def recv(self) -> dict:
         return json.loads(await self._ws.recv())
 
-    def __aiter__(self):
+    def __aiter__(self) -> AsyncSceneStream:
         return self
 
-    async def __anext__(self):
+    async def __anext__(self) -> dict:
         try:
             return await self.recv()
         except Exception:  # noqa: BLE001

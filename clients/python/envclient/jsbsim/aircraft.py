@@ -23,7 +23,12 @@ from __future__ import annotations
 
 import shutil
 import xml.etree.ElementTree as ET
+from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import numpy as np
 
 FORCE_NAME = "envcore_gravity"
 
@@ -92,7 +97,9 @@ def prepare_aircraft(name: str, dest_root: Path, aircraft_root: Path | None = No
     return dest_root
 
 
-def write_ic_v2(path: Path, *, epa_rad: float, r_ecef_ft, v_ecef_fps, euler_ecef_rad) -> Path:
+def write_ic_v2(path: Path, *, epa_rad: float, r_ecef_ft: Sequence[float] | np.ndarray,
+                v_ecef_fps: Sequence[float] | np.ndarray,
+                euler_ecef_rad: Sequence[float] | np.ndarray) -> Path:
     """A version-2.0 initial-conditions file placing the vehicle at ECEF ``r_ecef_ft`` with ECEF
     velocity ``v_ecef_fps`` and body attitude ``euler_ecef_rad`` (roll, pitch, yaw of the body
     relative to ECEF), with JSBSim's Earth position angle set to ``epa_rad`` (only version-2.0

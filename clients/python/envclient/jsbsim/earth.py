@@ -20,10 +20,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ._units import JSB_A_FT, JSB_GM_FT3_S2, JSB_J2, JSB_OMEGA_RAD_S
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
 
 GRAVITY_J2 = 1        # simulation/gravity-model values (FGInertial::eGravType)
 GRAVITY_SPHERICAL = 0
@@ -62,8 +66,9 @@ def gravity_ecef_ft_s2(x: float, y: float, z: float, model: int = GRAVITY_J2,
     return gravity_function(model, gm, j2, a)(x, y, z)
 
 
-def gravity_ecef_ft_s2_array(r_ecef_ft, model: int = GRAVITY_J2, gm: float = JSB_GM_FT3_S2,
-                             j2: float = JSB_J2, a: float = JSB_A_FT) -> np.ndarray:
+def gravity_ecef_ft_s2_array(r_ecef_ft: ArrayLike, model: int = GRAVITY_J2,
+                             gm: float = JSB_GM_FT3_S2, j2: float = JSB_J2,
+                             a: float = JSB_A_FT) -> np.ndarray:
     """Vectorised :func:`gravity_ecef_ft_s2` over ``(..., 3)`` positions (ft)."""
     r = np.asarray(r_ecef_ft, dtype=float)
     x, y, z = r[..., 0], r[..., 1], r[..., 2]
@@ -85,7 +90,7 @@ def ecef_to_eci(vx: float, vy: float, vz: float, epa: float) -> tuple[float, flo
     return c * vx - s * vy, s * vx + c * vy, vz
 
 
-def eci_to_ecef_array(v_eci, epa) -> np.ndarray:
+def eci_to_ecef_array(v_eci: ArrayLike, epa: ArrayLike) -> np.ndarray:
     """Vectorised ECI -> ECEF rotation (``(..., 3)`` vectors, ``epa`` broadcasting)."""
     v = np.asarray(v_eci, dtype=float)
     c, s = np.cos(epa), np.sin(epa)
@@ -93,7 +98,7 @@ def eci_to_ecef_array(v_eci, epa) -> np.ndarray:
                     axis=-1)
 
 
-def ecef_to_eci_array(v_ecef, epa) -> np.ndarray:
+def ecef_to_eci_array(v_ecef: ArrayLike, epa: ArrayLike) -> np.ndarray:
     v = np.asarray(v_ecef, dtype=float)
     c, s = np.cos(epa), np.sin(epa)
     return np.stack([c * v[..., 0] - s * v[..., 1], s * v[..., 0] + c * v[..., 1], v[..., 2]],

@@ -12,6 +12,7 @@ state JSBSim actually reached in that step.
 from __future__ import annotations
 
 import csv
+from collections.abc import Iterable
 from pathlib import Path
 
 import numpy as np
@@ -34,11 +35,11 @@ COLUMNS = (
 class FlightLog:
     """Rows appended during the flight; columns as numpy arrays afterwards."""
 
-    def __init__(self, columns=COLUMNS):
+    def __init__(self, columns: Iterable[str] = COLUMNS):
         self.columns = tuple(columns)
         self.rows: list[tuple] = []
         self.meta: dict = {}
-        self._array = None
+        self._array: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self._array) if self._array is not None and not self.rows else len(self.rows)

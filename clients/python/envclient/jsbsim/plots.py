@@ -2,8 +2,13 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from .log import FlightLog
+    from .summary import Summary
 
 
 def _plt():
@@ -29,7 +34,8 @@ def _velocity(ax, log):
     ax.legend(loc="best", fontsize="small")
 
 
-def plot_flight(log, out_dir: str | Path, title: str = "", summary=None) -> list[Path]:
+def plot_flight(log: FlightLog, out_dir: str | Path, title: str = "",
+                summary: Summary | None = None) -> list[Path]:
     """``flight.png`` (the four panels) and one PNG per panel; returns the paths."""
     plt = _plt()
     out_dir = Path(out_dir)

@@ -14,9 +14,14 @@
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ._units import FT_M, JSB_A_M, JSB_GM_M3_S2, JSB_J2, PSF_PA, RANKINE_PER_KELVIN, SLUG_FT3_KG_M3
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
 
 JSBSIM_MOLAR_MASS_KG_KMOL = 28.9645      # FGAtmosphere::Mair
 
@@ -39,7 +44,7 @@ def default_altitudes_m() -> np.ndarray:
     return grid[np.r_[True, np.diff(grid) > 1.0]]
 
 
-def jsbsim_atmosphere_table(alt_m=None) -> dict:
+def jsbsim_atmosphere_table(alt_m: ArrayLike | None = None) -> dict:
     """JSBSim's standard atmosphere at ``alt_m`` (its ``h-sl``), as an envcore ``table``."""
     import jsbsim
 

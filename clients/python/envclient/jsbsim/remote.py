@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import time
 from collections import deque
+from collections.abc import Sequence
 from typing import Any
 
 from .sources import Batch, ServiceLostError, Source, SourceError, SourceInfo
@@ -114,10 +115,14 @@ class RemoteSource(Source):
         service's turbulence history of a vehicle cannot go back in time (re-sent requests)."""
         return self.vehicle_id if not self.reconnects else f"{self.vehicle_id}~{self.reconnects}"
 
-    def submit(self, t_s, r_ecef_m, v_ecef_m_s) -> None:
+    def submit(self, t_s: Sequence[float], r_ecef_m: Sequence[Sequence[float]],
+               v_ecef_m_s: Sequence[Sequence[float]]) -> None:
         import msgpack
         seq = self._seq
         self._seq += 1
+        t: float | list[float]                  # one point: t and vectors; a batch: lists
+        r: list[float] | list[list[float]]
+        v: list[float] | list[list[float]]
         if len(t_s) == 1:
             t, r, v = t_s[0], list(r_ecef_m[0]), list(v_ecef_m_s[0])
         else:

@@ -15,11 +15,13 @@ import json
 import queue
 import sys
 import threading
+from collections.abc import Iterable
+from typing import Any
 
 
 class ScenePublisher:
     def __init__(self, url: str, environment: str = "default", *, api_key: str | None = None,
-                 rate_hz: float = 10.0, max_queue: int = 10000, warn=True):
+                 rate_hz: float = 10.0, max_queue: int = 10000, warn: bool = True):
         from .remote import _ws_url
         ws_url = _ws_url(url, f"/v1/scene/{environment}", api_key)
         self.ws_url = ws_url + ("&" if "?" in ws_url else "?") + "mode=publish"
@@ -32,7 +34,8 @@ class ScenePublisher:
         self._thread = threading.Thread(target=self._run, name="scene-publisher", daemon=True)
         self._started = False
 
-    def publish(self, vehicle_id: str, t: float, r_ecef_m, v_ecef_m_s, extra=None) -> None:
+    def publish(self, vehicle_id: str, t: float, r_ecef_m: Iterable[float],
+                v_ecef_m_s: Iterable[float], extra: dict[str, Any] | None = None) -> None:
         if not self._started:
             self._started = True
             self._thread.start()

@@ -17,7 +17,10 @@ from __future__ import annotations
 from collections import deque
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
 
 
 class SourceError(RuntimeError):
@@ -139,7 +142,7 @@ class CallableSource(Source):
         self._out.clear()
         return self.info
 
-    def submit(self, t_s, r_ecef_m, v_ecef_m_s) -> None:
+    def submit(self, t_s: ArrayLike, r_ecef_m: ArrayLike, v_ecef_m_s: ArrayLike) -> None:
         import numpy as np
         self._out.append(self.fn(np.asarray(t_s, float), np.asarray(r_ecef_m, float),
                                  np.asarray(v_ecef_m_s, float)))

@@ -3,8 +3,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from .log import FlightLog
 
 from ._units import JSB_GM_M3_S2, JSB_OMEGA_RAD_S
 
@@ -63,7 +67,7 @@ def _inertial_speed(log) -> np.ndarray:
     return np.linalg.norm(v + np.cross(w, r), axis=1)
 
 
-def summarize(log) -> Summary:
+def summarize(log: FlightLog) -> Summary:
     t = log["t_s"]
     alt = log["alt_m"]
     q = log["qbar_Pa"]
