@@ -92,11 +92,13 @@ def vector3(name: str, value, *, max_norm: float | None = None) -> tuple[float, 
     Components must be numbers (a bool or a string is refused, naming its index); anything
     else gets the InputError of :func:`as_vectors` (or one saying it is not a single vector)."""
     if isinstance(value, (list, tuple)) and len(value) == 3:
-        for i, q in enumerate(value):
-            if type(q) is not float and (isinstance(q, bool) or not isinstance(q, _NUMBER)):
-                raise InputError(f"{name} must hold 3 finite numbers; got {_short(q)} at "
-                                 f"index {i}", field=name, index=i)
-        a, b, c = float(value[0]), float(value[1]), float(value[2])
+        a, b, c = value
+        if not (type(a) is float and type(b) is float and type(c) is float):
+            for i, q in enumerate(value):
+                if isinstance(q, bool) or not isinstance(q, _NUMBER):
+                    raise InputError(f"{name} must hold 3 finite numbers; got {_short(q)} at "
+                                     f"index {i}", field=name, index=i)
+            a, b, c = float(a), float(b), float(c)
         if (math.isfinite(a) and math.isfinite(b) and math.isfinite(c)
                 and (max_norm is None or math.sqrt(a * a + b * b + c * c) <= max_norm)):
             return a, b, c

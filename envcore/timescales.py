@@ -151,15 +151,21 @@ class Epoch:
         """``self + seconds`` for one epoch and one number, in plain floats (the same
         normalisation as ``+``: whole days into the first part, halves to even), without the
         array machinery of ``+`` (a flight loop makes one epoch per step). Arrays: ``+``."""
-        if self._tt1.ndim or not isinstance(seconds, (int, float)):
-            return self + seconds
-        seconds = float(seconds)
+        tt = self._cache.get("tt_floats")          # this epoch's two parts as plain floats
+        if tt is None:
+            if self._tt1.ndim:
+                return self + seconds
+            tt = self._cache["tt_floats"] = (float(self._tt1), float(self._tt2))
+        if type(seconds) is not float:
+            if not isinstance(seconds, (int, float)):
+                return self + seconds
+            seconds = float(seconds)
         if not math.isfinite(seconds):
             raise InputError(f"seconds must be finite; got {seconds}", field="seconds")
-        tt2 = float(self._tt2) + seconds / SECONDS_PER_DAY
+        tt2 = tt[1] + seconds / SECONDS_PER_DAY
         day = round(tt2)
         obj = Epoch.__new__(Epoch)
-        obj._tt1, obj._tt2 = np.array(float(self._tt1) + day), np.array(tt2 - day)
+        obj._tt1, obj._tt2 = np.array(tt[0] + day), np.array(tt2 - day)
         obj._cache = {}
         obj.tai_utc_override = self.tai_utc_override
         obj.dut1_override = self.dut1_override
