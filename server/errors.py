@@ -57,6 +57,14 @@ def body(type_: str, detail: str, field: str | None = None,
             "valid_range": valid_range}
 
 
+def body_413(limit: int) -> bytes:
+    """The 413 error body of a request body above ``limit`` bytes (the body limit's and the
+    server's own 413 alike)."""
+    return json.dumps(body("PayloadTooLarge", f"request body exceeds {limit} bytes "
+                           "(ENVCORE_MAX_BODY_BYTES); split the batch or use the binary "
+                           "(msgpack) form", field="body", valid_range=[0, limit])).encode()
+
+
 def status_of(exc: EnvcoreError) -> int:
     if isinstance(exc, UnknownModelError):
         return 404
@@ -181,7 +189,6 @@ def install(app: FastAPI) -> None:
             b = body("NotFound", f"no such path {request.url.path}; the API is under /v1 "
                      "(see /docs or /openapi.json)", field="path")
         elif exc.status_code == 413:
-            from .limits import body_413
             return JSONResponse(json.loads(body_413(request.app.state.settings.max_body_bytes)),
                                 status_code=413)
         elif exc.status_code == 405:

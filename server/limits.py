@@ -13,7 +13,6 @@
 """
 from __future__ import annotations
 
-import json
 from typing import Any, TypeVar
 
 import numpy as np
@@ -23,7 +22,7 @@ from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from envcore.errors import InputError
 
-from .errors import PayloadTooLarge
+from .errors import PayloadTooLarge, body_413
 
 POSITION_LIMIT_M = 1e13
 SPEED_LIMIT_M_S = 299792458.0       # the speed of light (SI definition of the metre)
@@ -88,14 +87,6 @@ class BodyTooLarge(HTTPException):
 
     def __init__(self) -> None:
         super().__init__(413, "request body too large")
-
-
-def body_413(limit: int) -> bytes:
-    """The 413 error body of a request body above ``limit`` bytes."""
-    return json.dumps({"type": "PayloadTooLarge",
-                       "detail": f"request body exceeds {limit} bytes (ENVCORE_MAX_BODY_BYTES); "
-                                 "split the batch or use the binary (msgpack) form",
-                       "field": "body", "index": None, "valid_range": [0, limit]}).encode()
 
 
 class BodyLimitMiddleware:

@@ -8,7 +8,9 @@ including those inside functions): which layer may import which.
   benchmarks;
 - the dashboard (web) imports neither the command line nor the benchmarks, and of the clients
   only the flight-log reader (``envclient.jsbsim.log``: the one reader of that file format);
-- the clients (envclient) import envcore only in the JSBSim adapter's local source.
+- the clients (envclient) import envcore only in the JSBSim adapter's local source;
+- no module imports one that (directly or through others) imports it back, at module level or
+  in a function.
 """
 from __future__ import annotations
 
@@ -99,3 +101,69 @@ def _envcore_rule(name: str, imp: str) -> str | None:
 ])
 def test_layer_imports(top, rule):
     assert _violations(top, rule) == []
+
+
+def _project_imports(path: Path, top: Path, known: set[str]) -> set[str]:
+    """The project modules ``path`` imports anywhere (module level or inside functions: a
+    deferred import that closes a circle is still a circle), except under TYPE_CHECKING."""
+    name = _module_name(path, top)
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    out = set()
+    for stmt in ast.parse(path.read_text(), filename=str(path)).body:
+        if isinstance(stmt, ast.If) and "TYPE_CHECKING" in ast.unparse(stmt.test):
+            continue
+        for node in ast.walk(stmt):
+            if isinstance(node, ast.Import):
+                out.update(a.name for a in node.names)
+            elif isinstance(node, ast.ImportFrom):
+                if node.level:
+                    base = package.split(".")
+                    base = base[:len(base) - node.level + 1]
+                    mod = ".".join(base + ([node.module] if node.module else []))
+                else:
+                    mod = node.module or ""
+                out.add(mod)
+                out.update(f"{mod}.{a.name}" for a in node.names)
+    # a module importing its own package (or the package's parents) is how Python loads it
+    return {m for m in out & known if m != name and not name.startswith(m + ".")}
+
+
+def test_no_import_cycles():
+    tops = {"envcore": "envcore", "server": "server", "web": "web", "envcli": "envcli",
+            "envclient": "clients/python/envclient"}
+    paths = {}
+    for top in tops.values():
+        for path in _files(top):
+            paths[_module_name(path, ROOT / top)] = (path, ROOT / top)
+    known = set(paths)
+    graph = {m: _project_imports(p, t, known) for m, (p, t) in paths.items()}
+    # Tarjan's strongly connected components: a component of more than one module is a cycle
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    cycles = []
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        for w in graph[v]:
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                cycles.append(sorted(comp))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    assert len(graph) > 100            # the walk found the packages' modules
+    assert cycles == []
