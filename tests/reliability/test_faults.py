@@ -112,6 +112,11 @@ def test_sigkill_during_writes_never_corrupts_the_store(tmp_path, workers, capsy
             ws_ = [Writer(srv.url, 10 * round_ + i, stop) for i in range(3)]
             for w in ws_:
                 w.start()
+            # every writer busy before the random moment (on a loaded machine the first
+            # write can take longer than the whole window)
+            deadline = time.monotonic() + 30.0
+            while not all(w.count > 0 for w in ws_) and time.monotonic() < deadline:
+                time.sleep(0.05)
             time.sleep(rng.uniform(0.8, 1.6))
             if workers == 2:
                 import psutil
