@@ -32,24 +32,30 @@ def _module_name(path: Path, top: Path) -> str:
     return ".".join(parts)
 
 
-def imports_of(path: Path, top: Path) -> set[str]:
-    """Absolute names of every module ``path`` imports (relative imports resolved)."""
+def imports_of(path: Path, top: Path, *, type_checking: bool = True) -> set[str]:
+    """Absolute names of every module ``path`` imports, at module level or in a function
+    (relative imports resolved; ``from m import x`` counts as m and m.x); without
+    ``type_checking``, the imports under ``if TYPE_CHECKING:`` are left out."""
     package = _module_name(path, top)
     if path.name != "__init__.py":
         package = package.rpartition(".")[0]
     out = set()
-    for node in ast.walk(ast.parse(path.read_text(), filename=str(path))):
-        if isinstance(node, ast.Import):
-            out.update(a.name for a in node.names)
-        elif isinstance(node, ast.ImportFrom):
-            if node.level:
-                base = package.split(".")
-                base = base[:len(base) - node.level + 1]
-                mod = ".".join(base + ([node.module] if node.module else []))
-            else:
-                mod = node.module or ""
-            out.add(mod)
-            out.update(f"{mod}.{a.name}" for a in node.names)   # `from . import gravity`
+    for stmt in ast.parse(path.read_text(), filename=str(path)).body:
+        if (not type_checking and isinstance(stmt, ast.If)
+                and "TYPE_CHECKING" in ast.unparse(stmt.test)):
+            continue
+        for node in ast.walk(stmt):
+            if isinstance(node, ast.Import):
+                out.update(a.name for a in node.names)
+            elif isinstance(node, ast.ImportFrom):
+                if node.level:
+                    base = package.split(".")
+                    base = base[:len(base) - node.level + 1]
+                    mod = ".".join(base + ([node.module] if node.module else []))
+                else:
+                    mod = node.module or ""
+                out.add(mod)
+                out.update(f"{mod}.{a.name}" for a in node.names)   # `from . import gravity`
     return out
 
 
@@ -104,28 +110,12 @@ def test_layer_imports(top, rule):
 
 
 def _project_imports(path: Path, top: Path, known: set[str]) -> set[str]:
-    """The project modules ``path`` imports anywhere (module level or inside functions: a
-    deferred import that closes a circle is still a circle), except under TYPE_CHECKING."""
+    """The project modules ``path`` imports anywhere (a deferred import that closes a circle
+    is still a circle), except under TYPE_CHECKING; a module importing its own package (or
+    the package's parents) is how Python loads it, not a circle."""
     name = _module_name(path, top)
-    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
-    out = set()
-    for stmt in ast.parse(path.read_text(), filename=str(path)).body:
-        if isinstance(stmt, ast.If) and "TYPE_CHECKING" in ast.unparse(stmt.test):
-            continue
-        for node in ast.walk(stmt):
-            if isinstance(node, ast.Import):
-                out.update(a.name for a in node.names)
-            elif isinstance(node, ast.ImportFrom):
-                if node.level:
-                    base = package.split(".")
-                    base = base[:len(base) - node.level + 1]
-                    mod = ".".join(base + ([node.module] if node.module else []))
-                else:
-                    mod = node.module or ""
-                out.add(mod)
-                out.update(f"{mod}.{a.name}" for a in node.names)
-    # a module importing its own package (or the package's parents) is how Python loads it
-    return {m for m in out & known if m != name and not name.startswith(m + ".")}
+    return {m for m in imports_of(path, top, type_checking=False) & known
+            if m != name and not name.startswith(m + ".")}
 
 
 def test_no_import_cycles():
