@@ -144,9 +144,15 @@ class _BatchesOnly(LocalSource):
 
 def test_point_feed_equals_the_batch_feed(real_env):
     """The local source's one call per step (its point function) flies exactly as the batch
-    feed with one step per request (submit/receive), and an on_step callback changes nothing."""
-    fast = fly(LocalSource(real_env), end_time_s=20.0)
-    general = fly(_BatchesOnly(real_env), end_time_s=20.0, on_step=lambda fl: None)
+    feed with one step per request (submit/receive)."""
+    from envclient.jsbsim.feeds import BatchFeed, PointFeed
+    feeds: dict[str, set] = {"fast": set(), "general": set()}
+    fast = fly(LocalSource(real_env), end_time_s=20.0,
+               on_step=lambda fl: feeds["fast"].add(type(fl._feed)))
+    general = fly(_BatchesOnly(real_env), end_time_s=20.0,
+                  on_step=lambda fl: feeds["general"].add(type(fl._feed)))
+    # each flight took the feed it is meant to compare
+    assert feeds == {"fast": {PointFeed}, "general": {BatchFeed}}
     assert fast.steps == general.steps == 2400
     np.testing.assert_array_equal(fast.log.array, general.log.array)
 

@@ -51,13 +51,9 @@ def fly_models(models: Iterable[str], *, source_factory: SourceFactory,
     for m in models:
         cfg = model_config(m, epoch)
         src = source_factory(cfg["name"], cfg)
-        bar = None
-        prog = None
-        if progress:
-            prog, bar = progress_bar(True, f"{m:>10}")
+        prog, done = progress_bar(progress, f"{m:>10}")
         results[m] = fly(src, progress=prog, **flight_kwargs)
-        if bar:
-            bar()
+        done()
     return results
 
 

@@ -38,6 +38,12 @@ class Flown(Protocol):
     def _publish(self, t: float) -> None: ...
 
 
+def _record(fields: tuple) -> Record:
+    """A :class:`Record` without the NamedTuple's generated ``__new__`` (every logged step:
+    0.06 us instead of 0.4 us)."""
+    return tuple.__new__(Record, fields)
+
+
 def _ignore(*args: Any) -> None:
     """In place of an absent writer or progress callback (never called)."""
 
@@ -78,8 +84,8 @@ def fly_steps(flight: Flown, feed: Feed | None, write: Writer | None, first: Ste
     k = 0
     flight._k = 0
     if log_every:
-        records.append(Record(sim_time(), 0, [get() for get in log_readers], prediction,
-                              values))
+        records.append(_record((sim_time(), 0, [get() for get in log_readers], prediction,
+                                values)))
     try:
         while True:
             if next_step is not None:
@@ -91,8 +97,8 @@ def fly_steps(flight: Flown, feed: Feed | None, write: Writer | None, first: Ste
             if after_step is not None:
                 after_step(cast(Prediction, prediction))      # a feed's: not None
             if log_every and k % log_every == 0:
-                records.append(Record(sim_time(), k, [get() for get in log_readers],
-                                      prediction, values))
+                records.append(_record((sim_time(), k, [get() for get in log_readers],
+                                        prediction, values)))
             if t >= next_pub:
                 next_pub = t + pub_dt - 1e-9
                 publish(t)

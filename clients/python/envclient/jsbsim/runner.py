@@ -150,11 +150,11 @@ class Flight:
         state = self._state = state_readers(fdm, self.aircraft)
         self._log_readers = log_readers(fdm, self.aircraft)
         self._gravity_model = int(fdm["simulation/gravity-model"])
-        if src is None or work is None:
+        if src is None or work is None:      # work is None exactly when src is
             return state, None
         self.info = src.open()
-        write = make_writer(override_writers(fdm, self.aircraft), self._gravity_model)
         initial.check_gravity_replica(fdm, state, self._gravity_model)
+        write = make_writer(override_writers(fdm, self.aircraft), self._gravity_model)
         if self.align_earth and self.info.earth_rotation_angle_rad is not None:
             note = initial.align_earth(fdm, state, self.info.earth_rotation_angle_rad, work)
             if note:
