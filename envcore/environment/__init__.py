@@ -40,9 +40,9 @@ from __future__ import annotations
 
 from .config import DEFAULTS, NAME_RE, PLANETS, SECTION_KEYS, validate_config
 from .core import Environment, default_environment
-from .sample import FIELDS, EnvironmentSample
+from .sample import FIELDS, EnvironmentSample, check_include
 from .session import FlightValues, VehicleSession
 
 __all__ = ["Environment", "EnvironmentSample", "FlightValues", "VehicleSession", "DEFAULTS",
-           "FIELDS", "NAME_RE", "PLANETS", "SECTION_KEYS", "validate_config",
+           "FIELDS", "NAME_RE", "PLANETS", "SECTION_KEYS", "check_include", "validate_config",
            "default_environment"]

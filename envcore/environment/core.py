@@ -175,9 +175,6 @@ class Environment:
                     session = self._sessions[vehicle] = VehicleSession(self, vehicle)
         return session
 
-    def _include(self, include) -> frozenset:
-        return check_include(include)
-
     def _sample(self, t, r_ecef_m, v_ecef_m_s, session, include) -> EnvironmentSample:
         want = check_include(include)
         epoch = self.epoch_at(t)
@@ -194,8 +191,14 @@ class Environment:
         harmonics, another ellipsoid, outside a model's validity)."""
         kernels = self._flight_kernels
         if kernels is not None:
+            # the inputs are checked as ``at`` checks them, though the calm-air kernels use
+            # neither the time nor the velocity (a bad one is an error, never ignored)
+            if not (type(t) is float and math.isfinite(t)):
+                self.epoch_at(t)
+            if v is not None:
+                vector3("v_ecef_m_s", v)
             fields, lo, hi, grav = kernels
-            x, y, z = float(r[0]), float(r[1]), float(r[2])
+            x, y, z = vector3("r_ecef_m", r)
             h = geodesy.ecef_to_geodetic_point(x, y, z)[2]
             if lo <= h <= hi:
                 g = grav((x, y, z))

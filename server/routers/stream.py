@@ -24,6 +24,7 @@ import numpy as np
 from fastapi import WebSocket, WebSocketDisconnect
 
 from envcore._validate import as_vectors, vector3
+from envcore.environment import check_include
 from envcore.errors import EnvcoreError, InputError
 
 from .. import codec
@@ -108,7 +109,7 @@ def _prepare(ws, env, payload, binary, can_publish) -> _Job:
         if include is not None and not (isinstance(include, list)
                                         and all(isinstance(i, str) for i in include)):
             raise InputError("include must be a list of field names", field="include")
-        env._include(include)   # unknown names raise here, before any evaluation
+        check_include(include)   # unknown names raise here, before any evaluation
         publish = msg.get("publish", vid is not None)
         if publish:
             if vid is None:

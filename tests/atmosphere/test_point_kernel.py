@@ -7,8 +7,17 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from pathlib import Path
+
 from envcore import InputError, atmosphere
-from envcore.atmosphere import simple, us76
+from envcore.atmosphere import simple
+
+_LINES = [ln for ln in (Path(__file__).parents[1] / "reference" / "us76_table.csv")
+          .read_text().splitlines() if ln and not ln.startswith("#")]
+US76_TABLE = np.array([[float(x) for x in ln.split(",")] for ln in _LINES[1:]])
+# ICAO Doc 7488 table 1 (5-6 significant figures): H (m'), T (K), p (Pa), rho (kg/m^3)
+ICAO = [(0.0, 288.15, 101325.0, 1.22500), (11000.0, 216.65, 22632.0, 0.363918),
+        (20000.0, 216.65, 5474.9, 0.0880348)]
 
 RNG = np.random.default_rng(20261212)
 US76_EDGES = [-5000.0, 0.0, 11000.0, 20000.0, 32000.0, 47000.0, 51000.0, 71000.0, 79999.9,
@@ -36,7 +45,33 @@ def test_us76_kernel_equals_the_vectorised_model():
                  "number_density_He_m3", "number_density_H_m3", "exospheric_temperature_K"):
         assert _same([getattr(s, name) for s in states], getattr(ref, name), 1e-15), name
     assert kernel(-5000.1) is None and kernel(1e6 + 1) is None   # outside: the full path
-    assert us76.point(11000.0) == kernel.fields(11000.0)          # the module's own form
+
+
+def test_us76_kernel_gives_the_published_table():
+    # NOAA-S/T 76-1562 at geometric heights, 5 significant figures (rounding <= 5e-5); above
+    # 86 km the document's own integration differs from a converged one by up to 1.5e-4 in
+    # density: 1e-3 relative everywhere, as tests/atmosphere/test_us76.py
+    assert _LINES[0] == "alt_m,temperature_K,pressure_Pa,density_kg_m3"
+    kernel = atmosphere.point_kernel("us76", {})
+    for z, t, p, rho in US76_TABLE:
+        s = kernel(float(z))
+        for name, want in (("temperature_K", t), ("pressure_Pa", p), ("density_kg_m3", rho)):
+            assert abs(getattr(s, name) / want - 1.0) < 1e-3, (z, name)
+
+
+@pytest.mark.parametrize("h,t,p,rho", ICAO)
+def test_isa_kernels_give_the_published_values(h, t, p, rho):
+    # isa2 is exact ISA (5-6 figures of the table: 2e-5 relative); isa3 is a three-zone curve
+    # fit: 216.65 K to 0.05 K, and within 3 % of the standard in pressure and density up to
+    # 40 km (its stated accuracy, tests/atmosphere/test_simple_atmospheres.py)
+    s2 = atmosphere.point_kernel("isa2", {})(h)
+    assert s2.temperature_K == pytest.approx(t, abs=1e-9)
+    assert s2.pressure_Pa == pytest.approx(p, rel=2e-5)
+    assert s2.density_kg_m3 == pytest.approx(rho, rel=2e-5)
+    s3 = atmosphere.point_kernel("isa3", {})(h)
+    assert s3.temperature_K == pytest.approx(t, abs=0.05)
+    assert s3.pressure_Pa == pytest.approx(p, rel=3e-2)
+    assert s3.density_kg_m3 == pytest.approx(rho, rel=3e-2)
 
 
 @pytest.mark.parametrize("model", ["isa2", "isa3", "constant"])

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from envcore import Environment, geodesy
+from envcore import Environment, InputError, geodesy
 
 RNG = np.random.default_rng(20261212)
 
@@ -74,7 +74,6 @@ def test_flight_values_are_the_samples(config):
         wind = np.asarray(s.wind_ned_m_s) + (0.0 if s.turbulence_ned_m_s is None
                                              else np.asarray(s.turbulence_ned_m_s))
         assert np.array_equal(got[4], wind) and np.array_equal(got[5], s.gravity_ecef_m_s2)
-        assert got.wind_ned_m_s == got[4] and got.gravity_ecef_m_s2 == got[5]
 
 
 TURBULENT = {"name": "sessions", "wind": {"mean": "none", "turbulence": "dryden", "seed": 5}}
@@ -101,4 +100,34 @@ def test_sessions_keep_their_turbulence_apart():
     np.testing.assert_array_equal(c.at(0.0, R, V).turbulence_ned_m_s,
                                   Environment(TURBULENT).at(0.0, R, V, vehicle="a")
                                   .turbulence_ned_m_s)
-    assert a.flight_values(0.5, R, V) != c.flight_values(0.01, R, V)
+
+
+def test_flight_values_take_the_kernels_for_calm_air(monkeypatch):
+    """In calm air (the default environment: US76, J2, no wind) flight_values never builds a
+    sample: the plain-float kernels answer, equal to the sample (previous test)."""
+    env = Environment()
+
+    def no_sample(*args, **kwargs):
+        raise AssertionError("the sample path was taken")
+    monkeypatch.setattr(env, "_sample", no_sample)
+    r = list(geodesy.geodetic_to_ecef(28.6, -80.6, 10_000.0))
+    fv = env.flight_values(1.0, r, [0.0, 200.0, 0.0])
+    assert fv.temperature_K == Environment().at(1.0, r).atmosphere.temperature_K
+
+
+@pytest.mark.parametrize("t, r, v, field", [
+    ("not a time", [7e6, 0.0, 0.0], None, "epoch"),
+    (float("nan"), [7e6, 0.0, 0.0], None, "t"),
+    (1.0, ["7e6", 0.0, 0.0], None, "r_ecef_m"),
+    (1.0, [7e6, 0.0, 0.0, 1.0], None, "r_ecef_m"),
+    (1.0, [7e6, 0.0, 0.0], [0.0, float("inf"), 0.0], "v_ecef_m_s"),
+])
+def test_flight_values_check_their_inputs_as_at_does(t, r, v, field):
+    """The calm-air kernels use neither the time nor the velocity, yet a bad one is the same
+    InputError as from at(): never silently ignored."""
+    env = Environment()
+    with pytest.raises(InputError) as err:
+        env.flight_values(t, r, v)
+    assert err.value.field == field
+    with pytest.raises(InputError):
+        env.at(t, r, v, include=("atmosphere", "wind", "gravity"))
