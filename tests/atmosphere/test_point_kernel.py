@@ -4,10 +4,10 @@ library's by an ulp) over their domains; what no kernel covers is an explicit No
 error while building one propagates."""
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
-
-from pathlib import Path
 
 from envcore import InputError, atmosphere
 from envcore.atmosphere import simple
