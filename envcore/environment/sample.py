@@ -59,6 +59,20 @@ class EnvironmentSample(ResultMixin):
                 out[name] = _plain(v)
         return out
 
+    def to_arrays(self) -> dict:
+        """As :meth:`to_dict`, but arrays stay numpy arrays (for a binary encoder, which
+        sends them as raw bytes): nested results as dicts of their fields, the epoch as ISO
+        strings."""
+        out: dict[str, Any] = {}
+        for name, v in self.__dict__.items():
+            if name == "epoch":
+                out[name] = _plain(iso_utc(v) if isinstance(v, Epoch) else v)
+            elif dataclasses.is_dataclass(v):
+                out[name] = dict(v.__dict__)
+            else:
+                out[name] = v
+        return out
+
     def __getitem__(self, key: Any) -> Self:
         kwargs: dict[str, Any] = {}
         for f in dataclasses.fields(self):

@@ -1,7 +1,6 @@
 """/v1/environments: named environments: create, list, read, delete, and sample them."""
 from __future__ import annotations
 
-import dataclasses
 from typing import Any
 
 import numpy as np
@@ -116,13 +115,8 @@ def _sample(ctx: Ctx, name, t, epoch, scale, r, v, lat, lon, alt, include, vehic
     if vehicle is not None and (not isinstance(vehicle, str) or not 0 < len(vehicle) <= 128):
         raise InputError("vehicle must be a string of 1-128 characters", field="vehicle")
     sample = env.at(when, r, v, include=include, vehicle=vehicle)
-    out = sample.to_dict()
-    if ctx.codec.binary:
-        out = {**{k: getattr(sample, k) for k in out if k != "epoch"}, "epoch": out["epoch"]}
-        for k in ("atmosphere", "magnetic"):
-            val = getattr(sample, k)
-            if val is not None:
-                out[k] = {f.name: getattr(val, f.name) for f in dataclasses.fields(val)}
+    # binary: the arrays as they are (no list conversion of every field)
+    out = sample.to_arrays() if ctx.codec.binary else sample.to_dict()
     return {"environment": env.name, **out}
 
 

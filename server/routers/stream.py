@@ -15,7 +15,6 @@ Keys, limits and close codes: server/sockets.py.
 from __future__ import annotations
 
 import asyncio
-import dataclasses
 from functools import partial
 
 import msgpack
@@ -167,13 +166,7 @@ def _evaluate(env, jobs: list) -> list:
 def _body(env, job):
     sample = env.at(job.when, job.r, job.v, vehicle=job.vid, include=job.include)
     if job.binary and np.ndim(job.r) == 2:
-        body = {f.name: getattr(sample, f.name) for f in dataclasses.fields(sample)}
-        body["epoch"] = sample.to_dict()["epoch"]
-        for k in ("atmosphere", "magnetic"):
-            val = body[k]
-            if val is not None:
-                body[k] = {f.name: getattr(val, f.name) for f in dataclasses.fields(val)}
-        return body
+        return sample.to_arrays()          # binary: the arrays as they are
     return sample.to_dict()
 
 

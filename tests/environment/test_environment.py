@@ -161,3 +161,21 @@ def test_wrongly_typed_model_names_are_input_errors(config, field):
     with pytest.raises(InputError) as exc:
         validate_config({"name": "x", **config})
     assert exc.value.field == field
+
+
+def test_to_arrays_holds_what_to_dict_holds():
+    """The binary form of a sample (arrays kept) carries the same fields and values as its
+    JSON form (lists): only the container types differ."""
+    env = Environment()
+    r = np.array([[7e6, 0.0, 0.0], [0.0, 7e6, 1e5]])
+    s = env.at(np.array([0.0, 60.0]), r)
+    plain, arrays = s.to_dict(), s.to_arrays()
+    assert plain.keys() == arrays.keys()
+    for k, v in plain.items():
+        a = arrays[k]
+        if isinstance(v, dict):
+            assert v.keys() == a.keys(), k
+            for kk, vv in v.items():
+                assert np.asarray(a[kk]).tolist() == vv, (k, kk)
+        else:
+            assert (np.asarray(a).tolist() if isinstance(a, np.ndarray) else a) == v, k
