@@ -1,6 +1,8 @@
 """The model catalogue, built from envcore's registries (``MODELS`` of each domain)."""
 from __future__ import annotations
 
+import functools
+
 import envcore.atmosphere
 import envcore.effects.shadow
 import envcore.effects.srp
@@ -25,9 +27,11 @@ _REGISTRIES = {"rotation": rotation.MODELS, "atmosphere": envcore.atmosphere.MOD
                "shadow": envcore.effects.shadow.MODELS}
 
 
+@functools.cache
 def catalogue() -> dict:
     """Every model of every registry (``ModelInfo.to_dict``); no domain is missing from a
-    build (``unavailable`` stays in the answer, empty, for the clients that read it)."""
+    build (``unavailable`` stays in the answer, empty, for the clients that read it). The
+    registries are fixed module tables, so it is built once; callers only read it."""
     return {"domains": {d: {n: info.to_dict() for n, info in reg.items()}
                         for d, reg in _REGISTRIES.items()},
             "unavailable": {}}

@@ -138,10 +138,6 @@ def pack(value: Any) -> bytes:
     return msgpack.packb(_binary(value), use_bin_type=True)
 
 
-def encode_array(a: np.ndarray) -> dict[str, Any]:
-    return _binary(np.asarray(a))
-
-
 def _json_safe(value: Any) -> Any:
     """Replace non-finite floats by None (JSON has no NaN)."""
     if isinstance(value, float):

@@ -15,7 +15,7 @@ from typing import Any
 
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
-from fastapi.responses import JSONResponse
+from fastapi.responses import JSONResponse, Response
 from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.routing import BaseRoute
 
@@ -184,13 +184,13 @@ def install(app: FastAPI) -> None:
         return JSONResponse(from_validation(list(exc.errors())), status_code=422)
 
     @app.exception_handler(StarletteHTTPException)
-    async def _http(request: Request, exc: StarletteHTTPException) -> JSONResponse:
+    async def _http(request: Request, exc: StarletteHTTPException) -> Response:
         if exc.status_code == 404:
             b = body("NotFound", f"no such path {request.url.path}; the API is under /v1 "
                      "(see /docs or /openapi.json)", field="path")
         elif exc.status_code == 413:
-            return JSONResponse(json.loads(body_413(request.app.state.settings.max_body_bytes)),
-                                status_code=413)
+            return Response(body_413(request.app.state.settings.max_body_bytes),
+                            status_code=413, media_type="application/json")
         elif exc.status_code == 405:
             allowed = _allowed_methods(request)
             b = body("MethodNotAllowed", f"{request.method} is not allowed on "
@@ -215,7 +215,5 @@ def install(app: FastAPI) -> None:
 
     @app.exception_handler(Exception)
     async def _unexpected(request: Request, exc: Exception) -> JSONResponse:
-        err_id = uuid.uuid4().hex[:12]
-        log.exception("unexpected error %s on %s %s", err_id, request.method, request.url.path)
-        return JSONResponse(body("InternalError", f"internal error {err_id}; the details are "
-                                 "in the server log"), status_code=500)
+        err = internal_error(exc, f"{request.method} {request.url.path}")
+        return JSONResponse(err.body, status_code=err.status)

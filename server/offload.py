@@ -27,7 +27,7 @@ import anyio.to_thread
 from anyio import CapacityLimiter
 
 if TYPE_CHECKING:
-    from starlette.applications import Starlette
+    pass
 
 T = TypeVar("T")
 
@@ -60,6 +60,3 @@ class Offloader:
             return func()
         return await anyio.to_thread.run_sync(func, limiter=self.limiter)
 
-
-def of(app: Starlette) -> Offloader:
-    return app.state.offload

@@ -79,9 +79,6 @@ class SceneHub:
             for sub in self.subscribers.get(env, ()):
                 sub.offer_gone(vid)
 
-    def snapshot(self, env: str) -> list[dict[str, Any]]:
-        return [st for st, _ in self.vehicles.get(env, {}).values()]
-
     def snapshot_fragments(self, env: str) -> list[bytes]:
         return [frag for _, frag in self.vehicles.get(env, {}).values()]
 

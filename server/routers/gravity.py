@@ -18,7 +18,8 @@ from ..docs import body_doc
 from ..limits import POSITION_LIMIT_M
 
 router = Router(prefix="/v1/gravity", tags=["gravity"])
-_DECLARED = frozenset({"model", "r_ecef_m", "epoch", "scale", "environment"})
+# the query parameters that are not model options: the batch request's own fields
+_DECLARED = frozenset(S.GravityRequest.model_fields) - {"options"}
 
 
 def _gravity(ctx: Ctx, model, r, epoch, scale, env_name, options) -> dict:

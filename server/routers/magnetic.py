@@ -14,7 +14,8 @@ from ..deps import Context, Ctx, Router, env_q, epoch_q, lat_q, q, scale_q
 from ..docs import body_doc
 
 router = Router(prefix="/v1/magnetic", tags=["magnetic"])
-_DECLARED = frozenset({"model", "lat_deg", "lon_deg", "alt_m", "epoch", "scale", "environment"})
+# the query parameters that are not model options: the batch request's own fields
+_DECLARED = frozenset(S.MagneticRequest.model_fields) - {"options"}
 
 
 def _magnetic(ctx: Ctx, model, lat, lon, alt, epoch, scale, env_name, options) -> dict:

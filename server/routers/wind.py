@@ -13,7 +13,8 @@ from ..deps import Context, Ctx, Router, env_q, epoch_q, lat_q, q, scale_q
 from ..docs import body_doc
 
 router = Router(prefix="/v1/wind", tags=["wind"])
-_DECLARED = frozenset({"model", "alt_m", "lat_deg", "lon_deg", "epoch", "scale", "environment"})
+# the query parameters that are not model options: the batch request's own fields
+_DECLARED = frozenset(S.WindRequest.model_fields) - {"options"}
 
 
 def _wind(ctx: Ctx, model, alt, lat, lon, epoch, scale, env_name, options) -> dict:
