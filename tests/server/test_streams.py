@@ -262,13 +262,12 @@ def test_short_runs_take_the_one_point_path(monkeypatch, binary):
 
 
 def test_reply_encoding_plain_and_general():
-    from server import codec, sockets
     from server.routers import stream as streams
     sample = Environment().at(1.0, R, V).to_dict()
     msg = {"type": "sample", "seq": 3, "id": None, "sample": sample}
-    assert json.loads(streams._encode_reply(msg, False)) == json.loads(sockets.dumps(msg))
-    assert msgpack.unpackb(streams._encode_reply(msg, True)) == msgpack.unpackb(
-        codec.pack(msg))
+    # a plain reply round-trips to the message itself, in both encodings
+    assert json.loads(streams._encode_reply(msg, False)) == msg
+    assert msgpack.unpackb(streams._encode_reply(msg, True)) == msg
     # numpy values (a batch body) take the general encoders
     odd = {"type": "sample", "seq": 1, "sample": {"x": np.float64(1.5), "v": np.arange(3.0),
                                                   "nan": float("nan")}}
